@@ -1,0 +1,5 @@
+add_subdirectory(util)
+add_subdirectory(geometry)
+add_subdirectory(field)
+add_subdirectory(vision)
+add_subdirectory(pipeline)

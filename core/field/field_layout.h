@@ -1,0 +1,74 @@
+#pragma once
+// The field layout: the polygon, its surveyed floor tags, landmark tags off the floor, and the
+// robots with their tags. All lengths metres, angles radians, in the polygon frame (origin at the
+// polygon's lower-left corner, x right, y up seen from above, z up).
+//
+// Tag frame (every tag): origin at the centre of the black square, x from its left edge to its
+// right edge as printed, y from bottom to top as printed, z out of the printed face. Tag size is
+// the edge of the black square.
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "core/geometry/pose.h"
+
+namespace birdseye::field {
+
+// A tag lying flat on the floor, printed face up.
+struct FloorTag {
+  int id = 0;
+  double size = 0;  // black square edge, m
+  double x = 0;     // lower-left corner of the black square (as printed, upright), m
+  double y = 0;
+  double yaw = 0;   // tag x axis against polygon +x, counter-clockwise, rad
+
+  geometry::Isometry3 PolygonFromTag() const;
+};
+
+// A tag anywhere (wall, post) with a surveyed full pose.
+struct LandmarkTag {
+  int id = 0;
+  double size = 0;  // m
+  geometry::Isometry3 polygon_from_tag = geometry::Isometry3::Identity();
+};
+
+// A robot carrying one tag on top, face up, its plane `height` above the floor.
+struct Robot {
+  std::string name;
+  int tag = 0;
+  double size = 0;        // tag's black square edge, m
+  double height = 0;      // tag plane above the floor, m
+  double yaw_offset = 0;  // robot heading = tag yaw + yaw_offset, rad
+  double radius = 0;      // footprint radius for contact and drawing, m (0: unknown)
+};
+
+struct FieldLayout {
+  std::string tag_family = "tag36h11";
+  double width = 0;   // polygon extent along x, m (0: unknown)
+  double length = 0;  // polygon extent along y, m (0: unknown)
+  std::vector<FloorTag> floor_tags;
+  std::vector<LandmarkTag> landmarks;
+  std::vector<Robot> robots;
+
+  // The robot carrying tag id, or nullptr.
+  const Robot* FindRobot(int tag) const;
+  // The four corners of a floor or landmark tag in the polygon frame, in libapriltag's order
+  // (bottom-left, bottom-right, top-right, top-left as printed); nullopt for other ids.
+  std::optional<std::array<Eigen::Vector3d, 4>> KnownTagCorners(int id) const;
+};
+
+// Corners of a tag of edge `size` in its own frame, libapriltag's order.
+std::array<Eigen::Vector3d, 4> TagCornersInTag(double size);
+
+// Loads and checks a field layout YAML file (see deploy/examples/field.yaml). Throws
+// util::ConfigError naming the file and field: missing keys, non-positive sizes, a tag id listed
+// twice (across floor tags, landmarks and robots), a duplicate robot name, an unsupported family.
+FieldLayout LoadFieldLayout(const std::string& path);
+
+// Writes a layout that LoadFieldLayout reads back unchanged.
+void SaveFieldLayout(const std::string& path, const FieldLayout& layout);
+
+}  // namespace birdseye::field

@@ -1,0 +1,96 @@
+#include "core/field/field_layout.h"
+
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "core/util/error.h"
+
+namespace birdseye::field {
+namespace {
+
+std::string Write(const std::string& name, const std::string& text) {
+  const std::string path = testing::TempDir() + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+const char* kGood = R"(
+units: m
+tag_family: tag36h11
+polygon: {width: 4.0, length: 3.0}
+floor_tags:
+  - {id: 0, size: 0.16, x: 0.20, y: 0.20}
+  - {id: 1, size: 0.16, x: 1.20, y: 0.20, yaw: 1.5707963267948966}
+landmarks:
+  - {id: 5, size: 0.1, position: [2.0, 3.0, 0.5], rpy: [1.5707963267948966, 0, 0]}
+robots:
+  - {name: r1, tag: 100, size: 0.10, height: 0.12}
+)";
+
+TEST(FieldLayout, LoadsTheDocumentedExample) {
+  const FieldLayout f = LoadFieldLayout(Write("good.yaml", kGood));
+  ASSERT_EQ(f.floor_tags.size(), 2u);
+  ASSERT_EQ(f.robots.size(), 1u);
+  EXPECT_EQ(f.FindRobot(100)->name, "r1");
+  EXPECT_EQ(f.FindRobot(0), nullptr);
+  EXPECT_DOUBLE_EQ(f.width, 4.0);
+  // Floor tag 0: lower-left corner first, counter-clockwise seen from above.
+  const auto c0 = *f.KnownTagCorners(0);
+  EXPECT_NEAR((c0[0] - Eigen::Vector3d(0.20, 0.20, 0)).norm(), 0, 1e-12);
+  EXPECT_NEAR((c0[1] - Eigen::Vector3d(0.36, 0.20, 0)).norm(), 0, 1e-12);
+  EXPECT_NEAR((c0[2] - Eigen::Vector3d(0.36, 0.36, 0)).norm(), 0, 1e-12);
+  // Tag 1 turned 90 degrees about its lower-left corner: its x axis points along +y.
+  const auto c1 = *f.KnownTagCorners(1);
+  EXPECT_NEAR((c1[0] - Eigen::Vector3d(1.20, 0.20, 0)).norm(), 0, 1e-12);
+  EXPECT_NEAR((c1[1] - Eigen::Vector3d(1.20, 0.36, 0)).norm(), 0, 1e-12);
+  EXPECT_NEAR((c1[3] - Eigen::Vector3d(1.04, 0.20, 0)).norm(), 0, 1e-12);
+  // Landmark standing upright (rolled 90 degrees about x): its top edge is higher.
+  const auto l = *f.KnownTagCorners(5);
+  EXPECT_NEAR(l[3].z() - l[0].z(), 0.1, 1e-12);
+  EXPECT_FALSE(f.KnownTagCorners(100));
+}
+
+TEST(FieldLayout, SaveLoadRoundTrip) {
+  const FieldLayout f = LoadFieldLayout(Write("good2.yaml", kGood));
+  const std::string path = testing::TempDir() + "saved.yaml";
+  SaveFieldLayout(path, f);
+  const FieldLayout g = LoadFieldLayout(path);
+  ASSERT_EQ(g.floor_tags.size(), 2u);
+  EXPECT_DOUBLE_EQ(g.floor_tags[1].yaw, f.floor_tags[1].yaw);
+  for (int id : {0, 1, 5}) {
+    const auto a = *f.KnownTagCorners(id), b = *g.KnownTagCorners(id);
+    for (int k = 0; k < 4; ++k) EXPECT_LT((a[k] - b[k]).norm(), 1e-12);
+  }
+  EXPECT_EQ(g.robots[0].height, 0.12);
+}
+
+void ExpectError(const std::string& text, const std::string& needle) {
+  const std::string path = Write("bad.yaml", text);
+  try {
+    LoadFieldLayout(path);
+    FAIL() << "no error; expected " << needle;
+  } catch (const util::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+  }
+}
+
+TEST(FieldLayout, BadInputNamesTheField) {
+  ExpectError("floor_tags:\n  - {id: 3, size: 0.1, x: 0, y: 0}\n  - {id: 3, size: 0.1, x: 1, y: 0}\n",
+              "floor_tags[1].id: tag id 3 is listed twice (first at floor_tags[0])");
+  ExpectError("floor_tags:\n  - {id: 3, size: 0.1, x: 0, y: 0}\nrobots:\n  - {name: a, tag: 3, size: 0.1, height: 0.1}\n",
+              "robots[0].tag: tag id 3 is listed twice");
+  ExpectError("floor_tags:\n  - {id: 3, size: -0.1, x: 0, y: 0}\n", "floor_tags[0].size: must be positive");
+  ExpectError("floor_tags:\n  - {id: 3, size: 0.1, y: 0}\n", "floor_tags[0].x: missing required key");
+  ExpectError("robots:\n  - {name: a, tag: 4, size: 0.1, height: high}\n", "robots[0].height: has the wrong type");
+  ExpectError("tag_family: tag16h5\n", "tag_family: only tag36h11");
+  ExpectError("units: mm\n", "units:");
+  ExpectError("landmarks:\n  - {id: 1, size: 0.1, position: [0, 0]}\n", "landmarks[0].position: expected 3 numbers");
+  ExpectError("landmarks:\n  - {id: 1, size: 0.1, position: [0, 0, 1]}\n", "needs an orientation");
+  ExpectError("floor_tags: {id: 1}\n", "floor_tags: expected a list");
+  ExpectError("floor_tags: [\n", "malformed YAML");
+}
+
+}  // namespace
+}  // namespace birdseye::field

@@ -1,0 +1,147 @@
+#include "core/geometry/camera_io.h"
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <opencv2/core/persistence.hpp>
+#include <yaml-cpp/yaml.h>
+
+#include "core/util/error.h"
+
+namespace birdseye::geometry {
+namespace {
+
+using util::ConfigError;
+
+CameraModel Checked(const std::string& path, const CameraModel& camera) {
+  std::string why;
+  if (!camera.Check(&why)) throw ConfigError(path, "", "invalid camera: " + why);
+  return camera;
+}
+
+CameraModel LoadOpenCv(const std::string& path) {
+  cv::FileStorage fs;
+  try {
+    fs.open(path, cv::FileStorage::READ);
+  } catch (const cv::Exception& e) {
+    throw ConfigError(path, "", std::string("malformed OpenCV YAML: ") + e.err);
+  }
+  if (!fs.isOpened()) throw ConfigError(path, "", "cannot open as OpenCV FileStorage");
+  cv::Mat k, d;
+  fs["camera_matrix"] >> k;
+  if (k.rows != 3 || k.cols != 3) throw ConfigError(path, "camera_matrix", "expected a 3x3 matrix");
+  fs["distortion_coefficients"] >> d;
+  LensModel model = LensModel::kPinhole;
+  if (!fs["distortion_model"].empty()) {
+    const std::string name = static_cast<std::string>(fs["distortion_model"]);
+    const auto parsed = ParseLensModel(name);
+    if (!parsed) {
+      throw ConfigError(path, "distortion_model",
+                        "unknown lens model '" + name + "', expected pinhole or fisheye");
+    }
+    model = *parsed;
+  }
+  if (fs["image_width"].empty()) throw ConfigError(path, "image_width", "missing required key");
+  if (fs["image_height"].empty()) throw ConfigError(path, "image_height", "missing required key");
+  const int w = static_cast<int>(fs["image_width"]);
+  const int h = static_cast<int>(fs["image_height"]);
+  if (d.empty()) d = cv::Mat(1, 0, CV_64F);
+  return Checked(path, CameraModel::FromOpenCv(model, k, d, w, h));
+}
+
+std::vector<double> RosMatrix(const YAML::Node& root, const std::string& key,
+                              const std::string& path, size_t expected) {
+  const YAML::Node data = root[key] ? root[key]["data"] : YAML::Node();
+  if (!data || !data.IsSequence()) throw ConfigError(path, key + ".data", "missing required list");
+  std::vector<double> v;
+  try {
+    v = data.as<std::vector<double>>();
+  } catch (const YAML::Exception&) {
+    throw ConfigError(path, key + ".data", "expected a list of numbers");
+  }
+  if (expected && v.size() != expected) {
+    throw ConfigError(path, key + ".data",
+                      "expected " + std::to_string(expected) + " numbers, got " +
+                          std::to_string(v.size()));
+  }
+  return v;
+}
+
+CameraModel LoadRos(const std::string& path) {
+  const YAML::Node root = util::LoadYamlFile(path);
+  CameraModel c;
+  c.width = util::Require<int>(root, "image_width", path, "");
+  c.height = util::Require<int>(root, "image_height", path, "");
+  const auto k = RosMatrix(root, "camera_matrix", path, 9);
+  c.fx = k[0];
+  c.cx = k[2];
+  c.fy = k[4];
+  c.cy = k[5];
+  const std::string model = util::Optional<std::string>(root, "distortion_model", "plumb_bob", path, "");
+  const auto parsed = ParseLensModel(model);
+  if (!parsed) {
+    throw ConfigError(path, "distortion_model",
+                      "unknown lens model '" + model +
+                          "', expected plumb_bob, rational_polynomial or equidistant");
+  }
+  c.model = *parsed;
+  if (root["distortion_coefficients"]) c.distortion = RosMatrix(root, "distortion_coefficients", path, 0);
+  // ROS plumb_bob always lists 5 values; trailing zeros of rational_polynomial are kept.
+  return Checked(path, c);
+}
+
+}  // namespace
+
+CameraModel LoadCamera(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw ConfigError(path, "", "file not found or unreadable");
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  const std::string text = buffer.str();
+  if (text.rfind("%YAML:1.0", 0) == 0 || text.find("!!opencv-matrix") != std::string::npos) {
+    return LoadOpenCv(path);
+  }
+  return LoadRos(path);
+}
+
+void SaveCamera(const std::string& path, const CameraModel& camera, CameraFileFormat format,
+                const std::string& camera_name) {
+  if (format == CameraFileFormat::kOpenCv) {
+    cv::FileStorage fs(path, cv::FileStorage::WRITE);
+    if (!fs.isOpened()) throw ConfigError(path, "", "cannot open for writing");
+    fs << "image_width" << camera.width << "image_height" << camera.height;
+    fs << "distortion_model" << ToString(camera.model);
+    fs << "camera_matrix" << camera.CameraMatrix();
+    fs << "distortion_coefficients" << camera.DistCoeffs();
+    return;
+  }
+  YAML::Emitter out;
+  out << YAML::BeginMap;
+  out << YAML::Key << "image_width" << YAML::Value << camera.width;
+  out << YAML::Key << "image_height" << YAML::Value << camera.height;
+  out << YAML::Key << "camera_name" << YAML::Value << camera_name;
+  auto matrix = [&](const char* key, int rows, int cols, const std::vector<double>& data) {
+    out << YAML::Key << key << YAML::Value << YAML::BeginMap;
+    out << YAML::Key << "rows" << YAML::Value << rows << YAML::Key << "cols" << YAML::Value << cols;
+    out << YAML::Key << "data" << YAML::Value << YAML::Flow << data << YAML::EndMap;
+  };
+  out << YAML::Precision(17);
+  matrix("camera_matrix", 3, 3, {camera.fx, 0, camera.cx, 0, camera.fy, camera.cy, 0, 0, 1});
+  std::string model = "plumb_bob";
+  if (camera.model == LensModel::kFisheye) model = "equidistant";
+  else if (camera.distortion.size() == 8) model = "rational_polynomial";
+  out << YAML::Key << "distortion_model" << YAML::Value << model;
+  std::vector<double> d = camera.distortion;
+  if (camera.model == LensModel::kPinhole && d.size() < 5) d.resize(5, 0.0);
+  if (camera.model == LensModel::kFisheye && d.size() < 4) d.resize(4, 0.0);
+  matrix("distortion_coefficients", 1, static_cast<int>(d.size()), d);
+  matrix("rectification_matrix", 3, 3, {1, 0, 0, 0, 1, 0, 0, 0, 1});
+  matrix("projection_matrix", 3, 4, {camera.fx, 0, camera.cx, 0, 0, camera.fy, camera.cy, 0, 0, 0, 1, 0});
+  out << YAML::EndMap;
+  std::ofstream file(path);
+  if (!file) throw ConfigError(path, "", "cannot open for writing");
+  file << out.c_str() << "\n";
+}
+
+}  // namespace birdseye::geometry

@@ -1,0 +1,3 @@
+birdseye_add_library(birdseye_pipeline
+  SOURCES zone_pipeline.cc
+  DEPS birdseye_vision)

@@ -1,0 +1,4 @@
+birdseye_add_library(birdseye_util
+  SOURCES logging.cc error.cc rate_limiter.cc
+  DEPS spdlog::spdlog yaml-cpp Threads::Threads)
+birdseye_add_test(util/error_test SOURCES error_test.cc DEPS birdseye_util)

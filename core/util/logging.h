@@ -1,0 +1,20 @@
+#pragma once
+// The one logging facade over spdlog. Every binary calls InitLogging() once from main; code
+// logs through the spdlog macros re-exported here. Plain lines on stdout, so systemd's journal
+// keeps them as they are.
+#include <string>
+
+#include <spdlog/spdlog.h>
+
+namespace birdseye::util {
+
+// Sets the global level from a name: trace, debug, info, warn, error, off. Throws
+// std::invalid_argument naming the accepted values when the name is unknown.
+void InitLogging(const std::string& level);
+
+}  // namespace birdseye::util
+
+#define BE_LOG_DEBUG(...) SPDLOG_DEBUG(__VA_ARGS__)
+#define BE_LOG_INFO(...) SPDLOG_INFO(__VA_ARGS__)
+#define BE_LOG_WARN(...) SPDLOG_WARN(__VA_ARGS__)
+#define BE_LOG_ERROR(...) SPDLOG_ERROR(__VA_ARGS__)

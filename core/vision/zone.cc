@@ -1,0 +1,123 @@
+#include "core/vision/zone.h"
+
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include <yaml-cpp/yaml.h>
+
+#include "core/util/error.h"
+
+namespace birdseye::vision {
+
+using util::ConfigError;
+using util::Require;
+
+namespace {
+std::vector<double> Numbers(const YAML::Node& n, const std::string& key, size_t count,
+                            const std::string& path, const std::string& prefix) {
+  const auto v = Require<std::vector<double>>(n, key, path, prefix);
+  if (v.size() != count) {
+    throw ConfigError(path, prefix.empty() ? key : prefix + "." + key,
+                      "expected " + std::to_string(count) + " numbers, got " + std::to_string(v.size()));
+  }
+  return v;
+}
+}  // namespace
+
+std::string CalibrationId(const Zone& zone) {
+  std::ostringstream s;
+  s.precision(17);
+  const auto& c = zone.camera;
+  s << static_cast<int>(c.model) << c.width << c.height << c.fx << c.fy << c.cx << c.cy;
+  for (double d : c.distortion) s << d;
+  for (int i = 0; i < 16; ++i) s << zone.polygon_from_camera.matrix().data()[i];
+  // FNV-1a, 64 bit.
+  uint64_t h = 1469598103934665603ull;
+  for (unsigned char ch : s.str()) h = (h ^ ch) * 1099511628211ull;
+  char buf[17];
+  std::snprintf(buf, sizeof(buf), "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+Zone LoadZone(const std::string& path) {
+  const YAML::Node root = util::LoadYamlFile(path);
+  Zone z;
+  z.name = util::Optional<std::string>(root, "name", "zone", path, "");
+  const YAML::Node cam = root["camera"];
+  if (!cam) throw ConfigError(path, "camera", "missing required key");
+  const std::string model = Require<std::string>(cam, "model", path, "camera");
+  const auto parsed = geometry::ParseLensModel(model);
+  if (!parsed) throw ConfigError(path, "camera.model", "unknown lens model '" + model + "', expected pinhole or fisheye");
+  z.camera.model = *parsed;
+  z.camera.width = Require<int>(cam, "image_width", path, "camera");
+  z.camera.height = Require<int>(cam, "image_height", path, "camera");
+  const auto k = Numbers(cam, "fx_fy_cx_cy", 4, path, "camera");
+  z.camera.fx = k[0];
+  z.camera.fy = k[1];
+  z.camera.cx = k[2];
+  z.camera.cy = k[3];
+  z.camera.distortion = util::Optional<std::vector<double>>(cam, "distortion", {}, path, "camera");
+  std::string why;
+  if (!z.camera.Check(&why)) throw ConfigError(path, "camera", why);
+  const YAML::Node pose = root["polygon_from_camera"];
+  if (!pose) throw ConfigError(path, "polygon_from_camera", "missing required key");
+  const auto r = Numbers(pose, "rotation", 9, path, "polygon_from_camera");
+  const auto t = Numbers(pose, "translation", 3, path, "polygon_from_camera");
+  Eigen::Matrix3d rot;
+  for (int i = 0; i < 9; ++i) rot(i / 3, i % 3) = r[i];
+  if ((rot.transpose() * rot - Eigen::Matrix3d::Identity()).norm() > 1e-6 || rot.determinant() < 0) {
+    throw ConfigError(path, "polygon_from_camera.rotation", "is not a rotation matrix");
+  }
+  z.polygon_from_camera.linear() = rot;
+  z.polygon_from_camera.translation() = Eigen::Vector3d(t[0], t[1], t[2]);
+  if (root["polygon_from_image"]) {
+    const auto h = Numbers(root, "polygon_from_image", 9, path, "");
+    Eigen::Matrix3d hm;
+    for (int i = 0; i < 9; ++i) hm(i / 3, i % 3) = h[i];
+    z.polygon_from_image = hm;
+  }
+  z.tags_used = util::Optional<std::vector<int>>(root, "tags_used", {}, path, "");
+  z.residual_px = util::Optional<double>(root, "residual_px", 0.0, path, "");
+  z.residual_mm = util::Optional<double>(root, "residual_mm", 0.0, path, "");
+  z.calibration_id = util::Optional<std::string>(root, "calibration_id", CalibrationId(z), path, "");
+  return z;
+}
+
+void SaveZone(const std::string& path, const Zone& z) {
+  YAML::Emitter out;
+  out << YAML::Precision(17) << YAML::BeginMap;
+  out << YAML::Key << "name" << YAML::Value << z.name;
+  out << YAML::Key << "calibration_id" << YAML::Value << (z.calibration_id.empty() ? CalibrationId(z) : z.calibration_id);
+  out << YAML::Key << "camera" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "model" << YAML::Value << geometry::ToString(z.camera.model);
+  out << YAML::Key << "image_width" << YAML::Value << z.camera.width;
+  out << YAML::Key << "image_height" << YAML::Value << z.camera.height;
+  out << YAML::Key << "fx_fy_cx_cy" << YAML::Value << YAML::Flow
+      << std::vector<double>{z.camera.fx, z.camera.fy, z.camera.cx, z.camera.cy};
+  out << YAML::Key << "distortion" << YAML::Value << YAML::Flow << z.camera.distortion;
+  out << YAML::EndMap;
+  out << YAML::Key << "polygon_from_camera" << YAML::Value << YAML::BeginMap;
+  std::vector<double> r(9);
+  for (int i = 0; i < 9; ++i) r[i] = z.polygon_from_camera.linear()(i / 3, i % 3);
+  const Eigen::Vector3d t = z.polygon_from_camera.translation();
+  out << YAML::Key << "rotation" << YAML::Value << YAML::Flow << r;
+  out << YAML::Key << "translation" << YAML::Value << YAML::Flow << std::vector<double>{t.x(), t.y(), t.z()};
+  out << YAML::EndMap;
+  if (z.polygon_from_image) {
+    std::vector<double> h(9);
+    for (int i = 0; i < 9; ++i) h[i] = (*z.polygon_from_image)(i / 3, i % 3);
+    out << YAML::Key << "polygon_from_image" << YAML::Value << YAML::Flow << h;
+  }
+  out << YAML::Key << "tags_used" << YAML::Value << YAML::Flow << z.tags_used;
+  out << YAML::Key << "residual_px" << YAML::Value << z.residual_px;
+  out << YAML::Key << "residual_mm" << YAML::Value << z.residual_mm;
+  out << YAML::EndMap;
+  std::ofstream file(path);
+  if (!file) throw ConfigError(path, "", "cannot open for writing");
+  file << "# birdseye zone file, written by birdseye-calib zone. Camera frame: OpenCV (x right,\n"
+          "# y down, z forward); polygon frame: metres, origin lower-left, z up.\n"
+       << out.c_str() << "\n";
+}
+
+}  // namespace birdseye::vision

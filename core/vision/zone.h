@@ -1,0 +1,36 @@
+#pragma once
+// A zone: one camera registered to the polygon frame. The zone file (YAML) is written by
+// `birdseye-calib zone` and read by `birdseye-node`.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "core/geometry/camera_model.h"
+#include "core/geometry/pose.h"
+
+namespace birdseye::vision {
+
+struct Zone {
+  std::string name = "zone";
+  geometry::CameraModel camera;
+  // Camera frame (OpenCV: x right, y down, z forward) to polygon frame.
+  geometry::Isometry3 polygon_from_camera = geometry::Isometry3::Identity();
+  // The published method's floor homography: undistorted pixel (K * normalized, homogeneous)
+  // to polygon (x, y, 1). Present when at least 4 floor tags were seen.
+  std::optional<Eigen::Matrix3d> polygon_from_image;
+  std::vector<int> tags_used;
+  double residual_px = 0;  // RMS reprojection residual over the tags used, px
+  double residual_mm = 0;  // RMS corner residual on the tags' planes, mm
+  std::string calibration_id;  // stable hash of camera and pose; reported by nodes
+};
+
+// Loads and checks a zone file; throws util::ConfigError naming the file and field.
+Zone LoadZone(const std::string& path);
+// Writes a zone file that LoadZone reads back (every number with full precision).
+void SaveZone(const std::string& path, const Zone& zone);
+// A short hex digest of the camera model and pose, used as calibration_id.
+std::string CalibrationId(const Zone& zone);
+
+}  // namespace birdseye::vision

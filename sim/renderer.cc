@@ -1,0 +1,269 @@
+#include "sim/renderer.h"
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include <opencv2/aruco/charuco.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "core/vision/tag_detector.h"
+
+namespace birdseye::sim {
+
+RayMap::RayMap(const geometry::CameraModel& camera)
+    : camera_(camera), w_(camera.width), h_(camera.height) {
+  rays_.resize(static_cast<size_t>(w_ + 1) * (h_ + 1));
+  valid_.resize(rays_.size());
+  cv::parallel_for_(cv::Range(0, h_ + 1), [&](const cv::Range& range) {
+    for (int j = range.start; j < range.end; ++j) {
+      for (int i = 0; i <= w_; ++i) {
+        const auto n = camera_.Undistort({i - 0.5, j - 0.5});
+        const size_t k = static_cast<size_t>(j) * (w_ + 1) + i;
+        valid_[k] = n.has_value();
+        rays_[k] = n ? Eigen::Vector2f(n->x(), n->y()) : Eigen::Vector2f(0, 0);
+      }
+    }
+  });
+}
+
+bool RayMap::At(double u, double v, Eigen::Vector2d* normalized) const {
+  // Grid node (i, j) sits at pixel position (i - 0.5, j - 0.5).
+  const double gu = u + 0.5, gv = v + 0.5;
+  int i = static_cast<int>(std::floor(gu)), j = static_cast<int>(std::floor(gv));
+  if (i < 0 || j < 0 || i > w_ || j > h_) return false;
+  i = std::min(i, w_ - 1);
+  j = std::min(j, h_ - 1);
+  const double fu = gu - i, fv = gv - j;
+  const size_t k00 = static_cast<size_t>(j) * (w_ + 1) + i, k10 = k00 + 1, k01 = k00 + w_ + 1, k11 = k01 + 1;
+  if (!valid_[k00] || !valid_[k10] || !valid_[k01] || !valid_[k11]) return false;
+  const Eigen::Vector2d r = (1 - fv) * ((1 - fu) * rays_[k00].cast<double>() + fu * rays_[k10].cast<double>()) +
+                            fv * ((1 - fu) * rays_[k01].cast<double>() + fu * rays_[k11].cast<double>());
+  *normalized = r;
+  return true;
+}
+
+void Integrate(const RayMap& rays, const geometry::Isometry3& scene_from_camera, const Shader& shade,
+               int supersample, cv::Rect roi, cv::Mat* image) {
+  const int w = rays.camera().width, h = rays.camera().height;
+  if (image->empty()) *image = cv::Mat(h, w, CV_32F, cv::Scalar(0));
+  if (roi.empty()) roi = cv::Rect(0, 0, w, h);
+  roi &= cv::Rect(0, 0, w, h);
+  if (roi.empty()) return;
+  const Eigen::Vector3d origin = scene_from_camera.translation();
+  const Eigen::Matrix3d rot = scene_from_camera.linear();
+  const double inv = 1.0 / supersample;
+  cv::parallel_for_(cv::Range(roi.y, roi.y + roi.height), [&](const cv::Range& range) {
+    for (int v = range.start; v < range.end; ++v) {
+      float* row = image->ptr<float>(v);
+      for (int u = roi.x; u < roi.x + roi.width; ++u) {
+        double sum = 0;
+        int count = 0;
+        for (int b = 0; b < supersample; ++b) {
+          for (int a = 0; a < supersample; ++a) {
+            Eigen::Vector2d n;
+            if (!rays.At(u - 0.5 + (a + 0.5) * inv, v - 0.5 + (b + 0.5) * inv, &n)) continue;
+            sum += shade(origin, rot * Eigen::Vector3d(n.x(), n.y(), 1));
+            ++count;
+          }
+        }
+        row[u] = count ? static_cast<float>(sum / count) : 0.f;
+      }
+    }
+  });
+}
+
+cv::Mat Finish(const cv::Mat& radiance, const RenderOptions& options, uint64_t frame_index) {
+  cv::Mat img = radiance.clone();
+  if (options.blur_sigma_px > 0) cv::GaussianBlur(img, img, cv::Size(0, 0), options.blur_sigma_px);
+  if (options.noise_sigma > 0) {
+    std::mt19937_64 rng(options.seed * 1000003ull + frame_index);
+    std::normal_distribution<float> noise(0.f, static_cast<float>(options.noise_sigma));
+    for (int v = 0; v < img.rows; ++v) {
+      float* row = img.ptr<float>(v);
+      for (int u = 0; u < img.cols; ++u) row[u] += noise(rng);
+    }
+  }
+  cv::Mat out;
+  img.convertTo(out, CV_8U);  // rounds and saturates
+  return out;
+}
+
+namespace {
+
+// Grey level of a tag pattern (10 x 10 cells, black square in cells 1..8) at tag-local (u, v):
+// origin at the black square's lower-left corner, v up. Negative when outside the pattern.
+double PatternAt(const cv::Mat& pattern, double size, double u, double v, double black, double white) {
+  const double cell = size / vision::TagBlackCells();
+  const int col = static_cast<int>(std::floor(u / cell)) + 1;
+  const int row = static_cast<int>(std::floor((size - v) / cell)) + 1;
+  if (col < 0 || row < 0 || col >= pattern.cols || row >= pattern.rows) return -1;
+  return pattern.at<uint8_t>(row, col) < 128 ? black : white;
+}
+
+}  // namespace
+
+double ZoneRenderer::BodyRadius(const field::Robot& robot) {
+  // The tag's white border (one cell) must fit on the top disc: half-diagonal of 10 cells.
+  return std::max(robot.radius, 0.5 * robot.size * 10.0 / 8.0 * std::sqrt(2.0) * 1.05);
+}
+
+ZoneRenderer::ZoneRenderer(const geometry::CameraModel& camera,
+                           const geometry::Isometry3& polygon_from_camera,
+                           const field::FieldLayout& layout, const RenderOptions& options)
+    : camera_(camera), polygon_from_camera_(polygon_from_camera), layout_(layout), options_(options),
+      rays_(camera) {
+  for (const auto& t : layout_.floor_tags) floor_patterns_.push_back(vision::TagPattern(t.id));
+  for (const auto& r : layout_.robots) robot_patterns_.push_back(vision::TagPattern(r.tag));
+  Integrate(rays_, polygon_from_camera_, [this](const Eigen::Vector3d& o, const Eigen::Vector3d& d) {
+    return Shade(o, d, {});
+  }, options_.supersample, {}, &background_);
+}
+
+double ZoneRenderer::ShadeFloor(double x, double y) const {
+  for (size_t i = 0; i < layout_.floor_tags.size(); ++i) {
+    const auto& t = layout_.floor_tags[i];
+    const double c = std::cos(t.yaw), s = std::sin(t.yaw);
+    const double u = c * (x - t.x) + s * (y - t.y), v = -s * (x - t.x) + c * (y - t.y);
+    const double paper = t.size * 0.35;  // white paper around the tag
+    if (u < -paper || v < -paper || u > t.size + paper || v > t.size + paper) continue;
+    const double p = PatternAt(floor_patterns_[i], t.size, u, v, options_.black, options_.white);
+    return p >= 0 ? p : options_.white;
+  }
+  // A smooth grey floor with mild texture: no edges that could pass for a tag.
+  return 120 + 12 * std::sin(7.1 * x + 1.3) * std::cos(5.3 * y) + 6 * std::sin(23.0 * x + 31.0 * y);
+}
+
+double ZoneRenderer::Shade(const Eigen::Vector3d& o, const Eigen::Vector3d& d,
+                           const std::vector<RobotState>& robots) const {
+  double best_t = std::numeric_limits<double>::infinity();
+  double value = 0;
+  bool hit = false;
+  for (const auto& state : robots) {
+    const field::Robot* robot = nullptr;
+    size_t index = 0;
+    for (; index < layout_.robots.size(); ++index) {
+      if (layout_.robots[index].name == state.name) {
+        robot = &layout_.robots[index];
+        break;
+      }
+    }
+    if (!robot) continue;
+    const double radius = BodyRadius(*robot), h = robot->height;
+    // Top disc.
+    if (std::abs(d.z()) > 1e-12) {
+      const double t = (h - o.z()) / d.z();
+      const Eigen::Vector3d p = o + t * d;
+      const double dx = p.x() - state.x, dy = p.y() - state.y;
+      if (t > 0 && t < best_t && dx * dx + dy * dy <= radius * radius) {
+        const double c = std::cos(state.yaw), s = std::sin(state.yaw);
+        const double lu = c * dx + s * dy + robot->size / 2, lv = -s * dx + c * dy + robot->size / 2;
+        const double pv = PatternAt(robot_patterns_[index], robot->size, lu, lv, options_.black, options_.white);
+        best_t = t;
+        value = pv >= 0 ? pv : options_.white;
+        hit = true;
+      }
+    }
+    // Side wall: |o_xy + t d_xy - c| = radius, 0 <= z <= h.
+    const double ox = o.x() - state.x, oy = o.y() - state.y;
+    const double a = d.x() * d.x() + d.y() * d.y();
+    const double b = 2 * (ox * d.x() + oy * d.y());
+    const double cc = ox * ox + oy * oy - radius * radius;
+    const double disc = b * b - 4 * a * cc;
+    if (a > 1e-15 && disc >= 0) {
+      const double t = (-b - std::sqrt(disc)) / (2 * a);
+      const double z = o.z() + t * d.z();
+      if (t > 0 && t < best_t && z >= 0 && z <= h) {
+        best_t = t;
+        value = 70;
+        hit = true;
+      }
+    }
+  }
+  if (hit) return value;
+  if (d.z() >= 0) return 0;
+  const double t = -o.z() / d.z();
+  return ShadeFloor(o.x() + t * d.x(), o.y() + t * d.y());
+}
+
+cv::Mat ZoneRenderer::Render(const std::vector<RobotState>& robots, uint64_t frame_index) const {
+  cv::Mat radiance = background_.clone();
+  const geometry::Isometry3 camera_from_polygon = polygon_from_camera_.inverse();
+  for (const auto& state : robots) {
+    const field::Robot* robot = nullptr;
+    for (const auto& r : layout_.robots) {
+      if (r.name == state.name) robot = &r;
+    }
+    if (!robot) continue;
+    // Bounding box of the robot's cylinder in the image, from points on its two rims.
+    const double radius = BodyRadius(*robot) * 1.02;
+    double u0 = 1e9, v0 = 1e9, u1 = -1e9, v1 = -1e9;
+    bool any = false;
+    for (int k = 0; k < 64; ++k) {
+      for (double z : {0.0, robot->height}) {
+        const double a = 2 * M_PI * k / 64;
+        const auto p = camera_.Project(camera_from_polygon *
+                                       Eigen::Vector3d(state.x + radius * std::cos(a), state.y + radius * std::sin(a), z));
+        if (!p) continue;
+        any = true;
+        u0 = std::min(u0, p->x());
+        v0 = std::min(v0, p->y());
+        u1 = std::max(u1, p->x());
+        v1 = std::max(v1, p->y());
+      }
+    }
+    if (!any) continue;
+    const cv::Rect roi(static_cast<int>(std::floor(u0)) - 3, static_cast<int>(std::floor(v0)) - 3,
+                       static_cast<int>(u1 - u0) + 8, static_cast<int>(v1 - v0) + 8);
+    Integrate(rays_, polygon_from_camera_, [&](const Eigen::Vector3d& o, const Eigen::Vector3d& d) {
+      return Shade(o, d, robots);
+    }, options_.supersample, roi, &radiance);
+  }
+  return Finish(radiance, options_, frame_index);
+}
+
+cv::Mat RenderBoardView(const RayMap& rays, const geometry::Isometry3& camera_from_board,
+                        const BoardSpec& board, const RenderOptions& options, uint64_t frame_index) {
+  const geometry::Isometry3 board_from_camera = camera_from_board.inverse();
+  cv::Mat texture;
+  double tex_scale = 0;  // texture pixels per metre
+  double width = 0, height = 0;
+  if (board.kind == BoardSpec::Kind::kCharuco) {
+    const auto dict = cv::aruco::getPredefinedDictionary(board.dictionary);
+    const auto charuco = cv::aruco::CharucoBoard::create(board.cols, board.rows, static_cast<float>(board.square),
+                                                         static_cast<float>(board.marker), dict);
+    width = board.cols * board.square;
+    height = board.rows * board.square;
+    tex_scale = 20000;  // 0.05 mm per texture pixel
+    charuco->draw(cv::Size(static_cast<int>(width * tex_scale), static_cast<int>(height * tex_scale)), texture, 0, 1);
+  }
+  const double white = options.white, black = options.black, sq = board.square;
+  const Shader shade = [&](const Eigen::Vector3d& o, const Eigen::Vector3d& d) -> double {
+    if (std::abs(d.z()) < 1e-12) return 90;
+    const double t = -o.z() / d.z();
+    if (t <= 0) return 90;
+    const double bx = o.x() + t * d.x(), by = o.y() + t * d.y();
+    if (board.kind == BoardSpec::Kind::kChessboard) {
+      // Inner corner (i, j) at (i * sq, j * sq); squares span -sq .. cols * sq.
+      const double margin = 0.6 * sq;
+      if (bx < -sq - margin || by < -sq - margin || bx > board.cols * sq + margin || by > board.rows * sq + margin) {
+        return 90 + 10 * std::sin(40 * bx);
+      }
+      if (bx < -sq || by < -sq || bx > board.cols * sq || by > board.rows * sq) return white;
+      const int i = static_cast<int>(std::floor(bx / sq)), j = static_cast<int>(std::floor(by / sq));
+      return ((i + j) & 1) ? white : black;
+    }
+    // ChArUco: OpenCV draws the board with its y axis up, image rows down.
+    const double margin = 0.5 * sq;
+    if (bx < -margin || by < -margin || bx > width + margin || by > height + margin) return 90 + 10 * std::sin(40 * bx);
+    const int px = static_cast<int>(std::floor(bx * tex_scale));
+    const int py = static_cast<int>(std::floor((height - by) * tex_scale));
+    if (px < 0 || py < 0 || px >= texture.cols || py >= texture.rows) return white;
+    return texture.at<uint8_t>(py, px) < 128 ? black : white;
+  };
+  cv::Mat radiance;
+  Integrate(rays, board_from_camera, shade, options.supersample, {}, &radiance);
+  return Finish(radiance, options, frame_index);
+}
+
+}  // namespace birdseye::sim

@@ -1,0 +1,222 @@
+#include "sim/scene.h"
+
+#include <cmath>
+#include <fstream>
+#include <random>
+
+#include <Eigen/Geometry>
+#include <yaml-cpp/yaml.h>
+
+#include "core/util/error.h"
+
+namespace birdseye::sim {
+
+bool ZoneSceneOptions::Check(std::string* why) const {
+  auto fail = [&](const std::string& s) {
+    if (why) *why = s;
+    return false;
+  };
+  if (width < 64 || height < 64) return fail("image size must be at least 64x64");
+  if (!(hfov_deg > 10 && hfov_deg < 170)) return fail("hfov_deg must be within 10..170");
+  if (model == geometry::LensModel::kPinhole && hfov_deg > 120) return fail("pinhole hfov_deg must be below 120");
+  if (!(camera_height > 0.5)) return fail("camera_height must exceed 0.5 m");
+  if (robots < 0 || robots > 20) return fail("robots must be within 0..20");
+  if (!(fps > 0) || !(max_speed >= 0)) return fail("fps must be positive, max_speed non-negative");
+  if (!render.Check()) return fail("render options out of range");
+  return true;
+}
+
+ZoneScene MakeZoneScene(const ZoneSceneOptions& o) {
+  ZoneScene s;
+  s.options = o;
+  auto& c = s.camera;
+  c.model = o.model;
+  c.width = o.width;
+  c.height = o.height;
+  const double half = o.hfov_deg * M_PI / 360;
+  if (o.model == geometry::LensModel::kFisheye) {
+    c.fx = c.fy = (o.width / 2.0) / half;  // equidistant: r = f * theta
+    c.distortion = {0.021, -0.0048, 0.0011, -0.0002};
+  } else {
+    c.fx = c.fy = (o.width / 2.0) / std::tan(half);
+    c.distortion = {-0.11, 0.028, 0.0004, -0.0003, -0.002};
+  }
+  c.fx *= 1.0015;  // slightly non-square pixels and an off-centre principal point, as real lenses
+  c.cx = o.width / 2.0 - 0.5 + 3.7;
+  c.cy = o.height / 2.0 - 0.5 - 2.9;
+
+  // Ground footprint of the view at nadir, used to place tags and lanes.
+  const double view_w = 2 * o.camera_height * std::tan(std::min(half, 0.9));
+  const double view_h = view_w * o.height / o.width;
+  const double margin = 0.3;
+  s.layout.width = view_w + 2 * margin;
+  s.layout.length = view_h + 2 * margin;
+  const Eigen::Vector3d centre(s.layout.width / 2, s.layout.length / 2, o.camera_height);
+
+  std::mt19937 rng(o.seed);
+  std::uniform_real_distribution<double> jitter(-1, 1);
+  const double tilt = o.tilt_deg * M_PI / 180;
+  // Nadir: camera x = polygon x, camera y = -polygon y, camera z = -polygon z.
+  Eigen::Matrix3d nadir;
+  nadir << 1, 0, 0, 0, -1, 0, 0, 0, -1;
+  const Eigen::Matrix3d tilt_r = (Eigen::AngleAxisd(tilt, Eigen::Vector3d(std::cos(0.7), std::sin(0.7), 0)) *
+                                  Eigen::AngleAxisd(0.02 * jitter(rng), Eigen::Vector3d::UnitZ()))
+                                     .toRotationMatrix();
+  s.polygon_from_camera = geometry::Isometry3::Identity();
+  s.polygon_from_camera.linear() = tilt_r * nadir;
+  s.polygon_from_camera.translation() = centre + Eigen::Vector3d(0.03 * jitter(rng), 0.03 * jitter(rng), 0);
+
+  // Floor tags on a 4 x 3 grid over the view, a little turned.
+  int id = 0;
+  for (int j = 0; j < 3; ++j) {
+    for (int i = 0; i < 4; ++i) {
+      field::FloorTag t;
+      t.id = id++;
+      t.size = o.floor_tag_size;
+      t.x = margin + (0.1 + 0.8 * i / 3.0) * view_w - t.size / 2;
+      t.y = margin + (0.16 + 0.68 * j / 2.0) * view_h - t.size / 2;
+      t.yaw = 0.15 * jitter(rng);
+      s.layout.floor_tags.push_back(t);
+    }
+  }
+  for (int r = 0; r < o.robots; ++r) {
+    field::Robot robot;
+    robot.name = "r" + std::to_string(r + 1);
+    robot.tag = 100 + r;
+    robot.size = o.robot_tag_size;
+    robot.height = o.robots > 1 ? 0.08 + 0.12 * r / (o.robots - 1) : 0.12;
+    robot.radius = 0.09;
+    s.layout.robots.push_back(robot);
+  }
+  return s;
+}
+
+std::vector<RobotState> RobotsAt(const ZoneScene& scene, double t) {
+  // Robot k drives an ellipse around the view centre; lanes are nested, speeds differ.
+  std::vector<RobotState> out;
+  const double cx = scene.layout.width / 2, cy = scene.layout.length / 2;
+  const double span_x = scene.layout.width / 2 - 0.55, span_y = scene.layout.length / 2 - 0.5;
+  const int n = static_cast<int>(scene.layout.robots.size());
+  for (int k = 0; k < n; ++k) {
+    const double f = n > 1 ? static_cast<double>(k) / (n - 1) : 0.5;
+    const double a = span_x * (1.0 - 0.45 * f), b = span_y * (1.0 - 0.45 * f);
+    const double perimeter = M_PI * (3 * (a + b) - std::sqrt((3 * a + b) * (a + 3 * b)));
+    const double speed = scene.options.max_speed * (1.0 - 0.4 * f);
+    const double dir = (k % 2) ? -1.0 : 1.0;
+    const double phase = dir * 2 * M_PI * speed * t / perimeter + 2.1 * k;
+    RobotState s;
+    s.name = scene.layout.robots[k].name;
+    s.x = cx + a * std::cos(phase);
+    s.y = cy + b * std::sin(phase);
+    s.yaw = std::atan2(dir * b * std::cos(phase), -dir * a * std::sin(phase));
+    out.push_back(s);
+  }
+  return out;
+}
+
+std::vector<geometry::Isometry3> BoardPoses(const geometry::CameraModel& camera, const BoardSpec& board,
+                                            int n, uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u01(0, 1);
+  std::vector<Eigen::Vector3d> outline;
+  double bw, bh;
+  if (board.kind == BoardSpec::Kind::kChessboard) {
+    bw = (board.cols + 1) * board.square;
+    bh = (board.rows + 1) * board.square;
+    for (double x : {-board.square * 1.6, (board.cols + 0.6) * board.square}) {
+      for (double y : {-board.square * 1.6, (board.rows + 0.6) * board.square}) outline.emplace_back(x, y, 0);
+    }
+  } else {
+    bw = board.cols * board.square;
+    bh = board.rows * board.square;
+    for (double x : {-0.5 * board.square, bw + 0.5 * board.square}) {
+      for (double y : {-0.5 * board.square, bh + 0.5 * board.square}) outline.emplace_back(x, y, 0);
+    }
+  }
+  const Eigen::Vector3d board_centre(board.kind == BoardSpec::Kind::kChessboard ? (board.cols - 1) * board.square / 2 : bw / 2,
+                                     board.kind == BoardSpec::Kind::kChessboard ? (board.rows - 1) * board.square / 2 : bh / 2, 0);
+  std::vector<geometry::Isometry3> poses;
+  const double diag = std::hypot(bw, bh);
+  for (int attempt = 0; attempt < 200000 && static_cast<int>(poses.size()) < n; ++attempt) {
+    const int k = static_cast<int>(poses.size());
+    // Spread targets over a 4 x 3 grid of image cells, then jitter inside the cell.
+    const double gu = ((k % 4) + u01(rng)) / 4.0, gv = (((k / 4) % 3) + u01(rng)) / 3.0;
+    const Eigen::Vector2d px(gu * camera.width, gv * camera.height);
+    const auto ray = camera.Undistort(px);
+    if (!ray) continue;
+    // Board fills roughly a third to a half of the image width.
+    const double fill = 0.3 + 0.25 * u01(rng);
+    const double depth = diag * camera.fx / (fill * camera.width) * (0.8 + 0.2 * u01(rng));
+    const Eigen::Vector3d axis(u01(rng) - 0.5, u01(rng) - 0.5, 0);
+    const double tilt = (10 + 30 * u01(rng)) * M_PI / 180;
+    const Eigen::Matrix3d r = (Eigen::AngleAxisd(tilt, axis.normalized()) *
+                               Eigen::AngleAxisd(2 * M_PI * u01(rng), Eigen::Vector3d::UnitZ()))
+                                  .toRotationMatrix();
+    geometry::Isometry3 t = geometry::Isometry3::Identity();
+    t.linear() = r;
+    t.translation() = Eigen::Vector3d(ray->x(), ray->y(), 1) * depth - r * board_centre;
+    bool inside = true;
+    for (const auto& p : outline) {
+      const Eigen::Vector3d pc = t * p;
+      const auto q = camera.Project(pc);
+      if (!q || pc.z() < 0.2 || q->x() < 8 || q->y() < 8 || q->x() > camera.width - 9 || q->y() > camera.height - 9) {
+        inside = false;
+        break;
+      }
+    }
+    if (inside) poses.push_back(t);
+  }
+  return poses;
+}
+
+void SaveSceneOptions(const std::string& path, const ZoneSceneOptions& o) {
+  YAML::Emitter out;
+  out << YAML::Precision(17) << YAML::BeginMap;
+  out << YAML::Key << "width" << YAML::Value << o.width << YAML::Key << "height" << YAML::Value << o.height;
+  out << YAML::Key << "model" << YAML::Value << geometry::ToString(o.model);
+  out << YAML::Key << "hfov_deg" << YAML::Value << o.hfov_deg;
+  out << YAML::Key << "camera_height" << YAML::Value << o.camera_height;
+  out << YAML::Key << "tilt_deg" << YAML::Value << o.tilt_deg;
+  out << YAML::Key << "floor_tag_size" << YAML::Value << o.floor_tag_size;
+  out << YAML::Key << "robot_tag_size" << YAML::Value << o.robot_tag_size;
+  out << YAML::Key << "robots" << YAML::Value << o.robots;
+  out << YAML::Key << "max_speed" << YAML::Value << o.max_speed;
+  out << YAML::Key << "fps" << YAML::Value << o.fps;
+  out << YAML::Key << "seed" << YAML::Value << o.seed;
+  out << YAML::Key << "supersample" << YAML::Value << o.render.supersample;
+  out << YAML::Key << "blur_sigma_px" << YAML::Value << o.render.blur_sigma_px;
+  out << YAML::Key << "noise_sigma" << YAML::Value << o.render.noise_sigma;
+  out << YAML::EndMap;
+  std::ofstream file(path);
+  if (!file) throw util::ConfigError(path, "", "cannot open for writing");
+  file << "# birdseye simulated zone scene (birdseye-sim zone)\n" << out.c_str() << "\n";
+}
+
+ZoneSceneOptions LoadSceneOptions(const std::string& path) {
+  const YAML::Node n = util::LoadYamlFile(path);
+  ZoneSceneOptions o;
+  using util::Optional;
+  o.width = Optional<int>(n, "width", o.width, path, "");
+  o.height = Optional<int>(n, "height", o.height, path, "");
+  const std::string model = Optional<std::string>(n, "model", "pinhole", path, "");
+  const auto m = geometry::ParseLensModel(model);
+  if (!m) throw util::ConfigError(path, "model", "unknown lens model '" + model + "', expected pinhole or fisheye");
+  o.model = *m;
+  o.hfov_deg = Optional<double>(n, "hfov_deg", o.hfov_deg, path, "");
+  o.camera_height = Optional<double>(n, "camera_height", o.camera_height, path, "");
+  o.tilt_deg = Optional<double>(n, "tilt_deg", o.tilt_deg, path, "");
+  o.floor_tag_size = Optional<double>(n, "floor_tag_size", o.floor_tag_size, path, "");
+  o.robot_tag_size = Optional<double>(n, "robot_tag_size", o.robot_tag_size, path, "");
+  o.robots = Optional<int>(n, "robots", o.robots, path, "");
+  o.max_speed = Optional<double>(n, "max_speed", o.max_speed, path, "");
+  o.fps = Optional<double>(n, "fps", o.fps, path, "");
+  o.seed = Optional<uint32_t>(n, "seed", o.seed, path, "");
+  o.render.supersample = Optional<int>(n, "supersample", o.render.supersample, path, "");
+  o.render.blur_sigma_px = Optional<double>(n, "blur_sigma_px", o.render.blur_sigma_px, path, "");
+  o.render.noise_sigma = Optional<double>(n, "noise_sigma", o.render.noise_sigma, path, "");
+  std::string why;
+  if (!o.Check(&why)) throw util::ConfigError(path, "", why);
+  return o;
+}
+
+}  // namespace birdseye::sim

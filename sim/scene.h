@@ -1,0 +1,54 @@
+#pragma once
+// Standard simulated scenes: one zone's camera over a floor with surveyed tags, robots driving
+// closed lanes, and calibration board poses. Everything derives from ZoneSceneOptions and its
+// seed, so a scene file of options reproduces the same world in any process.
+#include <string>
+#include <vector>
+
+#include "core/field/field_layout.h"
+#include "core/geometry/camera_model.h"
+#include "core/geometry/pose.h"
+#include "sim/renderer.h"
+
+namespace birdseye::sim {
+
+struct ZoneSceneOptions {
+  int width = 1280;          // image size, px
+  int height = 720;
+  geometry::LensModel model = geometry::LensModel::kPinhole;
+  double hfov_deg = 70;      // horizontal field of view, degrees (fisheye default 120 via tools)
+  double camera_height = 2.2;  // camera centre above the floor, m
+  double tilt_deg = 4;       // camera tilt away from nadir, degrees
+  double floor_tag_size = 0.12;  // m
+  double robot_tag_size = 0.10;  // m
+  int robots = 3;            // robots r1..rN; heights spread over 0.08..0.20 m
+  double max_speed = 1.0;    // fastest robot's speed, m/s
+  double fps = 30;           // frame rate of trajectories, Hz
+  uint32_t seed = 1;         // camera mounting jitter, noise
+  RenderOptions render;      // supersampling, blur, noise of frames
+
+  bool Check(std::string* why) const;
+};
+
+struct ZoneScene {
+  ZoneSceneOptions options;
+  geometry::CameraModel camera;                // the true camera
+  geometry::Isometry3 polygon_from_camera;     // the true mounting
+  field::FieldLayout layout;                   // floor tags and robots
+};
+
+ZoneScene MakeZoneScene(const ZoneSceneOptions& options);
+
+// Poses of every robot at time t (seconds from the start).
+std::vector<RobotState> RobotsAt(const ZoneScene& scene, double t);
+
+// n board poses (camera_from_board) whose board is wholly in view with a margin, spread over the
+// image and tilted up to 40 degrees, reproducible from seed.
+std::vector<geometry::Isometry3> BoardPoses(const geometry::CameraModel& camera, const BoardSpec& board,
+                                            int n, uint32_t seed);
+
+// Scene option files (YAML) written by `birdseye-sim zone` and read by the node's sim: source.
+void SaveSceneOptions(const std::string& path, const ZoneSceneOptions& options);
+ZoneSceneOptions LoadSceneOptions(const std::string& path);
+
+}  // namespace birdseye::sim

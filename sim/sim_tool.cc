@@ -1,0 +1,1 @@
+namespace birdseye::sim { int RunSimTool(int, char**) { return 0; } }

@@ -1,0 +1,5 @@
+#pragma once
+namespace birdseye::sim {
+// The birdseye-sim command line (subcommands zone, score). Returns the process exit status.
+int RunSimTool(int argc, char** argv);
+}  // namespace birdseye::sim

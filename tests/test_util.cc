@@ -1,0 +1,74 @@
+#include "tests/test_util.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+
+namespace birdseye::testing_util {
+
+vision::Zone TrueZone(const sim::ZoneScene& scene) {
+  vision::Zone z;
+  z.name = "true";
+  z.camera = scene.camera;
+  z.polygon_from_camera = scene.polygon_from_camera;
+  return z;
+}
+
+ErrorStats MeasureScene(const sim::ZoneScene& scene, const vision::Zone& zone,
+                        const pipeline::ZonePipelineOptions& options, int frames) {
+  const sim::ZoneRenderer renderer(scene.camera, scene.polygon_from_camera, scene.layout, scene.options.render);
+  pipeline::ZonePipeline pipe(zone, scene.layout, options);
+  const geometry::Isometry3 camera_from_polygon = scene.polygon_from_camera.inverse();
+  std::vector<double> errors;
+  double yaw_sum = 0;
+  ErrorStats stats;
+  for (int f = 0; f < frames; ++f) {
+    const double t = f / scene.options.fps;
+    const auto robots = sim::RobotsAt(scene, t);
+    pipeline::Frame frame;
+    frame.gray = renderer.Render(robots, f);
+    frame.seq = f;
+    const auto result = pipe.Feed(frame);
+    for (const auto& truth : robots) {
+      const field::Robot* robot = nullptr;
+      for (const auto& r : scene.layout.robots) {
+        if (r.name == truth.name) robot = &r;
+      }
+      // In view when every corner of the tag projects inside the image with a 2 px margin.
+      bool in_view = true;
+      const double c = std::cos(truth.yaw), s = std::sin(truth.yaw);
+      for (const auto& corner : field::TagCornersInTag(robot->size)) {
+        const Eigen::Vector3d p(truth.x + c * corner.x() - s * corner.y(), truth.y + s * corner.x() + c * corner.y(), robot->height);
+        const auto px = scene.camera.Project(camera_from_polygon * p);
+        if (!px || px->x() < 2 || px->y() < 2 || px->x() > scene.camera.width - 3 || px->y() > scene.camera.height - 3) in_view = false;
+      }
+      if (!in_view) continue;
+      ++stats.truth;
+      for (const auto& d : result.robots) {
+        if (d.robot != truth.name) continue;
+        ++stats.detected;
+        errors.push_back(1000 * std::hypot(d.pose.x - truth.x, d.pose.y - truth.y));
+        yaw_sum += std::abs(geometry::WrapAngle(d.pose.yaw - truth.yaw)) * 180 / M_PI;
+      }
+    }
+  }
+  if (!errors.empty()) {
+    std::sort(errors.begin(), errors.end());
+    double sum = 0;
+    for (double e : errors) sum += e;
+    stats.mean_mm = sum / errors.size();
+    stats.p95_mm = errors[static_cast<size_t>(0.95 * (errors.size() - 1))];
+    stats.max_mm = errors.back();
+    stats.mean_yaw_deg = yaw_sum / errors.size();
+  }
+  return stats;
+}
+
+std::string RealDataDir() {
+  for (const char* p : {"../shared/data/real", "../../shared/data/real"}) {
+    if (std::filesystem::is_directory(p)) return std::filesystem::canonical(p).string();
+  }
+  return "";
+}
+
+}  // namespace birdseye::testing_util
