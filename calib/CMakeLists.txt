@@ -1,1 +1,6 @@
-
+birdseye_add_library(birdseye_calib
+  SOURCES intrinsics.cc zone_calib.cc
+  DEPS birdseye_vision opencv_aruco opencv_calib3d opencv_imgproc opencv_imgcodecs)
+add_executable(birdseye-calib main.cc)
+target_link_libraries(birdseye-calib PRIVATE birdseye_calib CLI11::CLI11)
+birdseye_add_test(calib/intrinsics_test SOURCES intrinsics_test.cc DEPS birdseye_calib birdseye_sim)

@@ -114,6 +114,25 @@ std::vector<RobotState> RobotsAt(const ZoneScene& scene, double t) {
   return out;
 }
 
+bool TagInView(const ZoneScene& scene, const RobotState& state) {
+  const field::Robot* robot = nullptr;
+  for (const auto& r : scene.layout.robots) {
+    if (r.name == state.name) robot = &r;
+  }
+  if (!robot) return false;
+  const geometry::Isometry3 camera_from_polygon = scene.polygon_from_camera.inverse();
+  const double c = std::cos(state.yaw), s = std::sin(state.yaw);
+  for (const auto& corner : field::TagCornersInTag(robot->size)) {
+    const Eigen::Vector3d p(state.x + c * corner.x() - s * corner.y(), state.y + s * corner.x() + c * corner.y(),
+                            robot->height);
+    const auto px = scene.camera.Project(camera_from_polygon * p);
+    if (!px || px->x() < 2 || px->y() < 2 || px->x() > scene.camera.width - 3 || px->y() > scene.camera.height - 3) {
+      return false;
+    }
+  }
+  return true;
+}
+
 std::vector<geometry::Isometry3> BoardPoses(const geometry::CameraModel& camera, const BoardSpec& board,
                                             int n, uint32_t seed) {
   std::mt19937 rng(seed);
@@ -149,9 +168,12 @@ std::vector<geometry::Isometry3> BoardPoses(const geometry::CameraModel& camera,
     const double depth = diag * camera.fx / (fill * camera.width) * (0.8 + 0.2 * u01(rng));
     const Eigen::Vector3d axis(u01(rng) - 0.5, u01(rng) - 0.5, 0);
     const double tilt = (10 + 30 * u01(rng)) * M_PI / 180;
-    const Eigen::Matrix3d r = (Eigen::AngleAxisd(tilt, axis.normalized()) *
-                               Eigen::AngleAxisd(2 * M_PI * u01(rng), Eigen::Vector3d::UnitZ()))
-                                  .toRotationMatrix();
+    Eigen::Matrix3d r = (Eigen::AngleAxisd(tilt, axis.normalized()) *
+                         Eigen::AngleAxisd(2 * M_PI * u01(rng), Eigen::Vector3d::UnitZ()))
+                            .toRotationMatrix();
+    // OpenCV's ChArUco frame has y up on the printed board and z out of it: turn the board to
+    // face the camera, or its markers would be seen mirrored.
+    if (board.kind == BoardSpec::Kind::kCharuco) r = r * Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
     geometry::Isometry3 t = geometry::Isometry3::Identity();
     t.linear() = r;
     t.translation() = Eigen::Vector3d(ray->x(), ray->y(), 1) * depth - r * board_centre;

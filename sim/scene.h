@@ -42,6 +42,9 @@ ZoneScene MakeZoneScene(const ZoneSceneOptions& options);
 // Poses of every robot at time t (seconds from the start).
 std::vector<RobotState> RobotsAt(const ZoneScene& scene, double t);
 
+// True when every corner of the robot's tag projects inside the image with a 2 px margin.
+bool TagInView(const ZoneScene& scene, const RobotState& state);
+
 // n board poses (camera_from_board) whose board is wholly in view with a margin, spread over the
 // image and tilted up to 40 degrees, reproducible from seed.
 std::vector<geometry::Isometry3> BoardPoses(const geometry::CameraModel& camera, const BoardSpec& board,

@@ -1,1 +1,233 @@
-namespace birdseye::sim { int RunSimTool(int, char**) { return 0; } }
+#include "sim/sim_tool.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "core/geometry/camera_io.h"
+#include "core/util/error.h"
+#include "core/util/logging.h"
+#include "core/vision/zone.h"
+#include "sim/scene.h"
+
+namespace birdseye::sim {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+struct ZoneArgs {
+  std::string out;
+  ZoneSceneOptions scene;
+  std::string model = "pinhole";
+  int frames = 60;
+  int views = 20;
+  std::string board = "chessboard";
+  int board_cols = 9, board_rows = 6;
+  double board_square = 0.04;
+};
+
+void WriteImage(const fs::path& path, const cv::Mat& image) {
+  if (!cv::imwrite(path.string(), image)) throw util::ConfigError(path.string(), "", "cannot write image");
+}
+
+int RunZone(ZoneArgs a) {
+  const auto model = geometry::ParseLensModel(a.model);
+  if (!model) throw util::ConfigError("--model", "", "unknown lens model '" + a.model + "', expected pinhole or fisheye");
+  a.scene.model = *model;
+  std::string why;
+  if (!a.scene.Check(&why)) throw util::ConfigError("birdseye-sim zone", "", why);
+  const fs::path out(a.out);
+  fs::create_directories(out / "truth");
+  fs::create_directories(out / "calib");
+  fs::create_directories(out / "frames");
+  const ZoneScene scene = MakeZoneScene(a.scene);
+  SaveSceneOptions((out / "scene.yaml").string(), a.scene);
+  field::SaveFieldLayout((out / "field.yaml").string(), scene.layout);
+  geometry::SaveCamera((out / "truth" / "camera.yaml").string(), scene.camera, geometry::CameraFileFormat::kOpenCv);
+  vision::Zone truth_zone;
+  truth_zone.name = "truth";
+  truth_zone.camera = scene.camera;
+  truth_zone.polygon_from_camera = scene.polygon_from_camera;
+  vision::SaveZone((out / "truth" / "zone.yaml").string(), truth_zone);
+
+  BoardSpec board;
+  board.kind = a.board == "charuco" ? BoardSpec::Kind::kCharuco : BoardSpec::Kind::kChessboard;
+  if (a.board != "charuco" && a.board != "chessboard") {
+    throw util::ConfigError("--board", "", "expected chessboard or charuco, got '" + a.board + "'");
+  }
+  board.cols = a.board_cols;
+  board.rows = a.board_rows;
+  board.square = a.board_square;
+  board.marker = a.board_square * 0.5;
+  const RayMap rays(scene.camera);
+  const auto poses = BoardPoses(scene.camera, board, a.views, a.scene.seed + 17);
+  for (size_t i = 0; i < poses.size(); ++i) {
+    char name[64];
+    std::snprintf(name, sizeof(name), "board_%03zu.png", i);
+    WriteImage(out / "calib" / name, RenderBoardView(rays, poses[i], board, a.scene.render, 1000 + i));
+    std::printf("\rcalibration views %zu/%zu", i + 1, poses.size());
+    std::fflush(stdout);
+  }
+  std::printf("\n");
+  const ZoneRenderer renderer(scene.camera, scene.polygon_from_camera, scene.layout, a.scene.render);
+  WriteImage(out / "floor.png", renderer.Render({}, 999));
+  std::ofstream truth(out / "truth" / "robots.jsonl");
+  for (int f = 0; f < a.frames; ++f) {
+    const double t = f / a.scene.fps;
+    const auto robots = RobotsAt(scene, t);
+    char name[64];
+    std::snprintf(name, sizeof(name), "frame_%05d.png", f);
+    WriteImage(out / "frames" / name, renderer.Render(robots, f));
+    json line{{"frame", f}, {"source", name}, {"t", t}, {"robots", json::array()}};
+    for (const auto& r : robots) {
+      line["robots"].push_back({{"robot", r.name}, {"x", r.x}, {"y", r.y}, {"yaw", r.yaw}, {"in_view", TagInView(scene, r)}});
+    }
+    truth << line.dump() << "\n";
+    std::printf("\rframes %d/%d", f + 1, a.frames);
+    std::fflush(stdout);
+  }
+  std::printf("\nwrote %s: scene.yaml field.yaml floor.png calib/ (%zu views) frames/ (%d) truth/\n", out.c_str(),
+              poses.size(), a.frames);
+  return 0;
+}
+
+// Reads a JSON-lines file; throws ConfigError naming the line that does not parse.
+std::vector<json> ReadJsonLines(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw util::ConfigError(path, "", "file not found or unreadable");
+  std::vector<json> lines;
+  std::string text;
+  int n = 0;
+  while (std::getline(in, text)) {
+    ++n;
+    if (text.empty()) continue;
+    try {
+      lines.push_back(json::parse(text));
+    } catch (const json::exception& e) {
+      throw util::ConfigError(path, "line " + std::to_string(n), std::string("not valid JSON: ") + e.what());
+    }
+  }
+  return lines;
+}
+
+int RunScore(const std::string& truth_path, const std::string& detections_path, const std::string& json_out) {
+  const auto truth = ReadJsonLines(truth_path);
+  const auto detections = ReadJsonLines(detections_path);
+  std::map<std::string, json> by_source;
+  for (const auto& d : detections) by_source[d.value("source", "")] = d;
+  struct PerRobot {
+    int in_view = 0, detected = 0;
+    std::vector<double> errors_mm;
+    double yaw_sum_deg = 0;
+  };
+  std::map<std::string, PerRobot> robots;
+  for (const auto& t : truth) {
+    const auto it = by_source.find(t.value("source", ""));
+    for (const auto& r : t["robots"]) {
+      if (!r.value("in_view", false)) continue;
+      auto& pr = robots[r["robot"].get<std::string>()];
+      ++pr.in_view;
+      if (it == by_source.end()) continue;
+      for (const auto& d : it->second["detections"]) {
+        if (d.value("robot", "") != r["robot"].get<std::string>()) continue;
+        ++pr.detected;
+        pr.errors_mm.push_back(1000 * std::hypot(d["x"].get<double>() - r["x"].get<double>(),
+                                                 d["y"].get<double>() - r["y"].get<double>()));
+        pr.yaw_sum_deg += std::abs(geometry::WrapAngle(d["yaw"].get<double>() - r["yaw"].get<double>())) * 180 / M_PI;
+        break;
+      }
+    }
+  }
+  json summary{{"robots", json::object()}};
+  std::printf("%-8s %8s %8s %10s %10s %10s %10s\n", "robot", "in_view", "found", "mean_mm", "p95_mm", "max_mm", "yaw_deg");
+  std::vector<double> all;
+  int in_view = 0, detected = 0;
+  for (auto& [name, pr] : robots) {
+    std::sort(pr.errors_mm.begin(), pr.errors_mm.end());
+    double mean = 0;
+    for (double e : pr.errors_mm) mean += e / pr.errors_mm.size();
+    const double p95 = pr.errors_mm.empty() ? 0 : pr.errors_mm[static_cast<size_t>(0.95 * (pr.errors_mm.size() - 1))];
+    const double mx = pr.errors_mm.empty() ? 0 : pr.errors_mm.back();
+    const double yaw = pr.errors_mm.empty() ? 0 : pr.yaw_sum_deg / pr.errors_mm.size();
+    std::printf("%-8s %8d %8d %10.4f %10.4f %10.4f %10.4f\n", name.c_str(), pr.in_view, pr.detected, mean, p95, mx, yaw);
+    summary["robots"][name] = {{"in_view", pr.in_view}, {"detected", pr.detected}, {"mean_mm", mean}, {"p95_mm", p95},
+                               {"max_mm", mx}, {"mean_yaw_deg", yaw}};
+    all.insert(all.end(), pr.errors_mm.begin(), pr.errors_mm.end());
+    in_view += pr.in_view;
+    detected += pr.detected;
+  }
+  std::sort(all.begin(), all.end());
+  double mean = 0;
+  for (double e : all) mean += e / all.size();
+  const double p95 = all.empty() ? 0 : all[static_cast<size_t>(0.95 * (all.size() - 1))];
+  std::printf("all: %d of %d robot poses in view detected (%.1f %%), mean error %.4f mm, p95 %.4f mm\n", detected,
+              in_view, in_view ? 100.0 * detected / in_view : 0.0, mean, p95);
+  summary["all"] = {{"in_view", in_view}, {"detected", detected}, {"mean_mm", mean}, {"p95_mm", p95}};
+  if (!json_out.empty()) std::ofstream(json_out) << summary.dump(2) << "\n";
+  return 0;
+}
+
+}  // namespace
+
+int RunSimTool(int argc, char** argv) {
+  CLI::App app{"birdseye-sim: exact simulated zones (camera, floor tags, robots, calibration boards)"};
+  app.require_subcommand(1);
+  std::string log_level = "info";
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off");
+
+  ZoneArgs z;
+  auto* zone = app.add_subcommand("zone", "render one zone: calibration views, a floor view, robot frames and truth");
+  zone->add_option("--out", z.out, "output folder")->required();
+  zone->add_option("--width", z.scene.width, "image width, px")->capture_default_str();
+  zone->add_option("--height", z.scene.height, "image height, px")->capture_default_str();
+  zone->add_option("--model", z.model, "lens model: pinhole or fisheye")->capture_default_str();
+  zone->add_option("--hfov", z.scene.hfov_deg, "horizontal field of view, degrees")->capture_default_str();
+  zone->add_option("--camera-height", z.scene.camera_height, "camera above the floor, m")->capture_default_str();
+  zone->add_option("--tilt", z.scene.tilt_deg, "camera tilt from nadir, degrees")->capture_default_str();
+  zone->add_option("--robots", z.scene.robots, "robots r1..rN (heights 0.08..0.20 m)")->capture_default_str();
+  zone->add_option("--robot-tag", z.scene.robot_tag_size, "robot tag size, m")->capture_default_str();
+  zone->add_option("--floor-tag", z.scene.floor_tag_size, "floor tag size, m")->capture_default_str();
+  zone->add_option("--max-speed", z.scene.max_speed, "fastest robot, m/s")->capture_default_str();
+  zone->add_option("--fps", z.scene.fps, "frame rate, Hz")->capture_default_str();
+  zone->add_option("--frames", z.frames, "robot frames to render")->capture_default_str();
+  zone->add_option("--views", z.views, "calibration board views")->capture_default_str();
+  zone->add_option("--board", z.board, "chessboard or charuco")->capture_default_str();
+  zone->add_option("--board-cols", z.board_cols, "chessboard inner corners (charuco: squares) across")->capture_default_str();
+  zone->add_option("--board-rows", z.board_rows, "chessboard inner corners (charuco: squares) down")->capture_default_str();
+  zone->add_option("--board-square", z.board_square, "board square, m")->capture_default_str();
+  zone->add_option("--seed", z.scene.seed, "mounting jitter and noise seed")->capture_default_str();
+  zone->add_option("--noise", z.scene.render.noise_sigma, "Gaussian noise, grey levels")->capture_default_str();
+  zone->add_option("--blur", z.scene.render.blur_sigma_px, "Gaussian blur, px")->capture_default_str();
+  zone->add_option("--supersample", z.scene.render.supersample, "samples per pixel per axis")->capture_default_str();
+
+  std::string truth, detections, json_out;
+  auto* score = app.add_subcommand("score", "compare birdseye-node JSON lines with a simulated zone's truth");
+  score->add_option("--truth", truth, "truth/robots.jsonl from birdseye-sim zone")->required();
+  score->add_option("--detections", detections, "birdseye-node --output jsonl file")->required();
+  score->add_option("--json", json_out, "also write the figures as JSON here");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  try {
+    util::InitLogging(log_level);
+    if (*zone) return RunZone(z);
+    return RunScore(truth, detections, json_out);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "birdseye-sim: error: %s\n", e.what());
+    return 2;
+  }
+}
+
+}  // namespace birdseye::sim

@@ -18,7 +18,6 @@ ErrorStats MeasureScene(const sim::ZoneScene& scene, const vision::Zone& zone,
                         const pipeline::ZonePipelineOptions& options, int frames) {
   const sim::ZoneRenderer renderer(scene.camera, scene.polygon_from_camera, scene.layout, scene.options.render);
   pipeline::ZonePipeline pipe(zone, scene.layout, options);
-  const geometry::Isometry3 camera_from_polygon = scene.polygon_from_camera.inverse();
   std::vector<double> errors;
   double yaw_sum = 0;
   ErrorStats stats;
@@ -30,19 +29,7 @@ ErrorStats MeasureScene(const sim::ZoneScene& scene, const vision::Zone& zone,
     frame.seq = f;
     const auto result = pipe.Feed(frame);
     for (const auto& truth : robots) {
-      const field::Robot* robot = nullptr;
-      for (const auto& r : scene.layout.robots) {
-        if (r.name == truth.name) robot = &r;
-      }
-      // In view when every corner of the tag projects inside the image with a 2 px margin.
-      bool in_view = true;
-      const double c = std::cos(truth.yaw), s = std::sin(truth.yaw);
-      for (const auto& corner : field::TagCornersInTag(robot->size)) {
-        const Eigen::Vector3d p(truth.x + c * corner.x() - s * corner.y(), truth.y + s * corner.x() + c * corner.y(), robot->height);
-        const auto px = scene.camera.Project(camera_from_polygon * p);
-        if (!px || px->x() < 2 || px->y() < 2 || px->x() > scene.camera.width - 3 || px->y() > scene.camera.height - 3) in_view = false;
-      }
-      if (!in_view) continue;
+      if (!sim::TagInView(scene, truth)) continue;
       ++stats.truth;
       for (const auto& d : result.robots) {
         if (d.robot != truth.name) continue;

@@ -1,0 +1,48 @@
+// birdseye-node: one zone's camera to robot poses in polygon coordinates.
+#include <cstdio>
+
+#include <CLI/CLI.hpp>
+
+#include "core/util/logging.h"
+#include "node/node_run.h"
+
+int main(int argc, char** argv) {
+  using namespace birdseye;
+  node::NodeOptions o;
+  std::string log_level = "info", mapping = "ray";
+  auto& det = o.pipeline.detector;
+  CLI::App app{"birdseye-node: detect tags on a zone's frames and map robots into the polygon frame"};
+  app.add_option("--zone", o.zone_path, "zone file (birdseye-calib zone)")->required();
+  app.add_option("--field", o.field_path, "field layout YAML")->required();
+  app.add_option("--source", o.source, "images:DIR | video:PATH | camera:/dev/videoN[?width=&height=&fps=&exposure=] | gst:PIPELINE | sim:SCENE.yaml[?frames=N]")->required();
+  app.add_option("--output", o.output, "jsonl:FILE (jsonl:- for standard output)")->capture_default_str();
+  app.add_option("--max-frames", o.max_frames, "stop after this many frames (-1: all)")->capture_default_str();
+  app.add_option("--mapping", mapping, "ray (tag height aware) or homography (the published floor homography)")->capture_default_str();
+  app.add_option("--decimate", det.decimate, "libapriltag quad_decimate")->capture_default_str();
+  app.add_option("--threads", det.threads, "libapriltag threads")->capture_default_str();
+  app.add_option("--blur", det.blur_sigma, "libapriltag quad_sigma, px")->capture_default_str();
+  app.add_option("--max-hamming", det.max_hamming, "bits corrected and accepted (0..2)")->capture_default_str();
+  app.add_option("--min-margin", det.min_decision_margin, "least decision margin accepted")->capture_default_str();
+  app.add_option("--refine", o.pipeline.refiner.enabled, "refine corners on undistorted edges (true/false)")->capture_default_str();
+  app.add_option("--corner-sigma", o.pipeline.mapper.corner_sigma_px, "corner noise for covariances, px")->capture_default_str();
+  app.add_option("--file-fps", o.source_options.file_fps, "frame rate of images: timestamps, Hz")->capture_default_str();
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off")->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+  try {
+    util::InitLogging(log_level);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "birdseye-node: error: --log-level: %s\n", e.what());
+    return 2;
+  }
+  const auto mode = vision::ParseMappingMode(mapping);
+  if (!mode) {
+    std::fprintf(stderr, "birdseye-node: error: --mapping: expected ray or homography, got '%s'\n", mapping.c_str());
+    return 2;
+  }
+  o.pipeline.mapper.mode = *mode;
+  if (!o.pipeline.Check()) {
+    std::fprintf(stderr, "birdseye-node: error: detector options out of range (decimate >= 1, threads >= 1, max-hamming 0..2)\n");
+    return 2;
+  }
+  return node::Run(o);
+}
