@@ -41,14 +41,16 @@ std::optional<ViewCorners> DetectBoard(const cv::Mat& gray, const BoardOptions& 
   if (board.kind == BoardOptions::Kind::kChessboard) {
     const cv::Size pattern(board.cols, board.rows);
     std::vector<cv::Point2f> corners;
-    bool found = cv::findChessboardCornersSB(gray, pattern, corners,
-                                             cv::CALIB_CB_NORMALIZE_IMAGE | cv::CALIB_CB_EXHAUSTIVE | cv::CALIB_CB_ACCURACY);
-    if (!found) {
-      found = cv::findChessboardCorners(gray, pattern, corners, cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE);
-      if (found) {
-        cv::cornerSubPix(gray, corners, cv::Size(5, 5), cv::Size(-1, -1),
-                         cv::TermCriteria(cv::TermCriteria::EPS | cv::TermCriteria::COUNT, 50, 1e-4));
-      }
+    // The classic detector with sub-pixel refinement first: it reproduces the published
+    // reference calibrations; the sector-based detector is the fallback for hard views.
+    bool found = cv::findChessboardCorners(gray, pattern, corners,
+                                           cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE);
+    if (found) {
+      cv::cornerSubPix(gray, corners, cv::Size(5, 5), cv::Size(-1, -1),
+                       cv::TermCriteria(cv::TermCriteria::EPS | cv::TermCriteria::COUNT, 50, 1e-4));
+    } else {
+      found = cv::findChessboardCornersSB(gray, pattern, corners,
+                                          cv::CALIB_CB_NORMALIZE_IMAGE | cv::CALIB_CB_EXHAUSTIVE | cv::CALIB_CB_ACCURACY);
     }
     if (!found) {
       if (why) *why = "no " + std::to_string(board.cols) + "x" + std::to_string(board.rows) + " chessboard (inner corners) found";

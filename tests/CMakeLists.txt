@@ -1,2 +1,4 @@
 birdseye_add_test(tests/sim_exactness_test SOURCES sim_exactness_test.cc test_util.cc
   DEPS birdseye_sim birdseye_pipeline)
+birdseye_add_test(tests/real_data_test SOURCES real_data_test.cc test_util.cc
+  DEPS birdseye_calib birdseye_sim birdseye_pipeline opencv_imgcodecs nlohmann_json::nlohmann_json)

@@ -117,9 +117,7 @@ std::optional<Registration> RegisterCamera(const geometry::CameraModel& camera,
     return std::nullopt;
   }
   // Hypotheses: IPPE on each tag's own 4 corners (both solutions), in normalized coordinates.
-  std::optional<Isometry3> best;
-  int best_inliers = -1;
-  double best_cost = 1e18;
+  std::vector<Isometry3> hypotheses;
   const cv::Mat eye = cv::Mat::eye(3, 3, CV_64F);
   for (const auto& k : known) {
     // IPPE wants the tag's own frame: express corners relative to the tag plane.
@@ -142,45 +140,63 @@ std::optional<Registration> RegisterCamera(const geometry::CameraModel& camera,
     } catch (const cv::Exception&) {
       continue;
     }
+    Isometry3 plane_in_polygon = Isometry3::Identity();
+    plane_in_polygon.linear() = polygon_from_plane_r;
+    plane_in_polygon.translation() = o;
     for (size_t s = 0; s < rvecs.size(); ++s) {
       const Isometry3 camera_from_plane = geometry::FromRvecTvec(cv::Vec3d(rvecs[s]), cv::Vec3d(tvecs[s]));
-      Isometry3 plane_in_polygon = Isometry3::Identity();
-      plane_in_polygon.linear() = polygon_from_plane_r;
-      plane_in_polygon.translation() = o;
-      const Isometry3 camera_from_polygon = camera_from_plane * plane_in_polygon.inverse();
-      int inliers = 0;
-      double cost = 0;
-      for (const auto& other : known) {
-        const double e = TagRmsPx(camera, other.corners, other.seen->corners, camera_from_polygon);
-        if (e < 4 * options.inlier_px) ++inliers;
-        cost += std::min(e, 4 * options.inlier_px);
-      }
-      if (inliers > best_inliers || (inliers == best_inliers && cost < best_cost)) {
-        best = camera_from_polygon;
-        best_inliers = inliers;
-        best_cost = cost;
-      }
+      hypotheses.push_back(camera_from_plane * plane_in_polygon.inverse());
     }
   }
-  if (!best) {
+  if (hypotheses.empty()) {
     if (why) *why = "no pose hypothesis could be formed from the visible tags";
     return std::nullopt;
   }
-  // Refine on the agreeing tags, then re-select with the tighter threshold and refine again.
-  Isometry3 camera_from_polygon = *best;
-  for (double threshold : {4 * options.inlier_px, options.inlier_px}) {
-    std::vector<Eigen::Vector3d> pts;
-    std::vector<Eigen::Vector2d> px;
+  // Each hypothesis is refined on the tags that agree with it, loosely then tightly; the one
+  // with the most inlier tags, then the lowest residual, wins. Refining every hypothesis (not
+  // only the best-scoring start) resolves the two-fold IPPE ambiguity of small, distant tags.
+  auto inlier_points = [&](const Isometry3& pose, double threshold, std::vector<Eigen::Vector3d>* pts,
+                           std::vector<Eigen::Vector2d>* px) {
+    pts->clear();
+    px->clear();
     for (const auto& k : known) {
-      if (TagRmsPx(camera, k.corners, k.seen->corners, camera_from_polygon) >= threshold) continue;
+      if (TagRmsPx(camera, k.corners, k.seen->corners, pose) >= threshold) continue;
       for (int c = 0; c < 4; ++c) {
-        pts.push_back(k.corners[c]);
-        px.push_back(k.seen->corners.pixels[c]);
+        pts->push_back(k.corners[c]);
+        px->push_back(k.seen->corners.pixels[c]);
       }
     }
-    if (pts.empty()) break;
-    camera_from_polygon = RefinePose(camera, pts, px, camera_from_polygon);
+  };
+  std::optional<Isometry3> best;
+  size_t best_inliers = 0;
+  double best_cost = 1e18;
+  for (const auto& start : hypotheses) {
+   // Gated from the start, and also from a fit to every visible tag (which finds the joint
+   // pose when single-tag starts each explain only their own tag).
+   for (const double first : {4 * options.inlier_px, 1e12}) {
+    Isometry3 pose = start;
+    std::vector<Eigen::Vector3d> pts;
+    std::vector<Eigen::Vector2d> px;
+    for (double threshold : {first, 4 * options.inlier_px, options.inlier_px}) {
+      inlier_points(pose, threshold, &pts, &px);
+      if (pts.empty()) break;
+      pose = RefinePose(camera, pts, px, pose);
+    }
+    inlier_points(pose, options.inlier_px, &pts, &px);
+    if (pts.empty()) continue;
+    const double cost = Residuals(camera, pts, px, pose).squaredNorm() / pts.size();
+    if (pts.size() > best_inliers || (pts.size() == best_inliers && cost < best_cost)) {
+      best = pose;
+      best_inliers = pts.size();
+      best_cost = cost;
+    }
+   }
   }
+  if (!best) {
+    if (why) *why = "no pose agrees with any visible tag within " + std::to_string(options.inlier_px) + " px";
+    return std::nullopt;
+  }
+  const Isometry3 camera_from_polygon = *best;
   Registration reg;
   reg.polygon_from_camera = camera_from_polygon.inverse();
   int inliers = 0;
