@@ -4,3 +4,7 @@ birdseye_add_library(birdseye_node
 add_executable(birdseye-node main.cc)
 target_link_libraries(birdseye-node PRIVATE birdseye_node CLI11::CLI11)
 birdseye_add_test(node/source_test SOURCES source_test.cc DEPS birdseye_node)
+if(BIRDSEYE_BUILD_BENCHMARKS)
+  add_executable(node_benchmark node_benchmark.cc)
+  target_link_libraries(node_benchmark PRIVATE birdseye_node benchmark::benchmark apriltag::apriltag)
+endif()

@@ -2,3 +2,8 @@ birdseye_add_test(tests/sim_exactness_test SOURCES sim_exactness_test.cc test_ut
   DEPS birdseye_sim birdseye_pipeline)
 birdseye_add_test(tests/real_data_test SOURCES real_data_test.cc test_util.cc
   DEPS birdseye_calib birdseye_sim birdseye_pipeline opencv_imgcodecs nlohmann_json::nlohmann_json)
+birdseye_add_test(tests/full_chain_test SOURCES full_chain_test.cc test_util.cc
+  DEPS birdseye_calib birdseye_sim birdseye_pipeline)
+birdseye_add_test(tests/cli_test SOURCES cli_test.cc
+  DEPS nlohmann_json::nlohmann_json opencv_imgcodecs opencv_core)
+add_dependencies(tests_cli_test birdseye-node birdseye-calib birdseye-sim)

@@ -86,7 +86,8 @@ Eigen::Matrix2d CameraModel::DistortJacobian(const Eigen::Vector2d& n) const {
   return j;
 }
 
-std::optional<Eigen::Vector2d> CameraModel::Undistort(const Eigen::Vector2d& pixel) const {
+std::optional<Eigen::Vector2d> CameraModel::Undistort(const Eigen::Vector2d& pixel,
+                                                      const Eigen::Vector2d* start) const {
   const Eigen::Vector2d target((pixel.x() - cx) / fx, (pixel.y() - cy) / fy);
   if (model == LensModel::kPinhole && distortion.empty()) return target;
   if (model == LensModel::kFisheye) {
@@ -109,7 +110,7 @@ std::optional<Eigen::Vector2d> CameraModel::Undistort(const Eigen::Vector2d& pix
     return target * (std::tan(th) / thd);
   }
   // Damped Newton on the full radial-tangential model.
-  Eigen::Vector2d n = target;
+  Eigen::Vector2d n = start ? *start : target;
   Eigen::Vector2d residual = DistortNormalized(*this, n) - target;
   for (int it = 0; it < 100 && residual.norm() * std::max(fx, fy) > 1e-10; ++it) {
     const Eigen::Matrix2d j = DistortJacobian(n) * Eigen::Vector2d(1 / fx, 1 / fy).asDiagonal();

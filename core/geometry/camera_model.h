@@ -36,8 +36,10 @@ struct CameraModel {
   // Normalized undistorted point -> distorted pixel.
   Eigen::Vector2d Distort(const Eigen::Vector2d& normalized) const;
   // Distorted pixel -> normalized undistorted point, by Newton iteration to 1e-10 px. nullopt
-  // when the iteration does not converge (far outside the model's valid field).
-  std::optional<Eigen::Vector2d> Undistort(const Eigen::Vector2d& pixel) const;
+  // when the iteration does not converge (far outside the model's valid field). `start`, when
+  // given, is a nearby solution to start from (a neighbouring point's), which saves iterations.
+  std::optional<Eigen::Vector2d> Undistort(const Eigen::Vector2d& pixel,
+                                           const Eigen::Vector2d* start = nullptr) const;
   // Point in the camera frame -> pixel; nullopt when it is not in front of the camera.
   std::optional<Eigen::Vector2d> Project(const Eigen::Vector3d& point_in_camera) const;
   // 2x2 Jacobian of Distort at a normalized point, d(pixel)/d(normalized).

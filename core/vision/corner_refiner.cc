@@ -100,7 +100,7 @@ std::optional<RefinedCorners> RefineCorners(const cv::Mat& gray, const geometry:
   }
   const double cell_px = min_edge / TagBlackCells();
   if (cell_px < options.min_cell_px) return base;
-  const double half_width = std::min(0.8 * cell_px, 4.0);
+  const double half_width = std::min(0.8 * cell_px, 3.0);
 
   std::array<Eigen::Vector2d, 4> pixels = detection.corners;
   RefinedCorners current = *base;
@@ -113,15 +113,19 @@ std::optional<RefinedCorners> RefineCorners(const cv::Mat& gray, const geometry:
       const double length = (b - a).norm();
       Eigen::Vector2d normal(-(b - a).y() / length, (b - a).x() / length);
       if (normal.dot((a + b) / 2 - centre) < 0) normal = -normal;
-      const int samples = std::clamp(static_cast<int>(length / 1.5), 6, 60);
+      const int samples = std::clamp(static_cast<int>(length / 2.5), 6, 40);
       std::vector<Eigen::Vector2d> edge_points;
+      Eigen::Vector2d previous = current.normalized[k];
       for (int s = 0; s < samples; ++s) {
         const double t = options.edge_margin + (1 - 2 * options.edge_margin) * (s + 0.5) / samples;
         const Eigen::Vector2d p = a + t * (b - a);
         const auto offset = EdgeOffset(gray, p, normal, half_width);
         if (!offset) continue;
-        const auto n = camera.Undistort(p + *offset * normal);
-        if (n) edge_points.push_back(*n);
+        const auto n = camera.Undistort(p + *offset * normal, &previous);
+        if (n) {
+          edge_points.push_back(*n);
+          previous = *n;
+        }
       }
       const auto line = FitLine(edge_points);
       if (!line || edge_points.size() < static_cast<size_t>(samples / 2)) return base;

@@ -21,7 +21,7 @@ struct CornerRefinerOptions {
   bool enabled = true;          // false: corners are libapriltag's, only undistorted
   double min_cell_px = 2.5;     // skip refinement for tags whose cells are smaller, px
   double max_shift_px = 2.0;    // reject a refinement that moves a corner further, px
-  int iterations = 2;           // resample along the refined edges this many times
+  int iterations = 1;           // resample along the refined edges this many times
   double edge_margin = 0.12;    // leave this fraction of each edge at both ends unsampled
 
   bool Check() const;

@@ -1,0 +1,53 @@
+#!/usr/bin/env bash
+# birdseye quick start. Installs what is missing (Debian 12 packages), builds, then:
+#   ./quickstart.sh demo [OUT]   simulate one zone, calibrate it from simulated chessboard and
+#                                floor views, run the node on simulated frames, print accuracy
+#   ./quickstart.sh test         build and run every test (what CI runs)
+#   ./quickstart.sh bench        build and run the benchmarks
+set -euo pipefail
+cd "$(dirname "$0")"
+job=${1:-demo}
+build=${BIRDSEYE_BUILD:-build}
+
+bash deploy/install-deps.sh
+cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake --build "$build" -j"$(nproc)"
+
+case "$job" in
+  demo)
+    out=${2:-out/demo}
+    rm -rf "$out"
+    echo; echo "== 1/5 simulate one 1280x720 zone: 16 chessboard views, a floor view, 60 robot frames"
+    "$build"/sim/birdseye-sim zone --out "$out" --frames 60 --views 16 --noise 1.5 --blur 0.6
+    echo; echo "== 2/5 camera intrinsics from the chessboard views"
+    "$build"/calib/birdseye-calib intrinsics --images "$out"/calib --board chessboard --cols 9 --rows 6 \
+      --square 0.04 --out "$out"/camera.yaml
+    echo; echo "== 3/5 zone registration from the floor tags"
+    "$build"/calib/birdseye-calib zone --camera "$out"/camera.yaml --field "$out"/field.yaml \
+      --image "$out"/floor.png --out "$out"/zone.yaml --overlay "$out"/overlay.png
+    echo; echo "== 4/5 the node on the robot frames (ray-plane mapping at each robot's tag height)"
+    "$build"/node/birdseye-node --zone "$out"/zone.yaml --field "$out"/field.yaml \
+      --source images:"$out"/frames --output jsonl:"$out"/detections.jsonl
+    "$build"/node/birdseye-node --zone "$out"/zone.yaml --field "$out"/field.yaml --log-level warn \
+      --source images:"$out"/frames --output jsonl:"$out"/detections_homography.jsonl --mapping homography
+    echo; echo "== 5/5 accuracy against the simulator's truth"
+    echo "-- birdseye (ray-plane at tag height):"
+    "$build"/sim/birdseye-sim score --truth "$out"/truth/robots.jsonl --detections "$out"/detections.jsonl \
+      --json "$out"/summary.json
+    echo "-- the published method (one floor homography, tag height ignored), same frames:"
+    "$build"/sim/birdseye-sim score --truth "$out"/truth/robots.jsonl --detections "$out"/detections_homography.jsonl \
+      --json "$out"/summary_homography.json
+    echo; echo "wrote $out (overlay.png shows the registration; summary.json the figures)"
+    ;;
+  test)
+    cd "$build"
+    ctest --output-on-failure -j"$(nproc)" --timeout 900
+    ;;
+  bench)
+    "$build"/node/node_benchmark
+    ;;
+  *)
+    echo "usage: $0 demo [OUT] | test | bench" >&2
+    exit 2
+    ;;
+esac

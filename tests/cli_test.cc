@@ -1,0 +1,178 @@
+// The command-line tools as a user runs them: the one-zone chain end to end, and bad input
+// (missing files, malformed YAML, unknown lens model, a tag id listed twice, an unreadable image,
+// a zone whose image size differs from the frames), each a clear error naming the file and
+// field, a non-zero exit status, and no crash.
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Outcome {
+  int status = -1;     // exit status; 128 + signal when killed by one
+  std::string output;  // stdout and stderr
+};
+
+std::string Bin(const std::string& name) {
+  const char* dir = std::getenv("BIRDSEYE_BUILD_DIR");
+  const std::string build = dir ? dir : "build";
+  for (const char* sub : {"node", "calib", "sim"}) {
+    const fs::path p = fs::path(build) / sub / name;
+    if (fs::exists(p)) return p.string();
+  }
+  return name;
+}
+
+Outcome Shell(const std::string& command) {
+  Outcome o;
+  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
+  if (!pipe) return o;
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof(buf), pipe)) > 0) o.output.append(buf, n);
+  const int raw = pclose(pipe);
+  o.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : 128 + WTERMSIG(raw);
+  return o;
+}
+
+void Write(const fs::path& path, const std::string& text) { std::ofstream(path) << text; }
+
+class Cli : public testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = fs::path(testing::TempDir()) / "birdseye_cli";
+    fs::remove_all(dir_);
+    const Outcome sim = Shell(Bin("birdseye-sim") + " zone --out " + dir_.string() +
+                            " --frames 8 --views 14 --noise 1 --blur 0.5 --supersample 3");
+    ASSERT_EQ(sim.status, 0) << sim.output;
+  }
+  static std::string D(const std::string& name) { return (dir_ / name).string(); }
+  static fs::path dir_;
+};
+fs::path Cli::dir_;
+
+TEST_F(Cli, OneZoneChainEndToEndWithinOneMillimetre) {
+  const Outcome intr = Shell(Bin("birdseye-calib") + " intrinsics --images " + D("calib") +
+                           " --board chessboard --cols 9 --rows 6 --square 0.04 --out " + D("camera.yaml"));
+  ASSERT_EQ(intr.status, 0) << intr.output;
+  EXPECT_NE(intr.output.find("RMS"), std::string::npos);
+  EXPECT_NE(intr.output.find("[14/14]"), std::string::npos) << "progress per view";
+  const Outcome zone = Shell(Bin("birdseye-calib") + " zone --camera " + D("camera.yaml") + " --field " + D("field.yaml") +
+                           " --image " + D("floor.png") + " --out " + D("zone.yaml") + " --overlay " + D("overlay.png"));
+  ASSERT_EQ(zone.status, 0) << zone.output;
+  EXPECT_NE(zone.output.find("rms_mm"), std::string::npos) << "per-tag residuals";
+  const cv::Mat overlay = cv::imread(D("overlay.png"));
+  ASSERT_FALSE(overlay.empty());
+  EXPECT_EQ(overlay.cols, 1280);
+  const Outcome node = Shell(Bin("birdseye-node") + " --zone " + D("zone.yaml") + " --field " + D("field.yaml") +
+                           " --source images:" + D("frames") + " --output jsonl:" + D("det.jsonl"));
+  ASSERT_EQ(node.status, 0) << node.output;
+  // One line per frame with the documented fields.
+  std::ifstream lines(D("det.jsonl"));
+  std::string line;
+  int count = 0;
+  while (std::getline(lines, line)) {
+    const auto j = nlohmann::json::parse(line);
+    EXPECT_EQ(j["frame"].get<int>(), count);
+    EXPECT_EQ(j["source"].get<std::string>(), "frame_0000" + std::to_string(count) + ".png");
+    for (const auto& d : j["detections"]) {
+      EXPECT_TRUE(d.contains("tag") && d.contains("robot") && d.contains("x") && d.contains("y") && d.contains("yaw"));
+      EXPECT_EQ(d["cov"].size(), 4u);
+      EXPECT_GT(d["cov"][0].get<double>(), 0);
+    }
+    ++count;
+  }
+  EXPECT_EQ(count, 8);
+  const Outcome score = Shell(Bin("birdseye-sim") + " score --truth " + D("truth/robots.jsonl") + " --detections " +
+                            D("det.jsonl") + " --json " + D("score.json"));
+  ASSERT_EQ(score.status, 0) << score.output;
+  const auto summary = nlohmann::json::parse(std::ifstream(D("score.json")));
+  EXPECT_EQ(summary["all"]["detected"], summary["all"]["in_view"]);
+  EXPECT_GE(summary["all"]["in_view"].get<int>(), 20);
+  EXPECT_LT(summary["all"]["mean_mm"].get<double>(), 1.0) << score.output;
+}
+
+// Every bad input: non-zero exit, no crash, and the message names the file and what was wrong.
+void ExpectError(const Outcome& o, int status, const std::vector<std::string>& needles) {
+  EXPECT_EQ(o.status, status) << o.output;
+  EXPECT_LT(o.status, 128) << "crashed: " << o.output;
+  for (const auto& n : needles) EXPECT_NE(o.output.find(n), std::string::npos) << "missing '" << n << "' in: " << o.output;
+}
+
+TEST_F(Cli, NodeBadInput) {
+  const std::string node = Bin("birdseye-node");
+  const std::string good = " --zone " + D("truth/zone.yaml") + " --field " + D("field.yaml");
+  ExpectError(Shell(node + " --zone /nonexistent/zone.yaml --field " + D("field.yaml") + " --source images:" + D("frames")),
+              2, {"/nonexistent/zone.yaml", "file not found"});
+  Write(dir_ / "malformed.yaml", "floor_tags: [ {id: 1, size: 0.1\n");
+  ExpectError(Shell(node + " --zone " + D("truth/zone.yaml") + " --field " + D("malformed.yaml") + " --source images:" + D("frames")),
+              2, {D("malformed.yaml"), "malformed YAML at line"});
+  Write(dir_ / "twice.yaml", "floor_tags:\n  - {id: 4, size: 0.1, x: 0, y: 0}\nrobots:\n  - {name: a, tag: 4, size: 0.1, height: 0.1}\n");
+  ExpectError(Shell(node + " --zone " + D("truth/zone.yaml") + " --field " + D("twice.yaml") + " --source images:" + D("frames")),
+              2, {D("twice.yaml"), "robots[0].tag", "listed twice"});
+  // A zone file with an unknown lens model.
+  std::ifstream in(D("truth/zone.yaml"));
+  std::string zone_text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  Write(dir_ / "zone_mei.yaml", std::regex_replace(zone_text, std::regex("model: pinhole"), "model: mei"));
+  ExpectError(Shell(node + " --zone " + D("zone_mei.yaml") + " --field " + D("field.yaml") + " --source images:" + D("frames")),
+              2, {D("zone_mei.yaml"), "camera.model", "unknown lens model 'mei'"});
+  // A zone calibrated for another image size than the frames.
+  Write(dir_ / "zone_small.yaml", std::regex_replace(zone_text, std::regex("image_width: 1280"), "image_width: 640"));
+  ExpectError(Shell(node + " --zone " + D("zone_small.yaml") + " --field " + D("field.yaml") + " --source images:" + D("frames")),
+              2, {D("zone_small.yaml"), "camera.image_width", "640x720", "1280x720"});
+  ExpectError(Shell(node + good + " --source ftp:somewhere"), 2, {"unknown source kind 'ftp'"});
+  ExpectError(Shell(node + good + " --source images:/nonexistent/frames"), 2, {"/nonexistent/frames", "folder not found"});
+  ExpectError(Shell(node + good + " --source images:" + D("frames") + " --mapping magic"), 2, {"--mapping", "magic"});
+}
+
+TEST_F(Cli, NodeUnreadableImageIsNamedSkippedAndTheRestKept) {
+  const fs::path frames = dir_ / "frames_bad";
+  fs::create_directories(frames);
+  fs::copy_file(dir_ / "frames" / "frame_00000.png", frames / "a.png", fs::copy_options::overwrite_existing);
+  Write(frames / "b.png", "this is not a png");
+  fs::copy_file(dir_ / "frames" / "frame_00001.png", frames / "c.png", fs::copy_options::overwrite_existing);
+  const Outcome o = Shell(Bin("birdseye-node") + " --zone " + D("truth/zone.yaml") + " --field " + D("field.yaml") +
+                        " --source images:" + frames.string() + " --output jsonl:" + D("bad.jsonl"));
+  ExpectError(o, 3, {(frames / "b.png").string(), "unreadable image"});
+  std::ifstream lines(D("bad.jsonl"));
+  std::vector<std::string> sources;
+  std::string line;
+  while (std::getline(lines, line)) sources.push_back(nlohmann::json::parse(line)["source"]);
+  EXPECT_EQ(sources, (std::vector<std::string>{"a.png", "c.png"}));
+}
+
+TEST_F(Cli, CalibAndSimBadInput) {
+  const std::string calib = Bin("birdseye-calib");
+  Write(dir_ / "cam_mei.yaml",
+        "image_width: 1280\nimage_height: 720\ncamera_matrix: {rows: 3, cols: 3, data: [900, 0, 640, 0, 900, 360, 0, 0, 1]}\n"
+        "distortion_model: mei\n");
+  ExpectError(Shell(calib + " zone --camera " + D("cam_mei.yaml") + " --field " + D("field.yaml") + " --image " + D("floor.png") +
+                  " --out " + D("z.yaml")),
+              2, {D("cam_mei.yaml"), "distortion_model", "unknown lens model 'mei'"});
+  ExpectError(Shell(calib + " zone --camera " + D("truth/camera.yaml") + " --field " + D("field.yaml") + " --image " +
+                  D("nothere.png") + " --out " + D("z.yaml")),
+              2, {D("nothere.png"), "image not found"});
+  Write(dir_ / "garbage.png", "not an image at all");
+  ExpectError(Shell(calib + " zone --camera " + D("truth/camera.yaml") + " --field " + D("field.yaml") + " --image " +
+                  D("garbage.png") + " --out " + D("z.yaml")),
+              2, {D("garbage.png"), "unreadable image"});
+  ExpectError(Shell(calib + " intrinsics --images /nonexistent/views --out " + D("c.yaml")), 2,
+              {"/nonexistent/views", "not found"});
+  ExpectError(Shell(calib + " intrinsics --images " + D("calib") + " --model mei --out " + D("c.yaml")), 2,
+              {"--model", "unknown lens model 'mei'"});
+  Write(dir_ / "bad.jsonl", "{\"frame\": 0}\n{not json\n");
+  ExpectError(Shell(Bin("birdseye-sim") + " score --truth " + D("truth/robots.jsonl") + " --detections " + D("bad.jsonl")), 2,
+              {D("bad.jsonl"), "line 2", "not valid JSON"});
+}
+
+}  // namespace
