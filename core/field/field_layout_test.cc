@@ -94,3 +94,16 @@ TEST(FieldLayout, BadInputNamesTheField) {
 
 }  // namespace
 }  // namespace birdseye::field
+
+namespace birdseye::field {
+namespace {
+TEST(FieldLayout, TheShippedExampleLoads) {
+  // Tests run from the repository root.
+  const FieldLayout f = LoadFieldLayout("deploy/examples/field.yaml");
+  EXPECT_EQ(f.floor_tags.size(), 6u);
+  EXPECT_EQ(f.landmarks.size(), 1u);
+  EXPECT_EQ(f.robots.size(), 2u);
+  EXPECT_EQ(f.FindRobot(101)->name, "r2");
+}
+}  // namespace
+}  // namespace birdseye::field
