@@ -105,3 +105,49 @@ TEST(LatestFrameSlot, KeepsOnlyTheNewestAndCountsDrops) {
 
 }  // namespace
 }  // namespace birdseye::node
+
+#include <opencv2/videoio.hpp>
+
+#include "sim/scene.h"
+
+namespace birdseye::node {
+namespace {
+
+TEST(SimSource, RendersTheSceneFileFramesWithSimTimestamps) {
+  const fs::path dir = MakeDir("sim_source");
+  sim::ZoneSceneOptions o;
+  o.width = 320;
+  o.height = 180;
+  o.fps = 20;
+  o.render.supersample = 1;
+  sim::SaveSceneOptions((dir / "scene.yaml").string(), o);
+  auto source = OpenSource("sim:" + (dir / "scene.yaml").string() + "?frames=3", {});
+  int n = 0;
+  for (SourceResult r = source->Next(); r.status != SourceResult::Status::kEnd; r = source->Next(), ++n) {
+    ASSERT_EQ(r.status, SourceResult::Status::kFrame);
+    EXPECT_EQ(r.frame.gray.cols, 320);
+    EXPECT_EQ(r.frame.t_capture_ns, n * 50'000'000);
+  }
+  EXPECT_EQ(n, 3);
+  EXPECT_THROW(OpenSource("sim:" + (dir / "scene.yaml").string() + "?frames=abc", {}), util::ConfigError);
+}
+
+TEST(VideoSource, EveryFrameOfAFileInOrder) {
+  const fs::path path = MakeDir("video_source") / "clip.avi";
+  cv::VideoWriter writer(path.string(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 25, cv::Size(64, 48), true);
+  if (!writer.isOpened()) GTEST_SKIP() << "this OpenCV cannot write MJPG/AVI";
+  for (int i = 0; i < 5; ++i) writer.write(cv::Mat(48, 64, CV_8UC3, cv::Scalar(i * 50, i * 50, i * 50)));
+  writer.release();
+  auto source = OpenSource("video:" + path.string(), {});
+  int n = 0;
+  for (SourceResult r = source->Next(); r.status != SourceResult::Status::kEnd; r = source->Next(), ++n) {
+    ASSERT_EQ(r.frame.gray.type(), CV_8UC1);
+    EXPECT_EQ(r.frame.seq, static_cast<uint64_t>(n));
+    EXPECT_EQ(r.frame.t_capture_ns, n * 40'000'000);
+    EXPECT_NEAR(cv::mean(r.frame.gray)[0], n * 50, 6);
+  }
+  EXPECT_EQ(n, 5);
+}
+
+}  // namespace
+}  // namespace birdseye::node

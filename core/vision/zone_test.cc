@@ -1,0 +1,57 @@
+#include "core/vision/zone.h"
+
+#include <fstream>
+
+#include <Eigen/Geometry>
+#include <gtest/gtest.h>
+
+#include "core/util/error.h"
+
+namespace birdseye::vision {
+namespace {
+
+TEST(ZoneFile, RoundTripKeepsEveryNumber) {
+  Zone z;
+  z.name = "north";
+  z.camera.model = geometry::LensModel::kFisheye;
+  z.camera.width = 1920;
+  z.camera.height = 1080;
+  z.camera.fx = 700.123456789;
+  z.camera.fy = 701.5;
+  z.camera.cx = 960.25;
+  z.camera.cy = 539.75;
+  z.camera.distortion = {0.01, -0.002, 0.0003, -0.00004};
+  z.polygon_from_camera.linear() = Eigen::AngleAxisd(2.9, Eigen::Vector3d(0.1, 1, 0.2).normalized()).toRotationMatrix();
+  z.polygon_from_camera.translation() = Eigen::Vector3d(1.25, 2.5, 2.75);
+  z.polygon_from_image = Eigen::Matrix3d::Identity() * 0.5;
+  z.tags_used = {1, 4, 9};
+  z.residual_px = 0.12;
+  z.residual_mm = 0.34;
+  const std::string path = testing::TempDir() + "zone.yaml";
+  SaveZone(path, z);
+  const Zone g = LoadZone(path);
+  EXPECT_EQ(g.name, "north");
+  EXPECT_EQ(g.camera.model, geometry::LensModel::kFisheye);
+  EXPECT_DOUBLE_EQ(g.camera.fx, z.camera.fx);
+  EXPECT_EQ(g.camera.distortion, z.camera.distortion);
+  EXPECT_TRUE(g.polygon_from_camera.isApprox(z.polygon_from_camera, 1e-15));
+  EXPECT_TRUE(g.polygon_from_image->isApprox(*z.polygon_from_image));
+  EXPECT_EQ(g.tags_used, z.tags_used);
+  EXPECT_EQ(g.calibration_id, CalibrationId(z));
+  EXPECT_EQ(g.calibration_id.size(), 16u);
+}
+
+TEST(ZoneFile, NotARotationIsNamed) {
+  const std::string path = testing::TempDir() + "bad_zone.yaml";
+  std::ofstream(path) << "camera: {model: pinhole, image_width: 640, image_height: 480, fx_fy_cx_cy: [500, 500, 320, 240]}\n"
+                         "polygon_from_camera: {rotation: [1, 0, 0, 0, 2, 0, 0, 0, 1], translation: [0, 0, 2]}\n";
+  try {
+    LoadZone(path);
+    FAIL();
+  } catch (const util::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("polygon_from_camera.rotation: is not a rotation matrix"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace birdseye::vision
