@@ -35,6 +35,11 @@ endif()
 
 # Libraries bottom to top: util -> geometry -> field -> vision -> pipeline; sim (renderer) on
 # core; the apps (node, calib) on top.
+find_package(Protobuf REQUIRED)
+find_package(cppzmq REQUIRED)
+find_package(ZLIB REQUIRED)
+
+add_subdirectory(proto)
 add_subdirectory(core)
 add_subdirectory(sim)
 add_subdirectory(node)

@@ -1,0 +1,421 @@
+#include "core/wire/wire.h"
+
+#include <cmath>
+#include <set>
+
+#include <Eigen/Geometry>
+#include <google/protobuf/descriptor.pb.h>
+
+#include "proto/birdseye.pb.h"
+#include "proto/foxglove/FrameTransform.pb.h"
+#include "proto/foxglove/PoseInFrame.pb.h"
+#include "proto/foxglove/SceneUpdate.pb.h"
+
+namespace birdseye::wire {
+namespace {
+
+namespace pb = ::birdseye::v1;
+
+template <typename P>
+std::optional<P> Parse(const std::string& bytes, std::string* why) {
+  P p;
+  if (!p.ParseFromString(bytes)) {
+    if (why) *why = "malformed protobuf (" + std::to_string(bytes.size()) + " bytes)";
+    return std::nullopt;
+  }
+  if (p.schema_version() != kSchemaVersion) {
+    if (why) *why = "schema version " + std::to_string(p.schema_version()) + ", expected " + std::to_string(kSchemaVersion);
+    return std::nullopt;
+  }
+  return p;
+}
+
+void PutCov(const Eigen::Matrix2d& c, google::protobuf::RepeatedField<double>* out) {
+  out->Add(c(0, 0));
+  out->Add(c(0, 1));
+  out->Add(c(1, 0));
+  out->Add(c(1, 1));
+}
+
+bool GetCov(const google::protobuf::RepeatedField<double>& in, Eigen::Matrix2d* c) {
+  if (in.size() == 0) {
+    c->setZero();
+    return true;
+  }
+  if (in.size() != 4) return false;
+  *c << in[0], in[1], in[2], in[3];
+  return true;
+}
+
+pb::TrackState ToProto(world::TrackState s) {
+  switch (s) {
+    case world::TrackState::kTentative: return pb::TRACK_STATE_TENTATIVE;
+    case world::TrackState::kConfirmed: return pb::TRACK_STATE_CONFIRMED;
+    case world::TrackState::kCoasting: return pb::TRACK_STATE_COASTING;
+    case world::TrackState::kLost: return pb::TRACK_STATE_LOST;
+  }
+  return pb::TRACK_STATE_UNSPECIFIED;
+}
+
+world::TrackState FromProto(pb::TrackState s) {
+  switch (s) {
+    case pb::TRACK_STATE_CONFIRMED: return world::TrackState::kConfirmed;
+    case pb::TRACK_STATE_COASTING: return world::TrackState::kCoasting;
+    case pb::TRACK_STATE_LOST: return world::TrackState::kLost;
+    default: return world::TrackState::kTentative;
+  }
+}
+
+}  // namespace
+
+std::string Encode(const world::ZoneFrame& m) {
+  pb::ZoneFrame p;
+  p.set_schema_version(pb::SCHEMA_VERSION_1);
+  p.set_node_id(m.node_id);
+  p.set_seq(m.seq);
+  p.set_t_capture_ns(m.t_capture_ns);
+  p.set_t_sent_ns(m.t_sent_ns);
+  p.set_image_width(m.image_width);
+  p.set_image_height(m.image_height);
+  p.set_detect_ms(m.detect_ms);
+  p.set_map_ms(m.map_ms);
+  for (int t : m.known_tags) p.add_known_tags(t);
+  for (const auto& d : m.detections) {
+    auto* q = p.add_detections();
+    q->set_tag_id(d.tag);
+    q->set_robot(d.robot);
+    for (const auto& c : d.corners_px) {
+      q->add_corners_px(c.x());
+      q->add_corners_px(c.y());
+    }
+    q->set_decision_margin(d.decision_margin);
+    q->set_hamming(d.hamming);
+    q->set_x(d.x);
+    q->set_y(d.y);
+    q->set_yaw(d.yaw);
+    PutCov(d.cov_xy, q->mutable_cov_xy());
+    q->set_yaw_var(d.yaw_var);
+    q->set_tag_height(d.tag_height);
+  }
+  return p.SerializeAsString();
+}
+
+std::optional<world::ZoneFrame> DecodeZoneFrame(const std::string& bytes, std::string* why) {
+  const auto p = Parse<pb::ZoneFrame>(bytes, why);
+  if (!p) return std::nullopt;
+  if (p->node_id().empty()) {
+    if (why) *why = "zone frame without node_id";
+    return std::nullopt;
+  }
+  world::ZoneFrame m;
+  m.node_id = p->node_id();
+  m.seq = p->seq();
+  m.t_capture_ns = p->t_capture_ns();
+  m.t_sent_ns = p->t_sent_ns();
+  m.image_width = p->image_width();
+  m.image_height = p->image_height();
+  m.detect_ms = p->detect_ms();
+  m.map_ms = p->map_ms();
+  m.known_tags.assign(p->known_tags().begin(), p->known_tags().end());
+  for (const auto& q : p->detections()) {
+    world::Detection d;
+    d.tag = q.tag_id();
+    d.robot = q.robot();
+    if (q.corners_px_size() != 0 && q.corners_px_size() != 8) {
+      if (why) *why = "detection of tag " + std::to_string(q.tag_id()) + " has " + std::to_string(q.corners_px_size()) + " corner numbers, expected 8";
+      return std::nullopt;
+    }
+    for (int k = 0; k < q.corners_px_size() / 2; ++k) d.corners_px[k] = Eigen::Vector2d(q.corners_px(2 * k), q.corners_px(2 * k + 1));
+    d.decision_margin = q.decision_margin();
+    d.hamming = q.hamming();
+    d.x = q.x();
+    d.y = q.y();
+    d.yaw = q.yaw();
+    if (!GetCov(q.cov_xy(), &d.cov_xy)) {
+      if (why) *why = "detection of tag " + std::to_string(q.tag_id()) + ": cov_xy needs 4 numbers";
+      return std::nullopt;
+    }
+    d.yaw_var = q.yaw_var();
+    d.tag_height = q.tag_height();
+    if (!std::isfinite(d.x) || !std::isfinite(d.y) || !std::isfinite(d.yaw)) {
+      if (why) *why = "detection of tag " + std::to_string(q.tag_id()) + " has a non-finite pose";
+      return std::nullopt;
+    }
+    m.detections.push_back(d);
+  }
+  return m;
+}
+
+std::string Encode(const world::NodeStatus& m) {
+  pb::NodeStatus p;
+  p.set_schema_version(pb::SCHEMA_VERSION_1);
+  p.set_node_id(m.node_id);
+  p.set_t_sent_ns(m.t_sent_ns);
+  p.set_fps(m.fps);
+  p.set_capture_to_result_ms(m.capture_to_result_ms);
+  p.set_detect_ms(m.detect_ms);
+  p.set_map_ms(m.map_ms);
+  p.set_frames(m.frames);
+  p.set_dropped_frames(m.dropped_frames);
+  p.set_dropped_messages(m.dropped_messages);
+  p.set_cpu_temperature_c(m.cpu_temperature_c);
+  p.set_load_1m(m.load_1m);
+  p.set_camera_state(static_cast<pb::CameraState>(static_cast<int>(m.camera_state)));
+  p.set_calibration_id(m.calibration_id);
+  p.set_calibration_residual_px(m.calibration_residual_px);
+  p.set_clock_offset_ns(m.clock_offset_ns);
+  p.set_clock_rtt_ms(m.clock_rtt_ms);
+  return p.SerializeAsString();
+}
+
+std::optional<world::NodeStatus> DecodeNodeStatus(const std::string& bytes, std::string* why) {
+  const auto p = Parse<pb::NodeStatus>(bytes, why);
+  if (!p) return std::nullopt;
+  world::NodeStatus m;
+  m.node_id = p->node_id();
+  m.t_sent_ns = p->t_sent_ns();
+  m.fps = p->fps();
+  m.capture_to_result_ms = p->capture_to_result_ms();
+  m.detect_ms = p->detect_ms();
+  m.map_ms = p->map_ms();
+  m.frames = p->frames();
+  m.dropped_frames = p->dropped_frames();
+  m.dropped_messages = p->dropped_messages();
+  m.cpu_temperature_c = p->cpu_temperature_c();
+  m.load_1m = p->load_1m();
+  const int state = p->camera_state();
+  m.camera_state = state >= 0 && state <= 3 ? static_cast<world::CameraState>(state) : world::CameraState::kUnknown;
+  m.calibration_id = p->calibration_id();
+  m.calibration_residual_px = p->calibration_residual_px();
+  m.clock_offset_ns = p->clock_offset_ns();
+  m.clock_rtt_ms = p->clock_rtt_ms();
+  return m;
+}
+
+std::string Encode(const world::WorldState& m) {
+  pb::WorldState p;
+  p.set_schema_version(pb::SCHEMA_VERSION_1);
+  p.set_t_ns(m.t_ns);
+  p.set_seq(m.seq);
+  for (const auto& t : m.tracks) {
+    auto* q = p.add_tracks();
+    q->set_robot(t.robot);
+    q->set_tag_id(t.tag);
+    q->set_x(t.x);
+    q->set_y(t.y);
+    q->set_yaw(t.yaw);
+    q->set_vx(t.vx);
+    q->set_vy(t.vy);
+    q->set_yaw_rate(t.yaw_rate);
+    PutCov(t.cov_xy, q->mutable_cov_xy());
+    q->set_yaw_var(t.yaw_var);
+    q->set_state(ToProto(t.state));
+    q->set_last_seen_ns(t.last_seen_ns);
+    for (const auto& z : t.zones) q->add_zones(z);
+  }
+  for (const auto& z : m.zones) {
+    auto* q = p.add_zones();
+    q->set_node_id(z.node_id);
+    q->set_stale(z.stale);
+    q->set_fps(z.fps);
+    q->set_last_frame_ns(z.last_frame_ns);
+    q->set_clock_offset_ns(z.clock_offset_ns);
+    q->set_calibration_id(z.calibration_id);
+  }
+  return p.SerializeAsString();
+}
+
+std::optional<world::WorldState> DecodeWorldState(const std::string& bytes, std::string* why) {
+  const auto p = Parse<pb::WorldState>(bytes, why);
+  if (!p) return std::nullopt;
+  world::WorldState m;
+  m.t_ns = p->t_ns();
+  m.seq = p->seq();
+  for (const auto& q : p->tracks()) {
+    world::Track t;
+    t.robot = q.robot();
+    t.tag = q.tag_id();
+    t.x = q.x();
+    t.y = q.y();
+    t.yaw = q.yaw();
+    t.vx = q.vx();
+    t.vy = q.vy();
+    t.yaw_rate = q.yaw_rate();
+    if (!GetCov(q.cov_xy(), &t.cov_xy)) {
+      if (why) *why = "track " + q.robot() + ": cov_xy needs 4 numbers";
+      return std::nullopt;
+    }
+    t.yaw_var = q.yaw_var();
+    t.state = FromProto(q.state());
+    t.last_seen_ns = q.last_seen_ns();
+    t.zones.assign(q.zones().begin(), q.zones().end());
+    m.tracks.push_back(t);
+  }
+  for (const auto& q : p->zones()) {
+    m.zones.push_back({q.node_id(), q.stale(), q.fps(), q.last_frame_ns(), q.clock_offset_ns(), q.calibration_id()});
+  }
+  return m;
+}
+
+std::string Encode(const world::Event& m) {
+  pb::Event p;
+  p.set_schema_version(pb::SCHEMA_VERSION_1);
+  p.set_t_ns(m.t_ns);
+  p.set_kind(m.kind);
+  p.set_subject(m.subject);
+  p.set_detail(m.detail);
+  return p.SerializeAsString();
+}
+
+std::optional<world::Event> DecodeEvent(const std::string& bytes, std::string* why) {
+  const auto p = Parse<pb::Event>(bytes, why);
+  if (!p) return std::nullopt;
+  return world::Event{p->t_ns(), p->kind(), p->subject(), p->detail()};
+}
+
+std::string Encode(const Ping& m) {
+  pb::Ping p;
+  p.set_schema_version(pb::SCHEMA_VERSION_1);
+  p.set_node_id(m.node_id);
+  p.set_id(m.id);
+  p.set_t1_node_ns(m.t1_node_ns);
+  p.set_t2_aggregator_ns(m.t2_aggregator_ns);
+  p.set_t3_aggregator_ns(m.t3_aggregator_ns);
+  return p.SerializeAsString();
+}
+
+std::optional<Ping> DecodePing(const std::string& bytes, std::string* why) {
+  const auto p = Parse<pb::Ping>(bytes, why);
+  if (!p) return std::nullopt;
+  return Ping{p->node_id(), p->id(), p->t1_node_ns(), p->t2_aggregator_ns(), p->t3_aggregator_ns()};
+}
+
+namespace {
+void SetTime(int64_t t_ns, google::protobuf::Timestamp* ts) {
+  ts->set_seconds(t_ns / 1'000'000'000);
+  ts->set_nanos(static_cast<int32_t>(t_ns % 1'000'000'000));
+}
+void SetYaw(double yaw, foxglove::Quaternion* q) {
+  q->set_x(0);
+  q->set_y(0);
+  q->set_z(std::sin(yaw / 2));
+  q->set_w(std::cos(yaw / 2));
+}
+}  // namespace
+
+std::string EncodePoseInFrame(const world::Track& t, int64_t t_ns) {
+  foxglove::PoseInFrame p;
+  SetTime(t_ns, p.mutable_timestamp());
+  p.set_frame_id("polygon");
+  p.mutable_pose()->mutable_position()->set_x(t.x);
+  p.mutable_pose()->mutable_position()->set_y(t.y);
+  SetYaw(t.yaw, p.mutable_pose()->mutable_orientation());
+  return p.SerializeAsString();
+}
+
+std::string EncodeFrameTransform(const world::Track& t, int64_t t_ns) {
+  foxglove::FrameTransform p;
+  SetTime(t_ns, p.mutable_timestamp());
+  p.set_parent_frame_id("polygon");
+  p.set_child_frame_id(t.robot);
+  p.mutable_translation()->set_x(t.x);
+  p.mutable_translation()->set_y(t.y);
+  SetYaw(t.yaw, p.mutable_rotation());
+  return p.SerializeAsString();
+}
+
+std::string EncodeSceneUpdate(const field::FieldLayout& layout, const world::WorldState& state) {
+  foxglove::SceneUpdate u;
+  auto* map = u.add_entities();
+  SetTime(state.t_ns, map->mutable_timestamp());
+  map->set_frame_id("polygon");
+  map->set_id("map");
+  if (layout.width > 0 && layout.length > 0) {
+    auto* outline = map->add_lines();
+    outline->set_type(foxglove::LinePrimitive::LINE_LOOP);
+    outline->set_thickness(0.01);
+    outline->mutable_pose()->mutable_orientation()->set_w(1);
+    for (const auto& [x, y] : std::vector<std::pair<double, double>>{{0, 0}, {layout.width, 0}, {layout.width, layout.length}, {0, layout.length}}) {
+      auto* p = outline->add_points();
+      p->set_x(x);
+      p->set_y(y);
+    }
+    outline->mutable_color()->set_r(0.6);
+    outline->mutable_color()->set_g(0.6);
+    outline->mutable_color()->set_b(0.6);
+    outline->mutable_color()->set_a(1);
+  }
+  for (const auto& t : layout.floor_tags) {
+    auto* cube = map->add_cubes();
+    const auto pose = t.PolygonFromTag();
+    cube->mutable_pose()->mutable_position()->set_x(pose.translation().x());
+    cube->mutable_pose()->mutable_position()->set_y(pose.translation().y());
+    cube->mutable_pose()->mutable_position()->set_z(0.001);
+    SetYaw(t.yaw, cube->mutable_pose()->mutable_orientation());
+    cube->mutable_size()->set_x(t.size);
+    cube->mutable_size()->set_y(t.size);
+    cube->mutable_size()->set_z(0.002);
+    cube->mutable_color()->set_a(1);
+  }
+  for (const auto& tr : state.tracks) {
+    auto* e = u.add_entities();
+    SetTime(state.t_ns, e->mutable_timestamp());
+    e->set_frame_id("polygon");
+    e->set_id("robot/" + tr.robot);
+    const field::Robot* robot = layout.FindRobot(tr.tag);
+    const double radius = robot && robot->radius > 0 ? robot->radius : 0.08;
+    const double height = robot ? std::max(robot->height, 0.02) : 0.1;
+    auto* c = e->add_cylinders();
+    c->mutable_pose()->mutable_position()->set_x(tr.x);
+    c->mutable_pose()->mutable_position()->set_y(tr.y);
+    c->mutable_pose()->mutable_position()->set_z(height / 2);
+    SetYaw(tr.yaw, c->mutable_pose()->mutable_orientation());
+    c->mutable_size()->set_x(2 * radius);
+    c->mutable_size()->set_y(2 * radius);
+    c->mutable_size()->set_z(height);
+    c->set_bottom_scale(1);
+    c->set_top_scale(1);
+    c->mutable_color()->set_r(0.1);
+    c->mutable_color()->set_g(0.6);
+    c->mutable_color()->set_b(1.0);
+    c->mutable_color()->set_a(0.8);
+    auto* text = e->add_texts();
+    text->mutable_pose()->mutable_position()->set_x(tr.x);
+    text->mutable_pose()->mutable_position()->set_y(tr.y);
+    text->mutable_pose()->mutable_position()->set_z(height + 0.05);
+    text->mutable_pose()->mutable_orientation()->set_w(1);
+    text->set_billboard(true);
+    text->set_font_size(14);
+    text->set_scale_invariant(true);
+    text->set_text(tr.robot);
+    text->mutable_color()->set_r(1);
+    text->mutable_color()->set_g(1);
+    text->mutable_color()->set_b(1);
+    text->mutable_color()->set_a(1);
+  }
+  return u.SerializeAsString();
+}
+
+std::optional<Schema> SchemaFor(const std::string& short_name) {
+  const google::protobuf::Descriptor* d = nullptr;
+  if (short_name == "ZoneFrame") d = pb::ZoneFrame::descriptor();
+  else if (short_name == "NodeStatus") d = pb::NodeStatus::descriptor();
+  else if (short_name == "WorldState") d = pb::WorldState::descriptor();
+  else if (short_name == "Event") d = pb::Event::descriptor();
+  else if (short_name == "PoseInFrame") d = foxglove::PoseInFrame::descriptor();
+  else if (short_name == "FrameTransform") d = foxglove::FrameTransform::descriptor();
+  else if (short_name == "SceneUpdate") d = foxglove::SceneUpdate::descriptor();
+  if (!d) return std::nullopt;
+  // Dependencies first, each file once, as a FileDescriptorSet.
+  google::protobuf::FileDescriptorSet set;
+  std::set<std::string> seen;
+  std::function<void(const google::protobuf::FileDescriptor*)> add = [&](const google::protobuf::FileDescriptor* f) {
+    if (!seen.insert(f->name()).second) return;
+    for (int i = 0; i < f->dependency_count(); ++i) add(f->dependency(i));
+    f->CopyTo(set.add_file());
+  };
+  add(d->file());
+  return Schema{d->full_name(), "protobuf", set.SerializeAsString()};
+}
+
+}  // namespace birdseye::wire

@@ -1,0 +1,58 @@
+#pragma once
+// The one place where domain types meet the generated protobuf code (proto/birdseye.proto).
+// Everything here works on serialized bytes, so no other code includes a .pb.h. Decoding never
+// throws: malformed bytes, a wrong schema version or inconsistent fields give nullopt and a
+// reason.
+#include <optional>
+#include <string>
+
+#include "core/field/field_layout.h"
+#include "core/world/world.h"
+
+namespace birdseye::wire {
+
+inline constexpr int kSchemaVersion = 1;
+
+// ZeroMQ topics (first frame of each multipart message) and MCAP channel topics.
+inline constexpr const char* kTopicFrame = "birdseye/frame";
+inline constexpr const char* kTopicStatus = "birdseye/status";
+inline constexpr const char* kTopicWorld = "birdseye/world";
+inline constexpr const char* kTopicEvent = "birdseye/event";
+inline constexpr const char* kTopicPing = "birdseye/ping";
+
+std::string Encode(const world::ZoneFrame& m);
+std::string Encode(const world::NodeStatus& m);
+std::string Encode(const world::WorldState& m);
+std::string Encode(const world::Event& m);
+
+std::optional<world::ZoneFrame> DecodeZoneFrame(const std::string& bytes, std::string* why);
+std::optional<world::NodeStatus> DecodeNodeStatus(const std::string& bytes, std::string* why);
+std::optional<world::WorldState> DecodeWorldState(const std::string& bytes, std::string* why);
+std::optional<world::Event> DecodeEvent(const std::string& bytes, std::string* why);
+
+// Clock ping (see proto Ping): times in ns of the named clock.
+struct Ping {
+  std::string node_id;
+  uint64_t id = 0;
+  int64_t t1_node_ns = 0, t2_aggregator_ns = 0, t3_aggregator_ns = 0;
+};
+std::string Encode(const Ping& m);
+std::optional<Ping> DecodePing(const std::string& bytes, std::string* why);
+
+// Foxglove well-known messages for logs: a robot's pose, its transform from "polygon", and the
+// map (floor tags as flat squares, robots as labelled cylinders).
+std::string EncodePoseInFrame(const world::Track& track, int64_t t_ns);
+std::string EncodeFrameTransform(const world::Track& track, int64_t t_ns);
+std::string EncodeSceneUpdate(const field::FieldLayout& layout, const world::WorldState& state);
+
+// The schema of a message type for MCAP: its full name and a serialized
+// google.protobuf.FileDescriptorSet holding its file and every dependency.
+struct Schema {
+  std::string name;  // e.g. "birdseye.v1.WorldState", "foxglove.PoseInFrame"
+  std::string encoding = "protobuf";
+  std::string data;
+};
+// Names: ZoneFrame, NodeStatus, WorldState, Event, PoseInFrame, FrameTransform, SceneUpdate.
+std::optional<Schema> SchemaFor(const std::string& short_name);
+
+}  // namespace birdseye::wire

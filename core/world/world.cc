@@ -1,0 +1,43 @@
+#include "core/world/world.h"
+
+namespace birdseye::world {
+
+ZoneFrame FromPipeline(const pipeline::ZoneFrameResult& r, const std::string& node_id, uint32_t width, uint32_t height) {
+  ZoneFrame f;
+  f.node_id = node_id;
+  f.seq = r.seq;
+  f.t_capture_ns = r.t_capture_ns;
+  f.image_width = width;
+  f.image_height = height;
+  f.known_tags = r.known_tags;
+  f.detect_ms = r.detect_ms;
+  f.map_ms = r.map_ms;
+  for (const auto& d : r.robots) {
+    Detection o;
+    o.tag = d.tag;
+    o.robot = d.robot;
+    o.corners_px = d.corners.pixels;
+    o.decision_margin = d.detection.decision_margin;
+    o.hamming = d.detection.hamming;
+    o.x = d.pose.x;
+    o.y = d.pose.y;
+    o.yaw = d.pose.yaw;
+    o.cov_xy = d.pose.cov_xy;
+    o.yaw_var = d.pose.yaw_var;
+    o.tag_height = d.pose.height;
+    f.detections.push_back(o);
+  }
+  return f;
+}
+
+std::string ToString(TrackState s) {
+  switch (s) {
+    case TrackState::kTentative: return "tentative";
+    case TrackState::kConfirmed: return "confirmed";
+    case TrackState::kCoasting: return "coasting";
+    case TrackState::kLost: return "lost";
+  }
+  return "unknown";
+}
+
+}  // namespace birdseye::world
