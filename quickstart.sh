@@ -40,6 +40,12 @@ case "$job" in
     echo; echo "wrote $out (overlay.png shows the registration; summary.json the figures)"
     ;;
   test)
+    # The reference readers the tests check birdseye's files against (npm registry).
+    if command -v npm >/dev/null; then
+      npm install --prefix tests/js --no-package-lock --no-audit --no-fund --loglevel=error
+    else
+      echo "quickstart: npm not found; the @mcap/core compatibility test will be skipped" >&2
+    fi
     cd "$build"
     ctest --output-on-failure -j"$(nproc)" --timeout 900
     ;;

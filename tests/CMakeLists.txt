@@ -7,3 +7,5 @@ birdseye_add_test(tests/full_chain_test SOURCES full_chain_test.cc test_util.cc
 birdseye_add_test(tests/cli_test SOURCES cli_test.cc
   DEPS nlohmann_json::nlohmann_json opencv_imgcodecs opencv_core)
 add_dependencies(tests_cli_test birdseye-node birdseye-calib birdseye-sim)
+birdseye_add_test(tests/mcap_compat_test SOURCES mcap_compat_test.cc
+  DEPS birdseye_record birdseye_wire nlohmann_json::nlohmann_json)

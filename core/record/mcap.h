@@ -1,0 +1,115 @@
+#pragma once
+// MCAP files, written from the public specification (mcap.dev/spec), version 0: chunked,
+// uncompressed, with message indexes, a summary (schemas, channels, statistics, chunk indexes)
+// and a footer. Chunks are closed and flushed to disk at least every `chunk_seconds` of log
+// time, so a process killed with SIGKILL leaves a file whose every closed chunk is readable by
+// a streaming reader: at most one chunk (default 0.25 s) is lost.
+#include <cstdint>
+#include <cstdio>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace birdseye::record {
+
+struct McapWriterOptions {
+  double chunk_seconds = 0.25;          // close a chunk when its log-time span reaches this, s
+  size_t chunk_bytes = 1 << 20;         // or when it holds this many bytes
+  std::string profile;                  // header profile ("" : none)
+  std::string library = "birdseye";
+  bool Check() const { return chunk_seconds > 0 && chunk_bytes > 0; }
+};
+
+// Not thread-safe. Every write goes to the OS at chunk close; nothing throws.
+class McapWriter {
+ public:
+  explicit McapWriter(const McapWriterOptions& options = {});
+  ~McapWriter();  // Close()s
+  McapWriter(const McapWriter&) = delete;
+  McapWriter& operator=(const McapWriter&) = delete;
+
+  // Creates the file and writes magic and header; false with *why on failure.
+  bool Open(const std::string& path, std::string* why);
+  bool is_open() const { return file_ != nullptr; }
+
+  // Registers a schema (id > 0) and a channel; written before any message that uses them.
+  uint16_t AddSchema(const std::string& name, const std::string& encoding, const std::string& data);
+  uint16_t AddChannel(uint16_t schema_id, const std::string& topic, const std::string& message_encoding,
+                      const std::map<std::string, std::string>& metadata = {});
+
+  // Buffers one message into the open chunk; closes the chunk when it is full or old.
+  void Write(uint16_t channel_id, uint64_t log_time_ns, uint64_t publish_time_ns, const std::string& data);
+  // Closes the open chunk and flushes it to the OS.
+  void Flush();
+  // Flushes, then writes data end, summary and footer, and closes the file.
+  void Close();
+
+  uint64_t message_count() const { return message_count_; }
+  const std::string& path() const { return path_; }
+
+ private:
+  struct ChunkIndex {
+    uint64_t start_time, end_time, offset, length, message_index_length;
+    std::map<uint16_t, uint64_t> message_index_offsets;
+    uint64_t size;
+  };
+  struct Schema {
+    uint16_t id;
+    std::string name, encoding, data;
+  };
+  struct Channel {
+    uint16_t id, schema_id;
+    std::string topic, encoding;
+    std::map<std::string, std::string> metadata;
+  };
+  void WriteRaw(const std::string& bytes);
+  void CloseChunk();
+
+  McapWriterOptions options_;
+  FILE* file_ = nullptr;
+  std::string path_;
+  uint64_t offset_ = 0;
+  std::vector<Schema> schemas_;
+  std::vector<Channel> channels_;
+  // Open chunk.
+  std::string chunk_records_;
+  std::map<uint16_t, std::vector<std::pair<uint64_t, uint64_t>>> chunk_index_entries_;
+  uint64_t chunk_start_ = 0, chunk_end_ = 0;
+  bool chunk_empty_ = true;
+  std::vector<ChunkIndex> chunk_indexes_;
+  // Statistics.
+  uint64_t message_count_ = 0, first_time_ = UINT64_MAX, last_time_ = 0;
+  std::map<uint16_t, uint64_t> channel_counts_;
+  std::map<uint16_t, uint32_t> sequence_;
+};
+
+// What a streaming read of an MCAP file found.
+struct McapMessage {
+  uint16_t channel_id;
+  uint32_t sequence;
+  uint64_t log_time_ns, publish_time_ns;
+  std::string data;
+};
+struct McapChannelInfo {
+  uint16_t id, schema_id;
+  std::string topic, message_encoding;
+};
+struct McapSchemaInfo {
+  uint16_t id;
+  std::string name, encoding, data;
+};
+struct McapContents {
+  std::map<uint16_t, McapSchemaInfo> schemas;
+  std::map<uint16_t, McapChannelInfo> channels;
+  std::vector<McapMessage> messages;
+  bool complete = false;   // footer and trailing magic found
+  std::string error;       // where and why reading stopped early ("" when complete)
+};
+
+// Reads every record in file order; stops at the first truncated or malformed record and says
+// so in `error`, keeping what came before. Never throws. messages may be skipped (counted only)
+// when keep_messages is false.
+McapContents ReadMcap(const std::string& path, bool keep_messages = true);
+
+}  // namespace birdseye::record
