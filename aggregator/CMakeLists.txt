@@ -1,0 +1,5 @@
+birdseye_add_library(birdseye_aggregator
+  SOURCES tracker.cc aggregator.cc
+  DEPS birdseye_world birdseye_field)
+birdseye_add_test(aggregator/tracker_test SOURCES tracker_test.cc DEPS birdseye_aggregator)
+birdseye_add_test(aggregator/aggregator_test SOURCES aggregator_test.cc DEPS birdseye_aggregator)

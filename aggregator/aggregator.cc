@@ -1,0 +1,142 @@
+#include "aggregator/aggregator.h"
+
+#include <cmath>
+#include <cstdlib>
+
+namespace birdseye::aggregator {
+
+Aggregator::Aggregator(const field::FieldLayout& layout, const AggregatorOptions& options)
+    : layout_(layout), options_(options) {
+  if (!options.Check()) std::abort();
+}
+
+void Aggregator::SetClockOffset(const std::string& node_id, int64_t offset_ns) {
+  zones_[node_id].clock_offset_ns = offset_ns;
+}
+
+std::vector<world::Event> Aggregator::Feed(const world::ZoneFrame& frame, int64_t receive_ns) {
+  std::vector<world::Event> events;
+  ++stats_.frames;
+  ZoneInfo& zone = zones_[frame.node_id];
+  if (zone.frames == 0) zone.fps_window_start = receive_ns;
+  zone.last_frame_ns = receive_ns;
+  ++zone.frames;
+  ++zone.fps_window_frames;
+  const double window = (receive_ns - zone.fps_window_start) * 1e-9;
+  if (window >= 1.0) {
+    zone.fps = zone.fps_window_frames / window;
+    zone.fps_window_start = receive_ns;
+    zone.fps_window_frames = 0;
+  }
+  const int64_t t = frame.t_capture_ns + zone.clock_offset_ns;
+  for (const auto& d : frame.detections) {
+    ++stats_.detections;
+    const field::Robot* robot = layout_.FindRobot(d.tag);
+    if (!robot) {
+      ++stats_.unknown_robot;
+      continue;
+    }
+    auto [it, fresh] = tracks_.try_emplace(robot->name);
+    RobotTrack& track = it->second;
+    if (fresh) {
+      track.robot = robot;
+      track.filter = Tracker(options_.tracker);
+      events.push_back({receive_ns, "track_new", robot->name, "first seen by " + frame.node_id});
+    }
+    Measurement m;
+    m.t_ns = t;
+    m.x = d.x;
+    m.y = d.y;
+    m.yaw = d.yaw;
+    m.cov_xy = d.cov_xy;
+    m.yaw_var = d.yaw_var;
+    m.zone = frame.node_id;
+    const UpdateResult r = track.filter.Add(m);
+    switch (r) {
+      case UpdateResult::kApplied: ++stats_.applied; break;
+      case UpdateResult::kDownWeighted: ++stats_.applied; ++stats_.down_weighted; break;
+      case UpdateResult::kRejected: ++stats_.rejected; continue;
+      case UpdateResult::kTooLate: ++stats_.too_late; continue;
+    }
+    track.zone_last_seen[frame.node_id] = std::max(track.zone_last_seen[frame.node_id], t);
+    track.last_seen_ns = std::max(track.last_seen_ns, t);
+    track.lost_reported = false;
+    // Hand-over: the primary zone changes once it has not seen the robot for zone_memory_s.
+    if (track.primary_zone.empty()) {
+      track.primary_zone = frame.node_id;
+    } else if (track.primary_zone != frame.node_id) {
+      const int64_t primary_seen = track.zone_last_seen[track.primary_zone];
+      if ((t - primary_seen) * 1e-9 > options_.zone_memory_s) {
+        ++stats_.handovers;
+        events.push_back({receive_ns, "handover", robot->name, track.primary_zone + " -> " + frame.node_id});
+        track.primary_zone = frame.node_id;
+      }
+    }
+  }
+  return events;
+}
+
+void Aggregator::FeedStatus(const world::NodeStatus& status, int64_t receive_ns) {
+  ZoneInfo& zone = zones_[status.node_id];
+  zone.calibration_id = status.calibration_id;
+}
+
+world::Track Aggregator::MakeTrack(const RobotTrack& t, int64_t now_ns) const {
+  Tracker::Vec x;
+  Tracker::Mat p;
+  t.filter.PredictTo(std::max(now_ns, t.filter.last_time_ns()), &x, &p);
+  world::Track out;
+  out.robot = t.robot->name;
+  out.tag = t.robot->tag;
+  out.x = x[0];
+  out.y = x[1];
+  out.yaw = x[2];
+  out.vx = x[3];
+  out.vy = x[4];
+  out.yaw_rate = x[5];
+  out.cov_xy = p.topLeftCorner<2, 2>();
+  out.yaw_var = p(2, 2);
+  out.last_seen_ns = t.last_seen_ns;
+  const double age = (now_ns - t.last_seen_ns) * 1e-9;
+  if (age > options_.lost_after_s) out.state = world::TrackState::kLost;
+  else if (age > options_.coast_after_s) out.state = world::TrackState::kCoasting;
+  else if (t.filter.updates() >= static_cast<uint64_t>(options_.confirm_updates)) out.state = world::TrackState::kConfirmed;
+  else out.state = world::TrackState::kTentative;
+  for (const auto& [zone, seen] : t.zone_last_seen) {
+    if ((t.last_seen_ns - seen) * 1e-9 <= options_.zone_memory_s) out.zones.push_back(zone);
+  }
+  return out;
+}
+
+bool Aggregator::TrackAt(const std::string& robot, int64_t now_ns, world::Track* out) const {
+  const auto it = tracks_.find(robot);
+  if (it == tracks_.end()) return false;
+  *out = MakeTrack(it->second, now_ns);
+  return true;
+}
+
+world::WorldState Aggregator::Tick(int64_t now_ns, std::vector<world::Event>* events) {
+  world::WorldState w;
+  w.t_ns = now_ns;
+  w.seq = seq_++;
+  for (auto& [name, t] : tracks_) {
+    w.tracks.push_back(MakeTrack(t, now_ns));
+    if (w.tracks.back().state == world::TrackState::kLost && !t.lost_reported) {
+      t.lost_reported = true;
+      if (events) events->push_back({now_ns, "track_lost", name, "not seen for " + std::to_string(options_.lost_after_s) + " s"});
+    }
+  }
+  for (auto& [id, z] : zones_) {
+    const bool stale = z.frames == 0 || (now_ns - z.last_frame_ns) * 1e-9 > options_.stale_after_s;
+    if (stale != z.stale && events) {
+      events->push_back({now_ns, stale ? "zone_stale" : "zone_back", id,
+                         stale ? "no frame for " + std::to_string(options_.stale_after_s) + " s" : "frames again"});
+    }
+    z.stale = stale;
+    if (stale) z.fps = 0;
+    w.zones.push_back({id, stale, z.fps, z.last_frame_ns, z.clock_offset_ns, z.calibration_id});
+  }
+  return w;
+}
+
+}  // namespace birdseye::aggregator

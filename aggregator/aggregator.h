@@ -1,0 +1,87 @@
+#pragma once
+// The aggregator's core, free of sockets: Feed() zone frames and node statuses as they arrive,
+// Tick() at the publication rate for the fused world state. One track per robot (tracks are
+// keyed by the robot's tag, so a hand-over between zones never forks a track). Clocks are
+// injected: every call takes the aggregator time it happens at.
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "aggregator/tracker.h"
+#include "core/field/field_layout.h"
+#include "core/world/world.h"
+
+namespace birdseye::aggregator {
+
+struct AggregatorOptions {
+  TrackerOptions tracker;
+  double stale_after_s = 2.0;    // a zone without frames this long is stale, s
+  double coast_after_s = 0.3;    // a track without measurements this long is coasting, s
+  double lost_after_s = 2.0;     // ... and lost, s
+  int confirm_updates = 3;       // measurements before a track is confirmed
+  double zone_memory_s = 0.2;    // a zone still "sees" a robot this long after its last measurement, s
+  bool Check() const {
+    return tracker.Check() && stale_after_s > 0 && coast_after_s > 0 && lost_after_s > coast_after_s && confirm_updates >= 1;
+  }
+};
+
+struct AggregatorStats {
+  uint64_t frames = 0;          // zone frames fed
+  uint64_t detections = 0;      // detections fed
+  uint64_t applied = 0;         // measurements used (incl. down-weighted)
+  uint64_t down_weighted = 0;   // past the gate, used with less weight
+  uint64_t rejected = 0;        // outliers not used
+  uint64_t too_late = 0;        // older than the reorder window
+  uint64_t unknown_robot = 0;   // tag not a robot of the layout
+  uint64_t handovers = 0;       // a robot's primary zone changed
+};
+
+class Aggregator {
+ public:
+  Aggregator(const field::FieldLayout& layout, const AggregatorOptions& options);
+
+  // Capture times are moved to the aggregator clock with the node's known offset.
+  void SetClockOffset(const std::string& node_id, int64_t offset_ns);
+  // Returns events (track_new, handover) caused by the frame.
+  std::vector<world::Event> Feed(const world::ZoneFrame& frame, int64_t receive_ns);
+  void FeedStatus(const world::NodeStatus& status, int64_t receive_ns);
+  // The world at now_ns: tracks predicted to now, zone health. Appends events (zone_stale,
+  // zone_back, track_lost) to *events when given.
+  world::WorldState Tick(int64_t now_ns, std::vector<world::Event>* events);
+
+  // One robot's track predicted to now_ns, as in Tick (false when the robot has no track).
+  bool TrackAt(const std::string& robot, int64_t now_ns, world::Track* out) const;
+
+  const AggregatorStats& stats() const { return stats_; }
+
+ private:
+  struct RobotTrack {
+    const field::Robot* robot = nullptr;
+    Tracker filter;
+    std::string primary_zone;
+    std::map<std::string, int64_t> zone_last_seen;  // zone -> capture time of its latest measurement
+    int64_t last_seen_ns = 0;
+    bool lost_reported = false;
+  };
+  struct ZoneInfo {
+    int64_t last_frame_ns = 0;  // receive time
+    int64_t clock_offset_ns = 0;
+    bool stale = false;
+    std::string calibration_id;
+    double fps = 0;
+    uint64_t frames = 0;
+    int64_t fps_window_start = 0;
+    uint64_t fps_window_frames = 0;
+  };
+  world::Track MakeTrack(const RobotTrack& t, int64_t now_ns) const;
+
+  field::FieldLayout layout_;
+  AggregatorOptions options_;
+  std::map<std::string, RobotTrack> tracks_;  // by robot name
+  std::map<std::string, ZoneInfo> zones_;
+  AggregatorStats stats_;
+  uint64_t seq_ = 0;
+};
+
+}  // namespace birdseye::aggregator

@@ -1,0 +1,103 @@
+#include "aggregator/aggregator.h"
+
+#include <gtest/gtest.h>
+
+namespace birdseye::aggregator {
+namespace {
+
+field::FieldLayout Layout() {
+  field::FieldLayout f;
+  f.robots.push_back({"r1", 100, 0.1, 0.12, 0, 0.09});
+  f.robots.push_back({"r2", 101, 0.1, 0.08, 0, 0.09});
+  return f;
+}
+
+world::ZoneFrame Frame(const std::string& node, int64_t t_ns, std::vector<std::tuple<int, double, double>> robots) {
+  world::ZoneFrame f;
+  f.node_id = node;
+  f.t_capture_ns = t_ns;
+  for (const auto& [tag, x, y] : robots) {
+    world::Detection d;
+    d.tag = tag;
+    d.x = x;
+    d.y = y;
+    d.cov_xy = Eigen::Matrix2d::Identity() * 1e-6;
+    d.yaw_var = 1e-4;
+    f.detections.push_back(d);
+  }
+  return f;
+}
+
+TEST(Aggregator, OneTrackPerRobotAcrossAHandOver) {
+  Aggregator agg(Layout(), {});
+  // r1 drives along x at 1 m/s from zone a (x < 1.2) to zone b (x > 0.8); both see 0.8..1.2.
+  int handover_events = 0;
+  for (int i = 0; i <= 60; ++i) {
+    const int64_t t = i * 33'333'333;
+    const double x = 0.0 + i / 30.0;
+    for (const char* zone : {"a", "b"}) {
+      const bool sees = zone[0] == 'a' ? x < 1.2 : x > 0.8;
+      if (!sees) continue;
+      for (const auto& e : agg.Feed(Frame(zone, t, {{100, x, 0.5}}), t + 5'000'000)) handover_events += e.kind == "handover";
+    }
+    const auto w = agg.Tick(t + 6'000'000, nullptr);
+    ASSERT_EQ(w.tracks.size(), 1u);
+    EXPECT_EQ(w.tracks[0].robot, "r1");
+    EXPECT_NEAR(w.tracks[0].x, x, 0.01);
+  }
+  EXPECT_EQ(agg.stats().handovers, 1u);
+  EXPECT_EQ(handover_events, 1);
+  world::Track t;
+  ASSERT_TRUE(agg.TrackAt("r1", 60 * 33'333'333, &t));
+  EXPECT_EQ(t.zones, std::vector<std::string>{"b"});
+  EXPECT_EQ(t.state, world::TrackState::kConfirmed);
+  EXPECT_NEAR(t.vx, 1.0, 0.05);
+}
+
+TEST(Aggregator, ZonesGoStaleAfterTwoSecondsAndComeBack) {
+  Aggregator agg(Layout(), {});
+  agg.Feed(Frame("a", 0, {}), 0);
+  agg.Feed(Frame("b", 0, {}), 0);
+  std::vector<world::Event> events;
+  for (int64_t t = 0; t <= 2'500'000'000; t += 100'000'000) {
+    agg.Feed(Frame("a", t, {}), t);  // only a keeps sending
+    auto w = agg.Tick(t, &events);
+    for (const auto& z : w.zones) {
+      if (z.node_id == "b") EXPECT_EQ(z.stale, t > 2'000'000'000) << t;
+      if (z.node_id == "a") EXPECT_FALSE(z.stale);
+    }
+  }
+  ASSERT_EQ(events.size(), 1u);
+  EXPECT_EQ(events[0].kind, "zone_stale");
+  EXPECT_EQ(events[0].subject, "b");
+  agg.Feed(Frame("b", 2'600'000'000, {}), 2'600'000'000);
+  events.clear();
+  agg.Tick(2'600'000'000, &events);
+  ASSERT_EQ(events.size(), 1u);
+  EXPECT_EQ(events[0].kind, "zone_back");
+}
+
+TEST(Aggregator, TracksCoastThenAreLost) {
+  Aggregator agg(Layout(), {});
+  for (int i = 0; i < 5; ++i) agg.Feed(Frame("a", i * 33'000'000, {{101, 1, 1}}), i * 33'000'000);
+  std::vector<world::Event> events;
+  EXPECT_EQ(agg.Tick(200'000'000, &events).tracks[0].state, world::TrackState::kConfirmed);
+  EXPECT_EQ(agg.Tick(600'000'000, &events).tracks[0].state, world::TrackState::kCoasting);
+  EXPECT_EQ(agg.Tick(2'500'000'000, &events).tracks[0].state, world::TrackState::kLost);
+  agg.Tick(2'600'000'000, &events);
+  ASSERT_EQ(std::count_if(events.begin(), events.end(), [](const auto& e) { return e.kind == "track_lost"; }), 1);
+}
+
+TEST(Aggregator, ClockOffsetMovesCaptureTimesAndUnknownTagsAreCounted) {
+  Aggregator agg(Layout(), {});
+  agg.SetClockOffset("a", 1'000'000'000);  // the node's clock is 1 s behind
+  agg.Feed(Frame("a", 0, {{100, 1, 1}, {555, 2, 2}}), 1'000'000'000);
+  world::Track t;
+  ASSERT_TRUE(agg.TrackAt("r1", 1'000'000'000, &t));
+  EXPECT_EQ(t.last_seen_ns, 1'000'000'000);
+  EXPECT_EQ(agg.stats().unknown_robot, 1u);
+  EXPECT_EQ(agg.stats().detections, 2u);
+}
+
+}  // namespace
+}  // namespace birdseye::aggregator
