@@ -3,3 +3,8 @@ birdseye_add_library(birdseye_aggregator
   DEPS birdseye_world birdseye_field)
 birdseye_add_test(aggregator/tracker_test SOURCES tracker_test.cc DEPS birdseye_aggregator)
 birdseye_add_test(aggregator/aggregator_test SOURCES aggregator_test.cc DEPS birdseye_aggregator)
+birdseye_add_library(birdseye_aggregator_app
+  SOURCES app.cc
+  DEPS birdseye_aggregator birdseye_wire birdseye_record cppzmq)
+add_executable(birdseye-aggregator main.cc)
+target_link_libraries(birdseye-aggregator PRIVATE birdseye_aggregator_app CLI11::CLI11)

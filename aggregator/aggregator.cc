@@ -3,6 +3,8 @@
 #include <cmath>
 #include <cstdlib>
 
+#include <spdlog/fmt/fmt.h>
+
 namespace birdseye::aggregator {
 
 Aggregator::Aggregator(const field::FieldLayout& layout, const AggregatorOptions& options)
@@ -123,14 +125,14 @@ world::WorldState Aggregator::Tick(int64_t now_ns, std::vector<world::Event>* ev
     w.tracks.push_back(MakeTrack(t, now_ns));
     if (w.tracks.back().state == world::TrackState::kLost && !t.lost_reported) {
       t.lost_reported = true;
-      if (events) events->push_back({now_ns, "track_lost", name, "not seen for " + std::to_string(options_.lost_after_s) + " s"});
+      if (events) events->push_back({now_ns, "track_lost", name, fmt::format("not seen for {:.1f} s", options_.lost_after_s)});
     }
   }
   for (auto& [id, z] : zones_) {
     const bool stale = z.frames == 0 || (now_ns - z.last_frame_ns) * 1e-9 > options_.stale_after_s;
     if (stale != z.stale && events) {
       events->push_back({now_ns, stale ? "zone_stale" : "zone_back", id,
-                         stale ? "no frame for " + std::to_string(options_.stale_after_s) + " s" : "frames again"});
+                         stale ? fmt::format("no frame for {:.1f} s", options_.stale_after_s) : "frames again"});
     }
     z.stale = stale;
     if (stale) z.fps = 0;

@@ -15,7 +15,11 @@ int main(int argc, char** argv) {
   app.add_option("--zone", o.zone_path, "zone file (birdseye-calib zone)")->required();
   app.add_option("--field", o.field_path, "field layout YAML")->required();
   app.add_option("--source", o.source, "images:DIR | video:PATH | camera:/dev/videoN[?width=&height=&fps=&exposure=] | gst:PIPELINE | sim:SCENE.yaml[?frames=N]")->required();
-  app.add_option("--output", o.output, "jsonl:FILE (jsonl:- for standard output)")->capture_default_str();
+  app.add_option("--output", o.output, "jsonl:FILE (jsonl:- for standard output; empty: none)")->capture_default_str();
+  app.add_option("--aggregator", o.aggregator, "aggregator ingest endpoint, e.g. tcp://127.0.0.1:5555");
+  app.add_option("--clock-endpoint", o.clock_endpoint, "aggregator clock endpoint (default: ingest port + 2)");
+  app.add_option("--node-id", o.node_id, "node name on the wire (default: the zone's name)");
+  app.add_flag("--realtime", o.realtime, "pace file and sim sources at their frame rate, stamped with wall time");
   app.add_option("--max-frames", o.max_frames, "stop after this many frames (-1: all)")->capture_default_str();
   app.add_option("--mapping", mapping, "ray (tag height aware) or homography (the published floor homography)")->capture_default_str();
   app.add_option("--decimate", det.decimate, "libapriltag quad_decimate")->capture_default_str();

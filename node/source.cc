@@ -4,6 +4,7 @@
 #include <atomic>
 #include <chrono>
 #include <filesystem>
+#include <cmath>
 #include <map>
 #include <thread>
 #include <vector>
@@ -204,33 +205,54 @@ class LiveSource : public FrameSource {
   std::thread thread_;
 };
 
+// A simulated zone. File-like by default (every frame in order, sim timestamps); with live=1 it
+// behaves as a camera: frames at the scene's rate on the wall clock, the world rendered at the
+// moment of capture, frames it was too slow for skipped and counted as dropped.
 class SimSource : public FrameSource {
  public:
-  SimSource(const std::string& scene_path, int frames)
+  SimSource(const std::string& scene_path, int frames, bool live)
       : scene_(sim::MakeZoneScene(sim::LoadSceneOptions(scene_path))),
         renderer_(scene_.camera, scene_.polygon_from_camera, scene_.layout, scene_.options.render),
-        frames_(frames), path_(scene_path) {}
+        frames_(frames), live_(live), path_(scene_path) {}
   SourceResult Next() override {
     SourceResult r;
     if (frames_ >= 0 && static_cast<int>(seq_) >= frames_) return r;
-    const double t = seq_ / scene_.options.fps;
+    const double period = 1.0 / scene_.options.fps;
+    double t = seq_ * period;
+    if (live_) {
+      if (start_ns_ == 0) start_ns_ = WallNs();
+      // The next frame slot not yet past; slots missed while rendering are dropped.
+      const double now = (WallNs() - start_ns_) * 1e-9;
+      uint64_t slot = static_cast<uint64_t>(std::ceil(now / period - 1e-9));
+      if (slot < seq_) slot = seq_;
+      dropped_ += slot - seq_;
+      seq_ = slot;
+      if (frames_ >= 0 && static_cast<int>(seq_) >= frames_) return r;
+      t = seq_ * period;
+      const int64_t due = start_ns_ + static_cast<int64_t>(t * 1e9);
+      const int64_t wait = due - WallNs();
+      if (wait > 0) std::this_thread::sleep_for(std::chrono::nanoseconds(wait));
+    }
     r.status = SourceResult::Status::kFrame;
     r.frame.gray = renderer_.Render(sim::RobotsAt(scene_, t), seq_);
     r.frame.seq = seq_;
-    r.frame.t_capture_ns = static_cast<int64_t>(t * 1e9);
+    r.frame.t_capture_ns = live_ ? start_ns_ + static_cast<int64_t>(t * 1e9) : static_cast<int64_t>(t * 1e9);
     r.frame.source = "sim#" + std::to_string(seq_);
     ++seq_;
     return r;
   }
-  bool live() const override { return false; }
-  std::string Describe() const override { return "sim:" + path_; }
+  bool live() const override { return live_; }
+  uint64_t dropped() const override { return dropped_; }
+  std::string Describe() const override { return "sim:" + path_ + (live_ ? " (live)" : ""); }
 
  private:
   sim::ZoneScene scene_;
   sim::ZoneRenderer renderer_;
   int frames_;
+  bool live_;
   std::string path_;
-  uint64_t seq_ = 0;
+  uint64_t seq_ = 0, dropped_ = 0;
+  int64_t start_ns_ = 0;
 };
 
 }  // namespace
@@ -247,7 +269,8 @@ std::unique_ptr<FrameSource> OpenSource(const std::string& spec, const SourceOpt
   if (kind == "sim") {
     std::map<std::string, std::string> p;
     const std::string path = SplitQuery(rest, &p);
-    return std::make_unique<SimSource>(path, static_cast<int>(NumberParam(p, "frames", 300, spec)));
+    return std::make_unique<SimSource>(path, static_cast<int>(NumberParam(p, "frames", 300, spec)),
+                                       NumberParam(p, "live", 0, spec) != 0);
   }
   if (kind == "camera") {
     std::map<std::string, std::string> p;

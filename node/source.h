@@ -7,7 +7,8 @@
 //   video:PATH                     a video file, every frame
 //   camera:/dev/video0[?width=1280&height=720&fps=30&exposure=-1]   V4L2/USB camera via OpenCV
 //   gst:PIPELINE                   a GStreamer pipeline ending in appsink (libcamerasrc on a Pi)
-//   sim:SCENE.yaml[?frames=N]      a simulated zone (birdseye-sim zone writes SCENE.yaml)
+//   sim:SCENE.yaml[?frames=N&live=1]  a simulated zone (birdseye-sim zone writes SCENE.yaml); live=1
+//                                  paces it as a camera on the wall clock
 #include <memory>
 #include <optional>
 #include <string>

@@ -19,6 +19,9 @@ inline constexpr const char* kTopicStatus = "birdseye/status";
 inline constexpr const char* kTopicWorld = "birdseye/world";
 inline constexpr const char* kTopicEvent = "birdseye/event";
 inline constexpr const char* kTopicPing = "birdseye/ping";
+// Low-latency path: the tracks a zone frame just updated, published as soon as it is fused
+// (a WorldState holding only those tracks).
+inline constexpr const char* kTopicTrack = "birdseye/track";
 
 std::string Encode(const world::ZoneFrame& m);
 std::string Encode(const world::NodeStatus& m);

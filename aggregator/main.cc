@@ -1,0 +1,41 @@
+// birdseye-aggregator: fuses every zone node's frames into one track per robot, publishes the
+// world state, and records everything to rolling MCAP segments.
+#include <csignal>
+#include <cstdio>
+
+#include <CLI/CLI.hpp>
+
+#include "aggregator/app.h"
+#include "core/util/logging.h"
+
+namespace {
+std::atomic<bool> g_stop{false};
+void OnSignal(int) { g_stop = true; }
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace birdseye;
+  aggregator::AppOptions o;
+  std::string log_level = "info";
+  CLI::App app{"birdseye-aggregator: zones to one world"};
+  app.add_option("--field", o.field_path, "field layout YAML")->required();
+  app.add_option("--listen", o.listen, "node ingest endpoint (bound)")->capture_default_str();
+  app.add_option("--publish", o.publish, "world state endpoint (bound)")->capture_default_str();
+  app.add_option("--clock", o.clock, "clock ping endpoint (bound)")->capture_default_str();
+  app.add_option("--record", o.record_dir, "folder for MCAP segments (\"\": off)")->capture_default_str();
+  app.add_option("--rate", o.rate_hz, "world-state rate, Hz")->capture_default_str();
+  app.add_option("--segment-seconds", o.segment_seconds, "MCAP segment length, s")->capture_default_str();
+  app.add_option("--seconds", o.run_seconds, "stop after this long (-1: until a signal)")->capture_default_str();
+  app.add_option("--stale-after", o.core.stale_after_s, "zone stale after this long without frames, s")->capture_default_str();
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off")->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+  try {
+    util::InitLogging(log_level);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "birdseye-aggregator: error: --log-level: %s\n", e.what());
+    return 2;
+  }
+  std::signal(SIGINT, OnSignal);
+  std::signal(SIGTERM, OnSignal);
+  return aggregator::RunAggregator(o, &g_stop);
+}
