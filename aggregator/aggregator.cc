@@ -110,6 +110,11 @@ world::Track Aggregator::MakeTrack(const RobotTrack& t, int64_t now_ns) const {
   return out;
 }
 
+int64_t Aggregator::ToAggregatorTime(const std::string& node_id, int64_t node_ns) const {
+  const auto it = zones_.find(node_id);
+  return node_ns + (it == zones_.end() ? 0 : it->second.clock_offset_ns);
+}
+
 bool Aggregator::TrackAt(const std::string& robot, int64_t now_ns, world::Track* out) const {
   const auto it = tracks_.find(robot);
   if (it == tracks_.end()) return false;
@@ -136,7 +141,7 @@ world::WorldState Aggregator::Tick(int64_t now_ns, std::vector<world::Event>* ev
     }
     z.stale = stale;
     if (stale) z.fps = 0;
-    w.zones.push_back({id, stale, z.fps, z.last_frame_ns, z.clock_offset_ns, z.calibration_id});
+    w.zones.push_back({id, stale, z.fps, z.last_frame_ns, z.clock_offset_ns, z.calibration_id, z.frames});
   }
   return w;
 }

@@ -50,6 +50,8 @@ class Aggregator {
   // zone_back, track_lost) to *events when given.
   world::WorldState Tick(int64_t now_ns, std::vector<world::Event>* events);
 
+  // A node's capture time on the aggregator clock (its known clock offset applied).
+  int64_t ToAggregatorTime(const std::string& node_id, int64_t node_ns) const;
   // One robot's track predicted to now_ns, as in Tick (false when the robot has no track).
   bool TrackAt(const std::string& robot, int64_t now_ns, world::Track* out) const;
 

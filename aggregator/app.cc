@@ -135,12 +135,13 @@ int RunAggregator(const AppOptions& o, std::atomic<bool>* stop, AppSummary* summ
             ok = true;
             record(wire::kTopicFrame, "ZoneFrame", t, bytes);
             emit_events(agg.Feed(*f, t));
-            // Low latency: the tracks this frame touched, right away.
+            // Low latency: the tracks this frame touched, right away, at the frame's capture time
+            // (aggregator clock), so a robot gets its pose for a stated instant.
             world::WorldState touched;
-            touched.t_ns = t;
+            touched.t_ns = agg.ToAggregatorTime(f->node_id, f->t_capture_ns);
             for (const auto& d : f->detections) {
               world::Track track;
-              if (!d.robot.empty() && agg.TrackAt(d.robot, t, &track)) touched.tracks.push_back(track);
+              if (!d.robot.empty() && agg.TrackAt(d.robot, touched.t_ns, &track)) touched.tracks.push_back(track);
             }
             if (!touched.tracks.empty()) publish(wire::kTopicTrack, wire::Encode(touched));
           }

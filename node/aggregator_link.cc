@@ -30,12 +30,57 @@ AggregatorLink::AggregatorLink(const LinkOptions& options) : options_(options), 
       impl_->clock.connect(options.clock_endpoint);
       impl_->has_clock = true;
     }
+    if (impl_->has_clock) clock_thread_ = std::thread([this] { ClockLoop(); });
   } catch (const zmq::error_t& e) {
     throw util::ConfigError(options.endpoint, "", std::string("cannot connect: ") + e.what());
   }
 }
 
-AggregatorLink::~AggregatorLink() = default;
+AggregatorLink::~AggregatorLink() {
+  stop_ = true;
+  if (clock_thread_.joinable()) clock_thread_.join();
+}
+
+namespace {
+int64_t NowNs() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+}  // namespace
+
+void AggregatorLink::ClockLoop() {
+  std::deque<std::pair<int64_t, int64_t>> samples;  // (rtt ns, offset ns), newest last
+  uint64_t id = 0;
+  while (!stop_) {
+    const int64_t t1 = NowNs();
+    wire::Ping p{options_.node_id, ++id, t1, 0, 0};
+    try {
+      (void)impl_->clock.send(zmq::buffer(wire::Encode(p)), zmq::send_flags::dontwait);
+      zmq::pollitem_t item{impl_->clock.handle(), 0, ZMQ_POLLIN, 0};
+      const int64_t deadline = t1 + static_cast<int64_t>(options_.ping_period_s * 1e9);
+      while (!stop_ && NowNs() < deadline) {
+        zmq::poll(&item, 1, std::chrono::milliseconds(50));
+        if (!(item.revents & ZMQ_POLLIN)) continue;
+        zmq::message_t reply;
+        if (!impl_->clock.recv(reply, zmq::recv_flags::dontwait)) continue;
+        const int64_t t4 = NowNs();
+        std::string why;
+        const auto r = wire::DecodePing(reply.to_string(), &why);
+        if (!r || r->id != id) continue;  // late or foreign replies are ignored
+        // NTP's estimate: offset = ((t2 - t1) + (t3 - t4)) / 2, delay = (t4 - t1) - (t3 - t2); the
+        // sample with the least delay among the recent ones wins.
+        samples.emplace_back((t4 - t1) - (r->t3_aggregator_ns - r->t2_aggregator_ns),
+                             ((r->t2_aggregator_ns - t1) + (r->t3_aggregator_ns - t4)) / 2);
+        if (samples.size() > 8) samples.pop_front();
+        const auto best = *std::min_element(samples.begin(), samples.end());
+        clock_rtt_us_ = best.first / 1000;
+        clock_offset_ns_ = best.second;
+        clock_known_ = true;
+      }
+    } catch (const zmq::error_t&) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+  }
+}
 
 void AggregatorLink::Enqueue(const char* topic, std::string payload) {
   if (queue_.size() >= options_.queue_limit) {
@@ -60,40 +105,6 @@ void AggregatorLink::Poll(int64_t now_ns) {
     }
     queue_.pop_front();
     ++sent_;
-  }
-  if (!impl_->has_clock) return;
-  if ((now_ns - last_ping_ns_) * 1e-9 >= options_.ping_period_s) {
-    last_ping_ns_ = now_ns;
-    wire::Ping p{options_.node_id, ++ping_id_, now_ns, 0, 0};
-    try {
-      (void)impl_->clock.send(zmq::buffer(wire::Encode(p)), zmq::send_flags::dontwait);
-    } catch (const zmq::error_t&) {
-    }
-  }
-  zmq::message_t reply;
-  while (true) {
-    zmq::recv_result_t got;
-    try {
-      got = impl_->clock.recv(reply, zmq::recv_flags::dontwait);
-    } catch (const zmq::error_t&) {
-      break;
-    }
-    if (!got) break;
-    std::string why;
-    const auto p = wire::DecodePing(reply.to_string(), &why);
-    if (!p || p->id != ping_id_) continue;  // late or foreign replies are ignored
-    const int64_t t4 = std::chrono::duration_cast<std::chrono::nanoseconds>(
-                           std::chrono::system_clock::now().time_since_epoch()).count();
-    // NTP's estimate: offset = ((t2 - t1) + (t3 - t4)) / 2, delay = (t4 - t1) - (t3 - t2). A reply
-    // read late inflates both, so the sample with the least delay among the recent ones wins.
-    const int64_t offset = ((p->t2_aggregator_ns - p->t1_node_ns) + (p->t3_aggregator_ns - t4)) / 2;
-    const double rtt_ms = ((t4 - p->t1_node_ns) - (p->t3_aggregator_ns - p->t2_aggregator_ns)) * 1e-6;
-    samples_.emplace_back(rtt_ms, offset);
-    if (samples_.size() > 8) samples_.pop_front();
-    const auto best = std::min_element(samples_.begin(), samples_.end());
-    clock_rtt_ms_ = best->first;
-    clock_offset_ns_ = best->second;
-    clock_known_ = true;
   }
 }
 

@@ -3,10 +3,12 @@
 // (connected, so the aggregator may start later or restart; ZeroMQ reconnects), clock pings on a
 // DEALER socket. Nothing here ever blocks the pipeline: messages wait in a bounded queue, the
 // oldest is dropped and counted when the aggregator is slow or absent.
+#include <atomic>
 #include <cstdint>
 #include <deque>
 #include <memory>
 #include <string>
+#include <thread>
 
 #include "core/world/world.h"
 
@@ -30,15 +32,16 @@ class AggregatorLink {
 
   void SendFrame(const world::ZoneFrame& frame);
   void SendStatus(const world::NodeStatus& status);
-  // Moves queued messages to the socket, sends a ping when due, reads clock replies. now_ns:
-  // the node's wall clock.
+  // Moves queued messages to the socket. now_ns: the node's wall clock.
   void Poll(int64_t now_ns);
 
   uint64_t dropped() const { return dropped_; }
   uint64_t sent() const { return sent_; }
-  int64_t clock_offset_ns() const { return clock_offset_ns_; }  // aggregator minus node
-  double clock_rtt_ms() const { return clock_rtt_ms_; }
-  bool clock_known() const { return clock_known_; }
+  // Clock offset (aggregator minus node), measured by a thread of its own that pings once per
+  // ping_period_s and waits for the reply, so the reply's arrival time is exact.
+  int64_t clock_offset_ns() const { return clock_offset_ns_.load(); }
+  double clock_rtt_ms() const { return clock_rtt_us_.load() * 1e-3; }
+  bool clock_known() const { return clock_known_.load(); }
 
  private:
   void Enqueue(const char* topic, std::string payload);
@@ -46,12 +49,11 @@ class AggregatorLink {
   LinkOptions options_;
   std::unique_ptr<Impl> impl_;
   std::deque<std::pair<std::string, std::string>> queue_;
-  uint64_t dropped_ = 0, sent_ = 0, ping_id_ = 0;
-  int64_t last_ping_ns_ = 0;
-  int64_t clock_offset_ns_ = 0;
-  double clock_rtt_ms_ = 0;
-  bool clock_known_ = false;
-  std::deque<std::pair<double, int64_t>> samples_;  // (rtt ms, offset ns), newest last
+  void ClockLoop();
+  uint64_t dropped_ = 0, sent_ = 0;
+  std::atomic<int64_t> clock_offset_ns_{0}, clock_rtt_us_{0};
+  std::atomic<bool> clock_known_{false}, stop_{false};
+  std::thread clock_thread_;
 };
 
 }  // namespace birdseye::node

@@ -17,6 +17,10 @@
 #include "core/util/logging.h"
 #include "node/latest_frame.h"
 #include "sim/scene.h"
+#include "sim/world.h"
+
+#include <fstream>
+#include <functional>
 
 namespace birdseye::node {
 namespace {
@@ -210,10 +214,11 @@ class LiveSource : public FrameSource {
 // moment of capture, frames it was too slow for skipped and counted as dropped.
 class SimSource : public FrameSource {
  public:
-  SimSource(const std::string& scene_path, int frames, bool live)
-      : scene_(sim::MakeZoneScene(sim::LoadSceneOptions(scene_path))),
+  using Robots = std::function<std::vector<sim::RobotState>(double)>;
+  SimSource(sim::ZoneScene scene, Robots robots, int frames, bool live, int64_t start_ns, const std::string& path)
+      : scene_(std::move(scene)),
         renderer_(scene_.camera, scene_.polygon_from_camera, scene_.layout, scene_.options.render),
-        frames_(frames), live_(live), path_(scene_path) {}
+        robots_(std::move(robots)), frames_(frames), live_(live), path_(path), start_ns_(start_ns) {}
   SourceResult Next() override {
     SourceResult r;
     if (frames_ >= 0 && static_cast<int>(seq_) >= frames_) return r;
@@ -234,7 +239,7 @@ class SimSource : public FrameSource {
       if (wait > 0) std::this_thread::sleep_for(std::chrono::nanoseconds(wait));
     }
     r.status = SourceResult::Status::kFrame;
-    r.frame.gray = renderer_.Render(sim::RobotsAt(scene_, t), seq_);
+    r.frame.gray = renderer_.Render(robots_(t), seq_);
     r.frame.seq = seq_;
     r.frame.t_capture_ns = live_ ? start_ns_ + static_cast<int64_t>(t * 1e9) : static_cast<int64_t>(t * 1e9);
     r.frame.source = "sim#" + std::to_string(seq_);
@@ -248,6 +253,7 @@ class SimSource : public FrameSource {
  private:
   sim::ZoneScene scene_;
   sim::ZoneRenderer renderer_;
+  Robots robots_;
   int frames_;
   bool live_;
   std::string path_;
@@ -269,8 +275,28 @@ std::unique_ptr<FrameSource> OpenSource(const std::string& spec, const SourceOpt
   if (kind == "sim") {
     std::map<std::string, std::string> p;
     const std::string path = SplitQuery(rest, &p);
-    return std::make_unique<SimSource>(path, static_cast<int>(NumberParam(p, "frames", 300, spec)),
-                                       NumberParam(p, "live", 0, spec) != 0);
+    const int frames = static_cast<int>(NumberParam(p, "frames", 300, spec));
+    const bool live = NumberParam(p, "live", 0, spec) != 0;
+    // start: the wall time (ns) of sim time 0, shared by every zone of a world.
+    const int64_t start = static_cast<int64_t>(NumberParam(p, "start", 0, spec));
+    std::ifstream probe(path);
+    std::string text((std::istreambuf_iterator<char>(probe)), std::istreambuf_iterator<char>());
+    if (text.find("kind: world") != std::string::npos) {
+      auto world = std::make_shared<sim::World>(sim::MakeWorld(sim::LoadWorldOptions(path)));
+      const std::string zone = p.count("zone") ? p.at("zone") : "";
+      size_t index = world->cameras.size();
+      for (size_t i = 0; i < world->cameras.size(); ++i) {
+        if (world->cameras[i].name == zone) index = i;
+      }
+      if (index == world->cameras.size()) {
+        throw ConfigError(spec, "zone", "a world source needs zone=NAME of one of its " + std::to_string(world->cameras.size()) + " cameras (zone1..)");
+      }
+      return std::make_unique<SimSource>(sim::CameraScene(*world, index), [world](double t) { return sim::WorldRobotsAt(*world, t); },
+                                         frames, live, start, path);
+    }
+    auto scene = sim::MakeZoneScene(sim::LoadSceneOptions(path));
+    auto robots = [scene](double t) { return sim::RobotsAt(scene, t); };
+    return std::make_unique<SimSource>(scene, robots, frames, live, start, path);
   }
   if (kind == "camera") {
     std::map<std::string, std::string> p;

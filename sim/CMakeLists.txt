@@ -1,5 +1,5 @@
 birdseye_add_library(birdseye_sim
-  SOURCES renderer.cc scene.cc
+  SOURCES renderer.cc scene.cc world.cc
   DEPS birdseye_field birdseye_vision opencv_imgproc opencv_aruco)
 add_executable(birdseye-sim main.cc sim_tool.cc)
 target_link_libraries(birdseye-sim PRIVATE birdseye_sim birdseye_pipeline CLI11::CLI11 nlohmann_json::nlohmann_json opencv_imgcodecs)

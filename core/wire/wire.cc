@@ -221,6 +221,7 @@ std::string Encode(const world::WorldState& m) {
     q->set_last_frame_ns(z.last_frame_ns);
     q->set_clock_offset_ns(z.clock_offset_ns);
     q->set_calibration_id(z.calibration_id);
+    q->set_frames(z.frames);
   }
   return p.SerializeAsString();
 }
@@ -252,7 +253,7 @@ std::optional<world::WorldState> DecodeWorldState(const std::string& bytes, std:
     m.tracks.push_back(t);
   }
   for (const auto& q : p->zones()) {
-    m.zones.push_back({q.node_id(), q.stale(), q.fps(), q.last_frame_ns(), q.clock_offset_ns(), q.calibration_id()});
+    m.zones.push_back({q.node_id(), q.stale(), q.fps(), q.last_frame_ns(), q.clock_offset_ns(), q.calibration_id(), q.frames()});
   }
   return m;
 }

@@ -85,7 +85,7 @@ TEST(Wire, NodeStatusWorldStateEventPingRoundTrip) {
   t.state = world::TrackState::kCoasting;
   t.zones = {"zone1", "zone2"};
   w.tracks = {t};
-  w.zones = {{"zone1", true, 0.0, 4'000'000'000, 1000, "abc"}};
+  w.zones = {{"zone1", true, 0.0, 4'000'000'000, 1000, "abc", 77}};
   const auto w2 = DecodeWorldState(Encode(w), &why);
   ASSERT_TRUE(w2) << why;
   ASSERT_EQ(w2->tracks.size(), 1u);
@@ -94,6 +94,7 @@ TEST(Wire, NodeStatusWorldStateEventPingRoundTrip) {
   EXPECT_EQ(w2->tracks[0].cov_xy, t.cov_xy);
   ASSERT_EQ(w2->zones.size(), 1u);
   EXPECT_TRUE(w2->zones[0].stale);
+  EXPECT_EQ(w2->zones[0].frames, 77u);
 
   const auto e = DecodeEvent(Encode(world::Event{9, "handover", "r1", "zone1 -> zone2"}), &why);
   ASSERT_TRUE(e) << why;

@@ -78,6 +78,7 @@ struct ZoneHealth {
   int64_t last_frame_ns = 0;
   int64_t clock_offset_ns = 0;
   std::string calibration_id;
+  uint64_t frames = 0;  // frames received since the aggregator started
 };
 
 struct WorldState {

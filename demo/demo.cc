@@ -1,0 +1,290 @@
+#include "demo/demo.h"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <zmq.hpp>
+
+#include "calib/zone_calib.h"
+#include "core/geometry/camera_io.h"
+#include "core/util/logging.h"
+#include "core/vision/zone.h"
+#include "core/wire/wire.h"
+#include "sim/world.h"
+
+extern char** environ;
+
+namespace birdseye::demo {
+namespace {
+
+namespace fs = std::filesystem;
+
+int64_t WallNs() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+pid_t Spawn(const std::vector<std::string>& args, const std::string& log) {
+  std::vector<char*> argv;
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&actions, 1, 2);
+  pid_t pid = -1;
+  if (posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ) != 0) pid = -1;
+  posix_spawn_file_actions_destroy(&actions);
+  return pid;
+}
+
+std::string FindProgram(const std::string& bin_dir, const std::string& sub, const std::string& name) {
+  std::vector<fs::path> candidates;
+  if (!bin_dir.empty()) candidates.push_back(fs::path(bin_dir) / name);
+  const fs::path self = fs::read_symlink("/proc/self/exe").parent_path();
+  candidates.push_back(self.parent_path() / sub / name);  // build tree: build/demo/.. /node/
+  candidates.push_back(self / name);                      // installed side by side
+  for (const auto& c : candidates) {
+    if (fs::exists(c)) return c.string();
+  }
+  return "";
+}
+
+bool PortFree(int port) {
+  try {
+    zmq::context_t ctx;
+    zmq::socket_t s(ctx, zmq::socket_type::pull);
+    s.set(zmq::sockopt::linger, 0);
+    s.bind("tcp://127.0.0.1:" + std::to_string(port));
+    return true;
+  } catch (const zmq::error_t&) {
+    return false;
+  }
+}
+
+struct RobotScore {
+  std::vector<double> errors_mm;
+};
+
+double Percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v[static_cast<size_t>(q * (v.size() - 1))];
+}
+
+}  // namespace
+
+bool DemoOptions::Check(std::string* why) const {
+  auto fail = [&](const std::string& s) {
+    if (why) *why = s;
+    return false;
+  };
+  if (!(seconds > 0 && seconds <= 3600)) return fail("--seconds must be within (0, 3600]");
+  if (zones < 1 || zones > 16) return fail("--zones must be 1..16");
+  if (robots < 1 || robots > 10) return fail("--robots must be 1..10");
+  if (!(fps > 0 && fps <= 60)) return fail("--fps must be within (0, 60]");
+  return true;
+}
+
+int RunDemo(const DemoOptions& o) {
+  std::string why;
+  if (!o.Check(&why)) {
+    std::fprintf(stderr, "birdseye-demo: error: %s\n", why.c_str());
+    return 2;
+  }
+  const std::string node_bin = FindProgram(o.bin_dir, "node", "birdseye-node");
+  const std::string agg_bin = FindProgram(o.bin_dir, "aggregator", "birdseye-aggregator");
+  if (node_bin.empty() || agg_bin.empty()) {
+    std::fprintf(stderr, "birdseye-demo: error: cannot find birdseye-node and birdseye-aggregator (give --bin-dir)\n");
+    return 2;
+  }
+  const fs::path out(o.out);
+  fs::remove_all(out / "log");
+  fs::create_directories(out);
+
+  // The world: a grid of cameras as close to square as the zone count allows.
+  sim::WorldOptions wo;
+  wo.zones_x = o.zones;
+  wo.zones_y = 1;
+  for (int y = static_cast<int>(std::sqrt(o.zones)); y >= 1; --y) {
+    if (o.zones % y == 0) {
+      wo.zones_y = y;
+      wo.zones_x = o.zones / y;
+      break;
+    }
+  }
+  wo.robots = o.robots;
+  wo.fps = o.fps;
+  wo.width = o.width;
+  wo.height = o.height;
+  wo.render.supersample = 2;
+  wo.render.noise_sigma = 1.5;
+  wo.render.blur_sigma_px = 0.6;
+  const sim::World world = sim::MakeWorld(wo);
+  sim::SaveWorldOptions((out / "world.yaml").string(), wo);
+  field::SaveFieldLayout((out / "field.yaml").string(), world.layout);
+  std::printf("world: %.1f x %.1f m, %d zones (%d x %d), %d robots, %dx%d at %.0f fps\n", world.layout.width,
+              world.layout.length, o.zones, wo.zones_x, wo.zones_y, o.robots, o.width, o.height, o.fps);
+
+  // Register every zone from a floor view, as birdseye-calib zone does.
+  for (size_t i = 0; i < world.cameras.size(); ++i) {
+    const auto& cam = world.cameras[i];
+    const fs::path dir = out / cam.name;
+    fs::create_directories(dir);
+    const sim::ZoneScene scene = sim::CameraScene(world, i);
+    const sim::ZoneRenderer renderer(scene.camera, scene.polygon_from_camera, scene.layout, scene.options.render);
+    const cv::Mat floor = renderer.Render({}, 999);
+    cv::imwrite((dir / "floor.png").string(), floor);
+    geometry::SaveCamera((dir / "camera.yaml").string(), cam.camera, geometry::CameraFileFormat::kOpenCv);
+    calib::ZoneCalibOptions zo;
+    zo.name = cam.name;
+    const auto z = calib::CalibrateZone(cam.camera, world.layout, floor, zo, &why);
+    if (!z) {
+      std::fprintf(stderr, "birdseye-demo: error: %s: zone registration failed: %s\n", cam.name.c_str(), why.c_str());
+      return 1;
+    }
+    vision::SaveZone((dir / "zone.yaml").string(), z->zone);
+    std::printf("  %s: %zu floor tags, registration RMS %.3f px\n", cam.name.c_str(), z->zone.tags_used.size(), z->zone.residual_px);
+  }
+
+  int port = o.base_port;
+  if (port == 0) {
+    for (port = 17555; port < 40000; port += 3) {
+      if (PortFree(port) && PortFree(port + 1) && PortFree(port + 2)) break;
+    }
+  }
+  const std::string host = "tcp://127.0.0.1:";
+  const std::string ingest = host + std::to_string(port), pub = host + std::to_string(port + 1),
+                    clock = host + std::to_string(port + 2);
+  const double lead_s = 2.0;  // time for every process to start before the robots move
+  const pid_t agg = Spawn({agg_bin, "--field", (out / "field.yaml").string(), "--listen", ingest, "--publish", pub, "--clock", clock,
+                           "--record", (out / "log").string(), "--seconds", std::to_string(o.seconds + lead_s + 3),
+                           "--log-level", "warn"},
+                          (out / "aggregator.log").string());
+  if (agg < 0) {
+    std::fprintf(stderr, "birdseye-demo: error: cannot start %s\n", agg_bin.c_str());
+    return 2;
+  }
+  const int64_t start_ns = WallNs() + static_cast<int64_t>(lead_s * 1e9);
+  const int frames = static_cast<int>(o.seconds * o.fps);
+  std::vector<pid_t> nodes;
+  for (const auto& cam : world.cameras) {
+    const std::string source = "sim:" + (out / "world.yaml").string() + "?zone=" + cam.name + "&live=1&start=" +
+                               std::to_string(start_ns) + "&frames=" + std::to_string(frames);
+    nodes.push_back(Spawn({node_bin, "--zone", (out / cam.name / "zone.yaml").string(), "--field", (out / "field.yaml").string(),
+                           "--source", source, "--aggregator", ingest, "--node-id", cam.name, "--output", "", "--decimate", "2", "--log-level", "warn"},
+                          (out / cam.name / "node.log").string()));
+  }
+
+  // Watch the world like a viewer or a robot would.
+  zmq::context_t ctx;
+  zmq::socket_t sub(ctx, zmq::socket_type::sub);
+  sub.set(zmq::sockopt::linger, 0);
+  sub.set(zmq::sockopt::subscribe, "");
+  sub.connect(pub);
+  std::map<std::string, RobotScore> scores;
+  uint64_t handovers = 0, worlds = 0, duplicate_states = 0;
+  std::map<std::string, uint64_t> zone_frames;
+  world::WorldState last;
+  const int64_t end_ns = start_ns + static_cast<int64_t>((o.seconds + 1.0) * 1e9);
+  int64_t next_print = start_ns;
+  while (WallNs() < end_ns) {
+    zmq::message_t topic, body;
+    if (!sub.recv(topic, zmq::recv_flags::dontwait)) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    } else if (topic.more() && sub.recv(body, zmq::recv_flags::dontwait)) {
+      const std::string t = topic.to_string();
+      if (t == wire::kTopicTrack) {
+        // Tracks just updated by a zone frame: score against the truth at their time.
+        if (const auto w = wire::DecodeWorldState(body.to_string(), &why)) {
+          const auto truth = sim::WorldRobotsAt(world, (w->t_ns - start_ns) * 1e-9);
+          for (const auto& tr : w->tracks) {
+            if (tr.state != world::TrackState::kConfirmed || w->t_ns < start_ns) continue;
+            for (const auto& r : truth) {
+              if (r.name == tr.robot) scores[tr.robot].errors_mm.push_back(1000 * std::hypot(tr.x - r.x, tr.y - r.y));
+            }
+          }
+        }
+      } else if (t == wire::kTopicWorld) {
+        if (const auto w = wire::DecodeWorldState(body.to_string(), &why)) {
+          ++worlds;
+          std::set<std::string> names;
+          for (const auto& tr : w->tracks) names.insert(tr.robot);
+          if (names.size() != w->tracks.size() || static_cast<int>(w->tracks.size()) > o.robots) ++duplicate_states;
+          for (const auto& z : w->zones) zone_frames[z.node_id] = z.frames;
+          last = *w;
+        }
+      } else if (t == wire::kTopicEvent) {
+        if (const auto e = wire::DecodeEvent(body.to_string(), &why)) handovers += e->kind == "handover";
+      }
+    }
+    const int64_t now = WallNs();
+    if (now >= next_print) {
+      next_print = now + 1'000'000'000;
+      int confirmed = 0, fresh = 0;
+      for (const auto& tr : last.tracks) confirmed += tr.state == world::TrackState::kConfirmed;
+      for (const auto& z : last.zones) fresh += !z.stale;
+      std::vector<double> all;
+      for (const auto& [n, s] : scores) all.insert(all.end(), s.errors_mm.begin(), s.errors_mm.end());
+      double mean = 0;
+      for (double e : all) mean += e / all.size();
+      std::printf("\r  t=%5.1f s  tracks %d/%d confirmed  zones %d/%d fresh  mean error %.2f mm  hand-overs %llu   ",
+                  std::max(0.0, (now - start_ns) * 1e-9), confirmed, o.robots, fresh, o.zones, mean,
+                  static_cast<unsigned long long>(handovers));
+      std::fflush(stdout);
+    }
+  }
+  std::printf("\n");
+  for (pid_t p : nodes) {
+    int status;
+    for (int k = 0; k < 100 && waitpid(p, &status, WNOHANG) == 0; ++k) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    kill(p, SIGTERM);
+    waitpid(p, &status, 0);
+  }
+  kill(agg, SIGTERM);
+  int agg_status;
+  waitpid(agg, &agg_status, 0);
+
+  nlohmann::json summary{{"robots", nlohmann::json::object()}, {"zones", nlohmann::json::object()}};
+  std::printf("%-6s %8s %10s %10s %10s\n", "robot", "samples", "mean_mm", "p95_mm", "max_mm");
+  for (const auto& robot : world.layout.robots) {
+    const auto& e = scores[robot.name].errors_mm;
+    double mean = 0;
+    for (double v : e) mean += v / e.size();
+    const double p95 = Percentile(e, 0.95), mx = Percentile(e, 1.0);
+    std::printf("%-6s %8zu %10.3f %10.3f %10.3f\n", robot.name.c_str(), e.size(), mean, p95, mx);
+    summary["robots"][robot.name] = {{"samples", e.size()}, {"mean_mm", mean}, {"p95_mm", p95}, {"max_mm", mx}};
+  }
+  for (const auto& [z, n] : zone_frames) summary["zones"][z] = {{"frames", n}};
+  std::vector<std::string> logs;
+  for (const auto& f : fs::directory_iterator(out / "log")) logs.push_back(f.path().string());
+  std::sort(logs.begin(), logs.end());
+  summary["handovers"] = handovers;
+  summary["duplicates"] = duplicate_states;
+  summary["world_states"] = worlds;
+  summary["logs"] = logs;
+  std::ofstream(out / "summary.json") << summary.dump(2) << "\n";
+  std::printf("hand-overs %llu, duplicate tracks %llu (in %llu world states)\n", static_cast<unsigned long long>(handovers),
+              static_cast<unsigned long long>(duplicate_states), static_cast<unsigned long long>(worlds));
+  std::printf("frames per zone:");
+  for (const auto& [z, n] : zone_frames) std::printf(" %s %llu", z.c_str(), static_cast<unsigned long long>(n));
+  std::printf("\nlog: %s\nsummary: %s\n", logs.empty() ? "(none)" : logs.front().c_str(), (out / "summary.json").c_str());
+  const bool ok = duplicate_states == 0 && static_cast<int>(zone_frames.size()) == o.zones && worlds > 0;
+  return ok ? 0 : 1;
+}
+
+}  // namespace birdseye::demo

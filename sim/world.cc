@@ -1,0 +1,186 @@
+#include "sim/world.h"
+
+#include <cmath>
+#include <fstream>
+#include <random>
+
+#include <Eigen/Geometry>
+#include <yaml-cpp/yaml.h>
+
+#include "core/util/error.h"
+
+namespace birdseye::sim {
+
+bool WorldOptions::Check(std::string* why) const {
+  auto fail = [&](const std::string& s) {
+    if (why) *why = s;
+    return false;
+  };
+  if (zones_x < 1 || zones_y < 1 || zones_x * zones_y > 64) return fail("zones must be 1..64 in a grid");
+  if (!(zone_width > 0.5) || !(overlap >= 0 && overlap < zone_width)) return fail("zone_width > 0.5 m and 0 <= overlap < zone_width");
+  if (width < 160 || height < 120) return fail("image at least 160x120");
+  if (!(camera_height > 0.5) || robots < 0 || robots > 20 || !(fps > 0)) return fail("camera_height > 0.5, robots 0..20, fps > 0");
+  return render.Check() || fail("render options out of range");
+}
+
+World MakeWorld(const WorldOptions& o) {
+  World w;
+  w.options = o;
+  const double aspect = static_cast<double>(o.height) / o.width;
+  const double zone_h = o.zone_width * aspect * 1.15;  // cameras see a little more than they own
+  const double view_w = o.zone_width + o.overlap, view_h = zone_h + o.overlap;
+  w.layout.width = o.zones_x * o.zone_width + o.overlap;
+  w.layout.length = o.zones_y * zone_h + o.overlap;
+  std::mt19937 rng(o.seed);
+  std::uniform_real_distribution<double> jitter(-1, 1);
+  int tag_id = 0;
+  for (int j = 0; j < o.zones_y; ++j) {
+    for (int i = 0; i < o.zones_x; ++i) {
+      WorldCamera cam;
+      cam.name = "zone" + std::to_string(j * o.zones_x + i + 1);
+      auto& c = cam.camera;
+      c.width = o.width;
+      c.height = o.height;
+      // A focal length whose view covers the zone plus the overlap, with a small margin.
+      c.fx = c.fy = o.width * o.camera_height / (view_w * 1.08);
+      c.fx *= 1.001;
+      c.cx = o.width / 2.0 - 0.5 + 2.1 * jitter(rng);
+      c.cy = o.height / 2.0 - 0.5 + 2.1 * jitter(rng);
+      c.distortion = {-0.08, 0.015, 0.0003 * jitter(rng), 0.0003 * jitter(rng), 0.0};
+      Eigen::Matrix3d nadir;
+      nadir << 1, 0, 0, 0, -1, 0, 0, 0, -1;
+      cam.polygon_from_camera = geometry::Isometry3::Identity();
+      cam.polygon_from_camera.linear() =
+          Eigen::AngleAxisd(0.03 * jitter(rng), Eigen::Vector3d(jitter(rng), jitter(rng), 0).normalized()).toRotationMatrix() *
+          Eigen::AngleAxisd(0.02 * jitter(rng), Eigen::Vector3d::UnitZ()).toRotationMatrix() * nadir;
+      const double cx = o.overlap / 2 + (i + 0.5) * o.zone_width, cy = o.overlap / 2 + (j + 0.5) * zone_h;
+      cam.polygon_from_camera.translation() = Eigen::Vector3d(cx + 0.02 * jitter(rng), cy + 0.02 * jitter(rng), o.camera_height);
+      w.cameras.push_back(cam);
+      // Six floor tags under each camera, inside the part only it owns.
+      for (int ty = 0; ty < 2; ++ty) {
+        for (int tx = 0; tx < 3; ++tx) {
+          field::FloorTag t;
+          t.id = tag_id++;
+          t.size = o.floor_tag_size;
+          t.x = cx + (tx - 1) * 0.34 * o.zone_width - t.size / 2;
+          t.y = cy + (ty - 0.5) * 0.55 * zone_h - t.size / 2;
+          t.yaw = 0.1 * jitter(rng);
+          w.layout.floor_tags.push_back(t);
+        }
+      }
+    }
+  }
+  for (int r = 0; r < o.robots; ++r) {
+    field::Robot robot;
+    robot.name = "r" + std::to_string(r + 1);
+    robot.tag = 100 + r;
+    robot.size = o.robot_tag_size;
+    robot.height = o.robots > 1 ? 0.08 + 0.12 * r / (o.robots - 1) : 0.12;
+    robot.radius = 0.09;
+    w.layout.robots.push_back(robot);
+  }
+  return w;
+}
+
+std::vector<RobotState> WorldRobotsAt(const World& w, double t) {
+  // Robot k drives a rounded-rectangle lane, inset from the polygon edge, nested by k.
+  std::vector<RobotState> out;
+  const int n = static_cast<int>(w.layout.robots.size());
+  for (int k = 0; k < n; ++k) {
+    const double inset = 0.45 + 0.3 * k;
+    const double x0 = inset, x1 = w.layout.width - inset, y0 = inset, y1 = w.layout.length - inset;
+    const double r = std::max(0.05, std::min({0.35, (x1 - x0) / 2 - 0.01, (y1 - y0) / 2 - 0.01}));
+    const double lx = x1 - x0 - 2 * r, ly = y1 - y0 - 2 * r;
+    const double perimeter = 2 * lx + 2 * ly + 2 * M_PI * r;
+    const double speed = w.options.max_speed * (1.0 - 0.25 * k / std::max(1, n - 1));
+    double s = std::fmod(speed * t + perimeter * k / std::max(1, n), perimeter);
+    if (s < 0) s += perimeter;
+    RobotState st;
+    st.name = w.layout.robots[k].name;
+    // Counter-clockwise: bottom edge, corner, right edge, corner, top, corner, left, corner.
+    const double arc = M_PI / 2 * r;
+    const double seg[8] = {lx, arc, ly, arc, lx, arc, ly, arc};
+    const double cxs[4] = {x1 - r, x1 - r, x0 + r, x0 + r}, cys[4] = {y0 + r, y1 - r, y1 - r, y0 + r};
+    int i = 0;
+    while (i < 7 && s > seg[i]) s -= seg[i++];
+    const int side = i / 2;
+    if (i % 2 == 0) {
+      const double dirs[4][2] = {{1, 0}, {0, 1}, {-1, 0}, {0, -1}};
+      const double starts[4][2] = {{x0 + r, y0}, {x1, y0 + r}, {x1 - r, y1}, {x0, y1 - r}};
+      st.x = starts[side][0] + dirs[side][0] * s;
+      st.y = starts[side][1] + dirs[side][1] * s;
+      st.yaw = std::atan2(dirs[side][1], dirs[side][0]);
+    } else {
+      const double a0 = -M_PI / 2 + side * M_PI / 2, a = a0 + s / r;
+      st.x = cxs[side] + r * std::cos(a);
+      st.y = cys[side] + r * std::sin(a);
+      st.yaw = a + M_PI / 2;
+    }
+    st.yaw = geometry::WrapAngle(st.yaw);
+    out.push_back(st);
+  }
+  return out;
+}
+
+ZoneScene CameraScene(const World& w, size_t camera) {
+  ZoneScene s;
+  s.options.width = w.options.width;
+  s.options.height = w.options.height;
+  s.options.fps = w.options.fps;
+  s.options.render = w.options.render;
+  s.options.seed = w.options.seed + static_cast<uint32_t>(camera) * 7919;
+  s.options.render.seed = s.options.seed;
+  s.camera = w.cameras[camera].camera;
+  s.polygon_from_camera = w.cameras[camera].polygon_from_camera;
+  s.layout = w.layout;
+  return s;
+}
+
+void SaveWorldOptions(const std::string& path, const WorldOptions& o) {
+  YAML::Emitter out;
+  out << YAML::Precision(17) << YAML::BeginMap;
+  out << YAML::Key << "kind" << YAML::Value << "world";
+  out << YAML::Key << "zones_x" << YAML::Value << o.zones_x << YAML::Key << "zones_y" << YAML::Value << o.zones_y;
+  out << YAML::Key << "zone_width" << YAML::Value << o.zone_width << YAML::Key << "overlap" << YAML::Value << o.overlap;
+  out << YAML::Key << "width" << YAML::Value << o.width << YAML::Key << "height" << YAML::Value << o.height;
+  out << YAML::Key << "camera_height" << YAML::Value << o.camera_height;
+  out << YAML::Key << "floor_tag_size" << YAML::Value << o.floor_tag_size;
+  out << YAML::Key << "robot_tag_size" << YAML::Value << o.robot_tag_size;
+  out << YAML::Key << "robots" << YAML::Value << o.robots << YAML::Key << "max_speed" << YAML::Value << o.max_speed;
+  out << YAML::Key << "fps" << YAML::Value << o.fps << YAML::Key << "seed" << YAML::Value << o.seed;
+  out << YAML::Key << "supersample" << YAML::Value << o.render.supersample;
+  out << YAML::Key << "blur_sigma_px" << YAML::Value << o.render.blur_sigma_px;
+  out << YAML::Key << "noise_sigma" << YAML::Value << o.render.noise_sigma;
+  out << YAML::EndMap;
+  std::ofstream file(path);
+  if (!file) throw util::ConfigError(path, "", "cannot open for writing");
+  file << "# birdseye simulated multi-zone world\n" << out.c_str() << "\n";
+}
+
+WorldOptions LoadWorldOptions(const std::string& path) {
+  const YAML::Node n = util::LoadYamlFile(path);
+  using util::Optional;
+  if (Optional<std::string>(n, "kind", "", path, "") != "world") throw util::ConfigError(path, "kind", "expected 'world'");
+  WorldOptions o;
+  o.zones_x = Optional<int>(n, "zones_x", o.zones_x, path, "");
+  o.zones_y = Optional<int>(n, "zones_y", o.zones_y, path, "");
+  o.zone_width = Optional<double>(n, "zone_width", o.zone_width, path, "");
+  o.overlap = Optional<double>(n, "overlap", o.overlap, path, "");
+  o.width = Optional<int>(n, "width", o.width, path, "");
+  o.height = Optional<int>(n, "height", o.height, path, "");
+  o.camera_height = Optional<double>(n, "camera_height", o.camera_height, path, "");
+  o.floor_tag_size = Optional<double>(n, "floor_tag_size", o.floor_tag_size, path, "");
+  o.robot_tag_size = Optional<double>(n, "robot_tag_size", o.robot_tag_size, path, "");
+  o.robots = Optional<int>(n, "robots", o.robots, path, "");
+  o.max_speed = Optional<double>(n, "max_speed", o.max_speed, path, "");
+  o.fps = Optional<double>(n, "fps", o.fps, path, "");
+  o.seed = Optional<uint32_t>(n, "seed", o.seed, path, "");
+  o.render.supersample = Optional<int>(n, "supersample", o.render.supersample, path, "");
+  o.render.blur_sigma_px = Optional<double>(n, "blur_sigma_px", o.render.blur_sigma_px, path, "");
+  o.render.noise_sigma = Optional<double>(n, "noise_sigma", o.render.noise_sigma, path, "");
+  std::string why;
+  if (!o.Check(&why)) throw util::ConfigError(path, "", why);
+  return o;
+}
+
+}  // namespace birdseye::sim

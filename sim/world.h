@@ -1,0 +1,49 @@
+#pragma once
+// A simulated polygon of several overlapping zones (a grid of cameras) sharing one world: floor
+// tags under every camera, robots driving lanes across zone borders. Every node process builds
+// the same World from the same options and renders its own camera, so all zones see one world.
+#include <string>
+#include <vector>
+
+#include "sim/scene.h"
+
+namespace birdseye::sim {
+
+struct WorldOptions {
+  int zones_x = 3, zones_y = 2;      // camera grid
+  double zone_width = 2.0;           // floor each camera covers alone along x, m
+  double overlap = 0.5;              // floor two neighbouring cameras share, m
+  int width = 960, height = 540;     // image size, px
+  double camera_height = 2.0;        // m
+  double floor_tag_size = 0.12;      // m
+  double robot_tag_size = 0.10;      // m
+  int robots = 3;                    // r1..rN, heights 0.08..0.20 m
+  double max_speed = 1.0;            // m/s
+  double fps = 10;                   // camera frame rate, Hz
+  uint32_t seed = 1;
+  RenderOptions render;
+  bool Check(std::string* why) const;
+};
+
+struct WorldCamera {
+  std::string name;                           // zone1..zoneN, row by row from the lower left
+  geometry::CameraModel camera;               // true intrinsics
+  geometry::Isometry3 polygon_from_camera;    // true mounting
+};
+
+struct World {
+  WorldOptions options;
+  field::FieldLayout layout;
+  std::vector<WorldCamera> cameras;
+};
+
+World MakeWorld(const WorldOptions& options);
+// Robots at time t, s: each drives a lane (a rounded rectangle) spanning several zones.
+std::vector<RobotState> WorldRobotsAt(const World& world, double t);
+// The zone scene of one camera (for rendering and scoring).
+ZoneScene CameraScene(const World& world, size_t camera);
+
+void SaveWorldOptions(const std::string& path, const WorldOptions& options);
+WorldOptions LoadWorldOptions(const std::string& path);
+
+}  // namespace birdseye::sim
