@@ -170,7 +170,7 @@ int RunDemo(const DemoOptions& o) {
   const std::string host = "tcp://127.0.0.1:";
   const std::string ingest = host + std::to_string(port), pub = host + std::to_string(port + 1),
                     clock = host + std::to_string(port + 2);
-  const double lead_s = 2.0;  // time for every process to start before the robots move
+  const double lead_s = 3.0 + 0.5 * o.zones;  // time for every process to start before the robots move
   const pid_t agg = Spawn({agg_bin, "--field", (out / "field.yaml").string(), "--listen", ingest, "--publish", pub, "--clock", clock,
                            "--record", (out / "log").string(), "--seconds", std::to_string(o.seconds + lead_s + 3),
                            "--log-level", "warn"},

@@ -227,8 +227,9 @@ class SimSource : public FrameSource {
     if (live_) {
       if (start_ns_ == 0) start_ns_ = WallNs();
       // The next frame slot not yet past; slots missed while rendering are dropped.
-      const double now = (WallNs() - start_ns_) * 1e-9;
-      uint64_t slot = static_cast<uint64_t>(std::ceil(now / period - 1e-9));
+      const double now = (WallNs() - start_ns_) * 1e-9;  // negative before the start
+      const double next = std::max(0.0, std::ceil(now / period - 1e-9));
+      uint64_t slot = static_cast<uint64_t>(next);
       if (slot < seq_) slot = seq_;
       dropped_ += slot - seq_;
       seq_ = slot;

@@ -1,0 +1,247 @@
+// The whole chain on loopback with real processes: simulated zones -> birdseye-node ->
+// birdseye-aggregator -> a subscriber; and its faults: the aggregator restarted under running
+// nodes, a node killed, the aggregator killed with SIGKILL while recording, garbage on the socket.
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <zmq.hpp>
+
+#include "core/wire/wire.h"
+
+extern char** environ;
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+std::string Bin(const std::string& sub, const std::string& name) {
+  const char* dir = std::getenv("BIRDSEYE_BUILD_DIR");
+  return (fs::path(dir ? dir : "build") / sub / name).string();
+}
+
+int64_t Now() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+pid_t Spawn(const std::vector<std::string>& args, const std::string& log) {
+  std::vector<char*> argv;
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+  posix_spawn_file_actions_adddup2(&fa, 1, 2);
+  pid_t pid = -1;
+  EXPECT_EQ(posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ), 0) << args[0];
+  posix_spawn_file_actions_destroy(&fa);
+  return pid;
+}
+
+int Wait(pid_t pid) {
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+// The demo builds the world, registers its zones and runs it: the end-to-end test, and the
+// zone files the fault tests reuse.
+class Loopback : public testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = fs::path(testing::TempDir()) / "birdseye_loopback";
+    fs::remove_all(dir_);
+    const pid_t demo = Spawn({Bin("demo", "birdseye-demo"), "--out", dir_.string(), "--seconds", "10", "--zones", "2",
+                              "--robots", "2", "--fps", "10", "--base-port", "27555"},
+                             (fs::path(testing::TempDir()) / "loopback_demo.log").string());
+    demo_status_ = Wait(demo);
+  }
+  static std::string D(const std::string& p) { return (dir_ / p).string(); }
+
+  // Starts an aggregator on ports base..base+2.
+  static pid_t Aggregator(int base, const std::string& record, double seconds) {
+    return Spawn({Bin("aggregator", "birdseye-aggregator"), "--field", D("field.yaml"), "--listen",
+                  "tcp://127.0.0.1:" + std::to_string(base), "--publish", "tcp://127.0.0.1:" + std::to_string(base + 1),
+                  "--clock", "tcp://127.0.0.1:" + std::to_string(base + 2), "--record", record, "--seconds",
+                  std::to_string(seconds)},
+                 D("fault_aggregator.log"));
+  }
+  static pid_t Node(int base, const std::string& zone, int64_t start_ns, int frames) {
+    return Spawn({Bin("node", "birdseye-node"), "--zone", D(zone + "/zone.yaml"), "--field", D("field.yaml"), "--source",
+                  "sim:" + D("world.yaml") + "?zone=" + zone + "&live=1&start=" + std::to_string(start_ns) +
+                      "&frames=" + std::to_string(frames),
+                  "--aggregator", "tcp://127.0.0.1:" + std::to_string(base), "--node-id", zone, "--output", "", "--decimate", "2",
+                  "--log-level", "warn"},
+                 D(zone + "/fault_node.log"));
+  }
+  // World states received on base+1 for `seconds`.
+  static std::vector<birdseye::world::WorldState> Watch(int base, double seconds) {
+    zmq::context_t ctx;
+    zmq::socket_t sub(ctx, zmq::socket_type::sub);
+    sub.set(zmq::sockopt::linger, 0);
+    sub.set(zmq::sockopt::subscribe, birdseye::wire::kTopicWorld);
+    sub.set(zmq::sockopt::rcvtimeo, 100);
+    sub.connect("tcp://127.0.0.1:" + std::to_string(base + 1));
+    std::vector<birdseye::world::WorldState> out;
+    const int64_t end = Now() + static_cast<int64_t>(seconds * 1e9);
+    std::string why;
+    while (Now() < end) {
+      zmq::message_t topic, body;
+      if (!sub.recv(topic) || !topic.more() || !sub.recv(body)) continue;
+      if (auto w = birdseye::wire::DecodeWorldState(body.to_string(), &why)) out.push_back(*w);
+    }
+    return out;
+  }
+  static fs::path dir_;
+  static int demo_status_;
+};
+fs::path Loopback::dir_;
+int Loopback::demo_status_ = -1;
+
+TEST_F(Loopback, DemoChainPositionsMatchTruthWithOneTrackPerRobot) {
+  ASSERT_EQ(demo_status_, 0);
+  const json s = json::parse(std::ifstream(D("summary.json")));
+  EXPECT_EQ(s["duplicates"], 0);
+  EXPECT_GE(s["handovers"].get<int>(), 1);
+  ASSERT_EQ(s["zones"].size(), 2u);
+  for (const auto& [zone, z] : s["zones"].items()) EXPECT_GE(z["frames"].get<int>(), 50) << zone;
+  for (const auto& [robot, r] : s["robots"].items()) {
+    EXPECT_GE(r["samples"].get<int>(), 30) << robot;
+    EXPECT_LT(r["mean_mm"].get<double>(), 2.0) << robot;
+  }
+  ASSERT_GE(s["logs"].size(), 1u);
+  EXPECT_TRUE(fs::exists(s["logs"][0].get<std::string>()));
+}
+
+TEST_F(Loopback, NodesReconnectWhenTheAggregatorRestarts) {
+  ASSERT_EQ(demo_status_, 0);
+  const int base = 27600;
+  const int64_t start = Now() + 3'000'000'000;
+  const pid_t node = Node(base, "zone1", start, 110);  // 11 s of frames
+  pid_t agg = Aggregator(base, "", 5);
+  const auto before = Watch(base, 4.5);
+  EXPECT_EQ(Wait(agg), 0);
+  agg = Aggregator(base, "", 5);  // the same endpoints, a new process
+  const auto after = Watch(base, 4.5);
+  Wait(agg);
+  EXPECT_EQ(Wait(node), 0) << "the node kept running";
+  auto frames_seen = [](const std::vector<birdseye::world::WorldState>& states) {
+    uint64_t frames = 0;
+    for (const auto& w : states) {
+      for (const auto& z : w.zones) frames = std::max(frames, z.frames);
+    }
+    return frames;
+  };
+  EXPECT_GT(frames_seen(before), 5u);
+  EXPECT_GT(frames_seen(after), 5u) << "frames reached the restarted aggregator";
+}
+
+TEST_F(Loopback, AKilledNodesZoneGoesStaleWithinTwoSecondsOthersUnaffected) {
+  ASSERT_EQ(demo_status_, 0);
+  const int base = 27650;
+  const int64_t start = Now() + 3'000'000'000;
+  const pid_t agg = Aggregator(base, "", 14);
+  const pid_t n1 = Node(base, "zone1", start, 100), n2 = Node(base, "zone2", start, 100);
+  std::this_thread::sleep_for(std::chrono::seconds(6));
+  kill(n2, SIGKILL);
+  const int64_t killed = Now();
+  Wait(n2);
+  const auto states = Watch(base, 3.0);
+  int64_t stale_at = 0;
+  bool zone1_stale = false;
+  for (const auto& w : states) {
+    for (const auto& z : w.zones) {
+      if (z.node_id == "zone2" && z.stale && !stale_at) stale_at = w.t_ns;
+      if (z.node_id == "zone1" && z.stale) zone1_stale = true;
+    }
+  }
+  ASSERT_NE(stale_at, 0) << "zone2 never went stale";
+  EXPECT_LT((stale_at - killed) * 1e-9, 2.4);
+  EXPECT_FALSE(zone1_stale);
+  kill(n1, SIGTERM);
+  Wait(n1);
+  kill(agg, SIGTERM);
+  Wait(agg);
+}
+
+TEST_F(Loopback, SigkilledAggregatorLeavesAReadableLogLosingUnderOneSecond) {
+  ASSERT_EQ(demo_status_, 0);
+  if (!fs::exists("tests/js/node_modules/@mcap/core")) GTEST_SKIP() << "@mcap/core not installed";
+  const int base = 27700;
+  const std::string rec = D("killed_log");
+  fs::remove_all(rec);
+  const int64_t start = Now() + 2'500'000'000;
+  const pid_t agg = Aggregator(base, rec, 30);
+  const pid_t node = Node(base, "zone1", start, 80);
+  std::this_thread::sleep_for(std::chrono::seconds(7));
+  kill(agg, SIGKILL);
+  const int64_t killed = Now();
+  Wait(agg);
+  kill(node, SIGTERM);
+  Wait(node);
+  std::vector<fs::path> files;
+  for (const auto& f : fs::directory_iterator(rec)) files.push_back(f.path());
+  ASSERT_EQ(files.size(), 1u);
+  FILE* p = popen(("node tests/js/mcap_check.mjs '" + files[0].string() + "'").c_str(), "r");
+  std::string out;
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof(buf), p)) > 0) out.append(buf, n);
+  pclose(p);
+  const json r = json::parse(out);
+  EXPECT_TRUE(r["error"].is_null()) << out;
+  EXPECT_GT(r["stream"]["messages"].get<int>(), 100) << out;
+  EXPECT_GT(r["stream"]["topics"]["birdseye/frame"].get<int>(), 10) << out;
+  const double lost_s = (killed - r["stream"]["last_log_time"].get<double>()) * 1e-9;
+  EXPECT_LT(lost_s, 1.0) << out;
+}
+
+TEST_F(Loopback, GarbageAndTruncatedMessagesAreCountedNotFatal) {
+  ASSERT_EQ(demo_status_, 0);
+  const int base = 27750;
+  const pid_t agg = Aggregator(base, "", 6);
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  {
+    zmq::context_t ctx;
+    zmq::socket_t push(ctx, zmq::socket_type::push);
+    push.set(zmq::sockopt::linger, 1000);
+    push.connect("tcp://127.0.0.1:" + std::to_string(base));
+    birdseye::world::ZoneFrame f;
+    f.node_id = "zoneX";
+    f.detections.resize(3);
+    const std::string good = birdseye::wire::Encode(f);
+    for (int i = 0; i < 50; ++i) {
+      push.send(zmq::str_buffer("birdseye/frame"), zmq::send_flags::sndmore);
+      push.send(zmq::buffer(good.substr(0, good.size() / 2)));  // truncated
+      push.send(zmq::str_buffer("\xff\xfe garbage without a topic"));  // one part
+      push.send(zmq::str_buffer("birdseye/nonsense"), zmq::send_flags::sndmore);
+      push.send(zmq::str_buffer("x"));
+      push.send(zmq::str_buffer("birdseye/status"), zmq::send_flags::sndmore);
+      push.send(zmq::str_buffer("\x08\x96\x01\x12\xff"));  // malformed protobuf
+    }
+    push.send(zmq::str_buffer("birdseye/frame"), zmq::send_flags::sndmore);
+    push.send(zmq::buffer(good));  // and one good frame after all that
+  }
+  const auto states = Watch(base, 2.0);
+  ASSERT_FALSE(states.empty()) << "the aggregator stopped publishing";
+  bool saw_good = false;
+  for (const auto& z : states.back().zones) saw_good |= z.node_id == "zoneX" && z.frames == 1;
+  EXPECT_TRUE(saw_good);
+  EXPECT_EQ(Wait(agg), 0) << "no crash";
+  std::ifstream log(D("fault_aggregator.log"));
+  std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("dropped a malformed message"), std::string::npos);
+  EXPECT_NE(text.find("200 malformed"), std::string::npos) << text.substr(text.size() > 2000 ? text.size() - 2000 : 0);
+}
+
+}  // namespace
