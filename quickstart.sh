@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # birdseye quick start. Installs what is missing (Debian 12 packages), builds, then:
-#   ./quickstart.sh demo [OUT]   simulate one zone, calibrate it from simulated chessboard and
-#                                floor views, run the node on simulated frames, print accuracy
+#   ./quickstart.sh demo [OUT]   the multi-zone demo: 6 simulated zones, one birdseye-node process
+#                                each, one birdseye-aggregator on loopback, scored against truth
+#   ./quickstart.sh zone-demo [OUT]  one zone from scratch: calibrate it from simulated chessboard
+#                                and floor views, run the node on its frames, print accuracy
 #   ./quickstart.sh test         build and run every test (what CI runs)
 #   ./quickstart.sh bench        build and run the benchmarks
 set -euo pipefail
@@ -15,7 +17,10 @@ cmake --build "$build" -j"$(nproc)"
 
 case "$job" in
   demo)
-    out=${2:-out/demo}
+    "$build"/demo/birdseye-demo --out "${2:-out/demo}"
+    ;;
+  zone-demo)
+    out=${2:-out/zone-demo}
     rm -rf "$out"
     echo; echo "== 1/5 simulate one 1280x720 zone: 16 chessboard views, a floor view, 60 robot frames"
     "$build"/sim/birdseye-sim zone --out "$out" --frames 60 --views 16 --noise 1.5 --blur 0.6
@@ -53,7 +58,7 @@ case "$job" in
     "$build"/node/node_benchmark
     ;;
   *)
-    echo "usage: $0 demo [OUT] | test | bench" >&2
+    echo "usage: $0 demo [OUT] | zone-demo [OUT] | test | bench" >&2
     exit 2
     ;;
 esac

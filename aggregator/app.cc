@@ -109,7 +109,12 @@ int RunAggregator(const AppOptions& o, std::atomic<bool>* stop, AppSummary* summ
     int64_t now = WallNs();
     if (o.run_seconds > 0 && (now - start_ns) * 1e-9 >= o.run_seconds) break;
     const int64_t wait_ms = std::max<int64_t>(0, (next_tick - now) / 1'000'000);
-    zmq::poll(items, 2, std::chrono::milliseconds(std::min<int64_t>(wait_ms, 100)));
+    try {
+      zmq::poll(items, 2, std::chrono::milliseconds(std::min<int64_t>(wait_ms, 100)));
+    } catch (const zmq::error_t& e) {
+      if (e.num() == EINTR) continue;  // a signal: the loop condition decides
+      throw;
+    }
     if (items[0].revents & ZMQ_POLLIN) {
       // Drain what is there, then tick if due.
       for (int k = 0; k < 1000; ++k) {

@@ -1,0 +1,222 @@
+#include "logtool/log_tool.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <thread>
+
+#include <CLI/CLI.hpp>
+#include <zmq.hpp>
+
+#include "core/record/mcap.h"
+#include "core/util/logging.h"
+#include "core/wire/wire.h"
+
+namespace birdseye::logtool {
+
+namespace fs = std::filesystem;
+
+std::vector<std::string> Segments(const std::string& path) {
+  std::vector<std::string> out;
+  if (fs::is_directory(path)) {
+    for (const auto& e : fs::directory_iterator(path)) {
+      if (e.path().extension() == ".mcap") out.push_back(e.path().string());
+    }
+    std::sort(out.begin(), out.end());
+  } else if (fs::is_regular_file(path)) {
+    out.push_back(path);
+  }
+  return out;
+}
+
+std::vector<PoseSample> ReadPoses(const std::vector<std::string>& segments, uint64_t* errors) {
+  std::vector<PoseSample> out;
+  for (size_t i = 0; i < segments.size(); ++i) {
+    const auto c = record::ReadMcap(segments[i]);
+    uint16_t world_channel = 0;
+    for (const auto& [id, ch] : c.channels) {
+      if (ch.topic == wire::kTopicWorld) world_channel = id;
+    }
+    for (const auto& m : c.messages) {
+      if (m.channel_id != world_channel) continue;
+      std::string why;
+      const auto w = wire::DecodeWorldState(m.data, &why);
+      if (!w) {
+        ++*errors;
+        continue;
+      }
+      for (const auto& t : w->tracks) {
+        if (t.state == world::TrackState::kConfirmed || t.state == world::TrackState::kCoasting) {
+          out.push_back({w->t_ns, t.robot, t});
+        }
+      }
+    }
+    if (segments.size() > 1) std::fprintf(stderr, "\rread %zu/%zu segments", i + 1, segments.size());
+  }
+  if (segments.size() > 1) std::fprintf(stderr, "\n");
+  std::stable_sort(out.begin(), out.end(), [](const PoseSample& a, const PoseSample& b) { return a.t_ns < b.t_ns; });
+  return out;
+}
+
+bool Export(const std::vector<PoseSample>& samples, const std::string& format, const std::string& robot,
+            const std::string& out, std::string* why) {
+  std::set<std::string> robots;
+  for (const auto& s : samples) robots.insert(s.robot);
+  if (format != "tum" && format != "euroc" && format != "csv") {
+    if (why) *why = "--format: expected tum, euroc or csv, got '" + format + "'";
+    return false;
+  }
+  if (format != "csv" && robot.empty()) {
+    std::string list;
+    for (const auto& r : robots) list += (list.empty() ? "" : ", ") + r;
+    if (why) *why = "--robot is required for " + format + " (one trajectory per file); robots in the log: " + list;
+    return false;
+  }
+  if (!robot.empty() && !robots.count(robot)) {
+    if (why) *why = "--robot: no confirmed track of '" + robot + "' in the log";
+    return false;
+  }
+  std::ofstream f(out);
+  if (!f) {
+    if (why) *why = out + ": cannot open for writing";
+    return false;
+  }
+  f.precision(9);
+  f << std::fixed;
+  if (format == "euroc") f << "#timestamp [ns],p_RS_R_x [m],p_RS_R_y [m],p_RS_R_z [m],q_RS_w [],q_RS_x [],q_RS_y [],q_RS_z []\n";
+  if (format == "csv") f << "t_s,robot,x_m,y_m,yaw_rad,vx_mps,vy_mps,yaw_rate_radps,cov_xx,cov_xy,cov_yy,yaw_var,state\n";
+  size_t written = 0;
+  for (size_t i = 0; i < samples.size(); ++i) {
+    const auto& s = samples[i];
+    if (!robot.empty() && s.robot != robot) continue;
+    const auto& t = s.track;
+    const double qz = std::sin(t.yaw / 2), qw = std::cos(t.yaw / 2);
+    if (format == "tum") {
+      f << s.t_ns * 1e-9 << " " << t.x << " " << t.y << " " << 0.0 << " " << 0.0 << " " << 0.0 << " " << qz << " " << qw << "\n";
+    } else if (format == "euroc") {
+      f << s.t_ns << "," << t.x << "," << t.y << "," << 0.0 << "," << qw << "," << 0.0 << "," << 0.0 << "," << qz << "\n";
+    } else {
+      f << s.t_ns * 1e-9 << "," << t.robot << "," << t.x << "," << t.y << "," << t.yaw << "," << t.vx << "," << t.vy << ","
+        << t.yaw_rate << "," << t.cov_xy(0, 0) << "," << t.cov_xy(0, 1) << "," << t.cov_xy(1, 1) << "," << t.yaw_var << ","
+        << world::ToString(t.state) << "\n";
+    }
+    ++written;
+  }
+  std::printf("wrote %zu poses to %s\n", written, out.c_str());
+  return true;
+}
+
+namespace {
+
+int Info(const std::string& path) {
+  const auto segments = Segments(path);
+  if (segments.empty()) {
+    std::fprintf(stderr, "birdseye-log: error: %s: no MCAP file or folder of them\n", path.c_str());
+    return 2;
+  }
+  std::map<std::string, uint64_t> topics;
+  uint64_t first = UINT64_MAX, last = 0;
+  for (const auto& s : segments) {
+    const auto c = record::ReadMcap(s, false);
+    uint64_t n = 0;
+    for (const auto& m : c.messages) {
+      const auto ch = c.channels.find(m.channel_id);
+      ++topics[ch == c.channels.end() ? "?" : ch->second.topic];
+      first = std::min(first, m.log_time_ns);
+      last = std::max(last, m.log_time_ns);
+      ++n;
+    }
+    std::printf("%s: %llu messages, %s\n", s.c_str(), static_cast<unsigned long long>(n),
+                c.complete ? "complete" : ("incomplete: " + c.error).c_str());
+  }
+  if (first != UINT64_MAX) std::printf("span %.3f s\n", (last - first) * 1e-9);
+  for (const auto& [t, n] : topics) std::printf("  %-32s %llu\n", t.c_str(), static_cast<unsigned long long>(n));
+  return 0;
+}
+
+int Replay(const std::string& path, double speed, const std::string& endpoint) {
+  const auto segments = Segments(path);
+  if (segments.empty()) {
+    std::fprintf(stderr, "birdseye-log: error: %s: no MCAP file or folder of them\n", path.c_str());
+    return 2;
+  }
+  if (!(speed > 0)) {
+    std::fprintf(stderr, "birdseye-log: error: --speed must be positive\n");
+    return 2;
+  }
+  zmq::context_t ctx;
+  zmq::socket_t pub(ctx, zmq::socket_type::pub);
+  pub.set(zmq::sockopt::linger, 1000);
+  try {
+    pub.bind(endpoint);
+  } catch (const zmq::error_t& e) {
+    std::fprintf(stderr, "birdseye-log: error: %s: cannot bind: %s\n", endpoint.c_str(), e.what());
+    return 2;
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // let subscribers connect
+  const std::set<std::string> live_topics = {wire::kTopicWorld, wire::kTopicEvent, wire::kTopicTrack};
+  uint64_t sent = 0;
+  const auto wall0 = std::chrono::steady_clock::now();
+  uint64_t log0 = 0;
+  for (size_t i = 0; i < segments.size(); ++i) {
+    const auto c = record::ReadMcap(segments[i]);
+    for (const auto& m : c.messages) {
+      const auto ch = c.channels.find(m.channel_id);
+      if (ch == c.channels.end() || !live_topics.count(ch->second.topic)) continue;
+      if (log0 == 0) log0 = m.log_time_ns;
+      const auto due = wall0 + std::chrono::nanoseconds(static_cast<int64_t>((m.log_time_ns - log0) / speed));
+      std::this_thread::sleep_until(due);
+      pub.send(zmq::buffer(ch->second.topic), zmq::send_flags::sndmore);
+      pub.send(zmq::buffer(m.data));
+      ++sent;
+    }
+    std::fprintf(stderr, "\rreplayed %zu/%zu segments, %llu messages", i + 1, segments.size(), static_cast<unsigned long long>(sent));
+  }
+  std::fprintf(stderr, "\n");
+  return 0;
+}
+
+}  // namespace
+
+int RunLogTool(int argc, char** argv) {
+  CLI::App app{"birdseye-log: inspect, replay and export birdseye MCAP recordings"};
+  app.require_subcommand(1);
+  std::string file, format, robot, out, endpoint = "tcp://*:5556";
+  double speed = 1.0;
+  auto* info = app.add_subcommand("info", "segments, completeness, time span and messages per topic");
+  info->add_option("file", file, "MCAP file or folder of segments")->required();
+  auto* replay = app.add_subcommand("replay", "republish world state, tracks and events at log pace");
+  replay->add_option("file", file, "MCAP file or folder of segments")->required();
+  replay->add_option("--speed", speed, "playback speed factor")->capture_default_str();
+  replay->add_option("--publish", endpoint, "PUB endpoint (bound)")->capture_default_str();
+  auto* exp = app.add_subcommand("export", "robot trajectories as TUM, EuRoC or CSV");
+  exp->add_option("file", file, "MCAP file or folder of segments")->required();
+  exp->add_option("--format", format, "tum, euroc or csv")->required();
+  exp->add_option("--robot", robot, "robot name (required for tum and euroc)");
+  exp->add_option("--out", out, "output file")->required();
+  CLI11_PARSE(app, argc, argv);
+  util::InitLogging("warn");
+  if (*info) return Info(file);
+  if (*replay) return Replay(file, speed, endpoint);
+  const auto segments = Segments(file);
+  if (segments.empty()) {
+    std::fprintf(stderr, "birdseye-log: error: %s: no MCAP file or folder of them\n", file.c_str());
+    return 2;
+  }
+  uint64_t errors = 0;
+  const auto samples = ReadPoses(segments, &errors);
+  if (errors) std::fprintf(stderr, "warning: %llu world-state messages did not decode\n", static_cast<unsigned long long>(errors));
+  std::string why;
+  if (!Export(samples, format, robot, out, &why)) {
+    std::fprintf(stderr, "birdseye-log: error: %s\n", why.c_str());
+    return 2;
+  }
+  return 0;
+}
+
+}  // namespace birdseye::logtool

@@ -1,0 +1,37 @@
+#pragma once
+// birdseye-log: read the aggregator's MCAP recordings. A FILE argument may be one segment or a
+// folder of segments (read in name order, which is time order).
+//   info FILE                      segments, completeness, time span, messages per topic
+//   replay FILE [--speed X]        republish world state, tracks and events on the aggregator's
+//                                  PUB topics, paced by log time, so a viewer works unchanged
+//   export FILE --format tum|euroc|csv [--robot NAME] --out PATH
+//                                  robot trajectories from the world states (TUM as evo reads it:
+//                                  "t x y z qx qy qz qw", seconds; EuRoC: ns and w-first quaternion)
+#include <string>
+#include <vector>
+
+#include "core/world/world.h"
+
+namespace birdseye::logtool {
+
+// Segment files of FILE (itself, or the .mcap files of a folder, sorted); empty when none.
+std::vector<std::string> Segments(const std::string& path);
+
+// One robot's pose at one world state.
+struct PoseSample {
+  int64_t t_ns;
+  std::string robot;
+  world::Track track;
+};
+
+// Confirmed and coasting track poses from every birdseye/world message, in time order.
+// *errors counts messages that did not decode.
+std::vector<PoseSample> ReadPoses(const std::vector<std::string>& segments, uint64_t* errors);
+
+// Writes samples of one robot (or all, for csv) in the format; false with *why on failure.
+bool Export(const std::vector<PoseSample>& samples, const std::string& format, const std::string& robot,
+            const std::string& out, std::string* why);
+
+int RunLogTool(int argc, char** argv);
+
+}  // namespace birdseye::logtool
