@@ -8,3 +8,7 @@ birdseye_add_library(birdseye_aggregator_app
   DEPS birdseye_aggregator birdseye_wire birdseye_record cppzmq)
 add_executable(birdseye-aggregator main.cc)
 target_link_libraries(birdseye-aggregator PRIVATE birdseye_aggregator_app CLI11::CLI11)
+if(BIRDSEYE_BUILD_BENCHMARKS)
+  add_executable(aggregator_benchmark aggregator_benchmark.cc)
+  target_link_libraries(aggregator_benchmark PRIVATE birdseye_aggregator_app benchmark::benchmark)
+endif()
