@@ -56,6 +56,7 @@ case "$job" in
     ;;
   bench)
     "$build"/node/node_benchmark
+    "$build"/aggregator/aggregator_benchmark
     ;;
   *)
     echo "usage: $0 demo [OUT] | zone-demo [OUT] | test | bench" >&2
