@@ -79,16 +79,22 @@ ZoneScene MakeZoneScene(const ZoneSceneOptions& o) {
       s.layout.floor_tags.push_back(t);
     }
   }
-  for (int r = 0; r < o.robots; ++r) {
+  s.layout.robots = StandardRobots(o.robots, o.robot_tag_size);
+  return s;
+}
+
+std::vector<field::Robot> StandardRobots(int n, double tag_size) {
+  std::vector<field::Robot> robots;
+  for (int r = 0; r < n; ++r) {
     field::Robot robot;
     robot.name = "r" + std::to_string(r + 1);
     robot.tag = 100 + r;
-    robot.size = o.robot_tag_size;
-    robot.height = o.robots > 1 ? 0.08 + 0.12 * r / (o.robots - 1) : 0.12;
+    robot.size = tag_size;
+    robot.height = n > 1 ? 0.08 + 0.12 * r / (n - 1) : 0.12;
     robot.radius = 0.09;
-    s.layout.robots.push_back(robot);
+    robots.push_back(robot);
   }
-  return s;
+  return robots;
 }
 
 std::vector<RobotState> RobotsAt(const ZoneScene& scene, double t) {

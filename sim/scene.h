@@ -39,6 +39,10 @@ struct ZoneScene {
 
 ZoneScene MakeZoneScene(const ZoneSceneOptions& options);
 
+// The simulator's robots r1..rN: tags 100.., tag edge tag_size, tag heights spread evenly over
+// 0.08..0.20 m (0.12 m for one robot), footprint radius 0.09 m.
+std::vector<field::Robot> StandardRobots(int n, double tag_size);
+
 // Poses of every robot at time t (seconds from the start).
 std::vector<RobotState> RobotsAt(const ZoneScene& scene, double t);
 

@@ -70,15 +70,7 @@ World MakeWorld(const WorldOptions& o) {
       }
     }
   }
-  for (int r = 0; r < o.robots; ++r) {
-    field::Robot robot;
-    robot.name = "r" + std::to_string(r + 1);
-    robot.tag = 100 + r;
-    robot.size = o.robot_tag_size;
-    robot.height = o.robots > 1 ? 0.08 + 0.12 * r / (o.robots - 1) : 0.12;
-    robot.radius = 0.09;
-    w.layout.robots.push_back(robot);
-  }
+  w.layout.robots = StandardRobots(o.robots, o.robot_tag_size);
   return w;
 }
 
