@@ -28,7 +28,7 @@ World MakeWorld(const WorldOptions& o) {
   w.options = o;
   const double aspect = static_cast<double>(o.height) / o.width;
   const double zone_h = o.zone_width * aspect * 1.15;  // cameras see a little more than they own
-  const double view_w = o.zone_width + o.overlap, view_h = zone_h + o.overlap;
+  const double view_w = o.zone_width + o.overlap;
   w.layout.width = o.zones_x * o.zone_width + o.overlap;
   w.layout.length = o.zones_y * zone_h + o.overlap;
   std::mt19937 rng(o.seed);
