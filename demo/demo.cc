@@ -197,7 +197,7 @@ int RunDemo(const DemoOptions& o) {
   sub.set(zmq::sockopt::subscribe, "");
   sub.connect(pub);
   std::map<std::string, RobotScore> scores;
-  uint64_t handovers = 0, worlds = 0, duplicate_states = 0;
+  uint64_t handovers = 0, worlds = 0, duplicate_states = 0, lost_during_run = 0;
   std::map<std::string, uint64_t> zone_frames;
   world::WorldState last;
   const int64_t end_ns = start_ns + static_cast<int64_t>((o.seconds + 1.0) * 1e9);
@@ -229,7 +229,11 @@ int RunDemo(const DemoOptions& o) {
           last = *w;
         }
       } else if (t == wire::kTopicEvent) {
-        if (const auto e = wire::DecodeEvent(body.to_string(), &why)) handovers += e->kind == "handover";
+        if (const auto e = wire::DecodeEvent(body.to_string(), &why)) {
+          handovers += e->kind == "handover";
+          // A track lost while the robots drive is a break in its continuity.
+          lost_during_run += e->kind == "track_lost" && e->t_ns > start_ns && e->t_ns < start_ns + static_cast<int64_t>(o.seconds * 1e9);
+        }
       }
     }
     const int64_t now = WallNs();
@@ -275,11 +279,13 @@ int RunDemo(const DemoOptions& o) {
   std::sort(logs.begin(), logs.end());
   summary["handovers"] = handovers;
   summary["duplicates"] = duplicate_states;
+  summary["tracks_lost_during_run"] = lost_during_run;
   summary["world_states"] = worlds;
   summary["logs"] = logs;
   std::ofstream(out / "summary.json") << summary.dump(2) << "\n";
-  std::printf("hand-overs %llu, duplicate tracks %llu (in %llu world states)\n", static_cast<unsigned long long>(handovers),
-              static_cast<unsigned long long>(duplicate_states), static_cast<unsigned long long>(worlds));
+  std::printf("hand-overs %llu, duplicate tracks %llu (in %llu world states), tracks lost while driving %llu\n",
+              static_cast<unsigned long long>(handovers), static_cast<unsigned long long>(duplicate_states),
+              static_cast<unsigned long long>(worlds), static_cast<unsigned long long>(lost_during_run));
   std::printf("frames per zone:");
   for (const auto& [z, n] : zone_frames) std::printf(" %s %llu", z.c_str(), static_cast<unsigned long long>(n));
   std::printf("\nlog: %s\nsummary: %s\n", logs.empty() ? "(none)" : logs.front().c_str(), (out / "summary.json").c_str());

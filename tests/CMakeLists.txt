@@ -11,5 +11,5 @@ birdseye_add_test(tests/mcap_compat_test SOURCES mcap_compat_test.cc
   DEPS birdseye_record birdseye_wire nlohmann_json::nlohmann_json)
 birdseye_add_test(tests/loopback_test SOURCES loopback_test.cc
   DEPS birdseye_wire cppzmq nlohmann_json::nlohmann_json)
-add_dependencies(tests_loopback_test birdseye-demo birdseye-node birdseye-aggregator)
+add_dependencies(tests_loopback_test birdseye-demo birdseye-node birdseye-aggregator birdseye-log)
 set_tests_properties(tests/loopback_test PROPERTIES RUN_SERIAL TRUE)

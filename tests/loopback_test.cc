@@ -112,6 +112,7 @@ TEST_F(Loopback, DemoChainPositionsMatchTruthWithOneTrackPerRobot) {
   ASSERT_EQ(demo_status_, 0);
   const json s = json::parse(std::ifstream(D("summary.json")));
   EXPECT_EQ(s["duplicates"], 0);
+  EXPECT_EQ(s["tracks_lost_during_run"], 0) << "tracks stay continuous";
   EXPECT_GE(s["handovers"].get<int>(), 1);
   ASSERT_EQ(s["zones"].size(), 2u);
   for (const auto& [zone, z] : s["zones"].items()) EXPECT_GE(z["frames"].get<int>(), 50) << zone;
@@ -121,6 +122,21 @@ TEST_F(Loopback, DemoChainPositionsMatchTruthWithOneTrackPerRobot) {
   }
   ASSERT_GE(s["logs"].size(), 1u);
   EXPECT_TRUE(fs::exists(s["logs"][0].get<std::string>()));
+}
+
+TEST_F(Loopback, ReplayRepublishesTheRecordedWorldOnTheSameTopics) {
+  ASSERT_EQ(demo_status_, 0);
+  const int base = 27800;
+  const pid_t replay = Spawn({Bin("logtool", "birdseye-log"), "replay", D("log"), "--speed", "4", "--publish",
+                              "tcp://127.0.0.1:" + std::to_string(base + 1)},
+                             D("replay.log"));
+  const auto states = Watch(base, 4.0);
+  EXPECT_EQ(Wait(replay), 0);
+  ASSERT_GT(states.size(), 50u);
+  size_t with_both = 0;
+  for (const auto& w : states) with_both += w.tracks.size() == 2;
+  EXPECT_GT(with_both, states.size() / 2);
+  for (size_t i = 1; i < states.size(); ++i) EXPECT_GE(states[i].t_ns, states[i - 1].t_ns);
 }
 
 TEST_F(Loopback, NodesReconnectWhenTheAggregatorRestarts) {

@@ -55,3 +55,14 @@ TEST(ZoneFile, NotARotationIsNamed) {
 
 }  // namespace
 }  // namespace birdseye::vision
+
+namespace birdseye::vision {
+namespace {
+TEST(ZoneFile, TheShippedExampleLoads) {
+  const Zone z = LoadZone("deploy/examples/zone1.yaml");
+  EXPECT_EQ(z.name, "zone1");
+  EXPECT_EQ(z.camera.width, 960);
+  EXPECT_TRUE(z.polygon_from_image.has_value());
+}
+}  // namespace
+}  // namespace birdseye::vision
