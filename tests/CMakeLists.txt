@@ -13,3 +13,6 @@ birdseye_add_test(tests/loopback_test SOURCES loopback_test.cc
   DEPS birdseye_wire cppzmq nlohmann_json::nlohmann_json)
 add_dependencies(tests_loopback_test birdseye-demo birdseye-node birdseye-aggregator birdseye-log)
 set_tests_properties(tests/loopback_test PROPERTIES RUN_SERIAL TRUE)
+birdseye_add_test(tests/viewer_test SOURCES viewer_test.cc
+  DEPS birdseye_viewer birdseye_record birdseye_wire nlohmann_json::nlohmann_json opencv_imgcodecs)
+add_dependencies(tests_viewer_test birdseye-viewer)

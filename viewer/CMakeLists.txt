@@ -1,0 +1,23 @@
+# The viewer: model and map transform are plain code (unit tested); drawing and the app use Dear
+# ImGui with its GLFW and OpenGL 3 backends, which Debian ships as source with libimgui-dev.
+birdseye_add_library(birdseye_viewer_model SOURCES map_view.cc model.cc DEPS birdseye_vision birdseye_world)
+birdseye_add_test(viewer/model_test SOURCES model_test.cc DEPS birdseye_viewer_model)
+
+set(IMGUI_BACKENDS /usr/share/doc/libimgui-dev/examples/backends)
+find_package(glfw3 REQUIRED)
+find_package(OpenGL REQUIRED)
+find_path(IMGUI_INCLUDE imgui.h PATH_SUFFIXES imgui REQUIRED)
+find_library(IMGUI_LIB imgui REQUIRED)
+if(NOT EXISTS ${IMGUI_BACKENDS}/imgui_impl_glfw.cpp)
+  message(FATAL_ERROR "libimgui-dev's backends are missing from ${IMGUI_BACKENDS}")
+endif()
+add_library(birdseye_imgui_backends STATIC ${IMGUI_BACKENDS}/imgui_impl_glfw.cpp ${IMGUI_BACKENDS}/imgui_impl_opengl3.cpp)
+target_include_directories(birdseye_imgui_backends PUBLIC ${IMGUI_INCLUDE} ${IMGUI_INCLUDE}/backends)
+find_library(STB_LIB stb REQUIRED)
+target_link_libraries(birdseye_imgui_backends PUBLIC ${IMGUI_LIB} ${STB_LIB} glfw OpenGL::GL ${CMAKE_DL_LIBS})
+target_compile_options(birdseye_imgui_backends PRIVATE -w)
+
+birdseye_add_library(birdseye_viewer SOURCES draw.cc app.cc
+  DEPS birdseye_viewer_model birdseye_imgui_backends birdseye_logtool birdseye_wire cppzmq opencv_imgcodecs opencv_imgproc)
+add_executable(birdseye-viewer main.cc)
+target_link_libraries(birdseye-viewer PRIVATE birdseye_viewer CLI11::CLI11)

@@ -1,0 +1,36 @@
+// birdseye-viewer: the map viewer and classroom dashboard (see app.h).
+#include <sstream>
+
+#include <CLI/CLI.hpp>
+
+#include "core/util/logging.h"
+#include "viewer/app.h"
+
+int main(int argc, char** argv) {
+  birdseye::viewer::ViewerOptions o;
+  std::string highlight;
+  CLI::App app{"birdseye-viewer: live map, replay and classroom dashboard"};
+  app.add_option("--field", o.field_path, "field layout YAML")->required();
+  app.add_option("--zone", o.zone_paths, "zone file (repeat) to draw its footprint");
+  app.add_option("--subscribe", o.subscribe, "aggregator PUB endpoint (live)")->capture_default_str();
+  app.add_option("--replay", o.replay, "MCAP recording (file or folder) to replay");
+  app.add_option("--time", o.replay_start_s, "replay position, s from the start")->capture_default_str();
+  app.add_option("--speed", o.speed, "replay speed")->capture_default_str();
+  app.add_flag("--paused", o.paused, "start the replay paused");
+  app.add_flag("--dashboard", o.dashboard, "projector mode: fullscreen, large labels, per-robot figures");
+  app.add_option("--highlight", highlight, "robots to emphasise, comma separated");
+  app.add_option("--follow", o.follow, "robot to follow");
+  app.add_option("--width", o.width, "window width, px")->capture_default_str();
+  app.add_option("--height", o.height, "window height, px")->capture_default_str();
+  app.add_option("--trail", o.trail_seconds, "trail length, s")->capture_default_str();
+  app.add_flag("!--no-panels", o.panels, "map only");
+  app.add_option("--screenshot", o.screenshot, "write the window to this PNG after --frames frames, then exit");
+  app.add_option("--frames", o.frames, "frames before the screenshot")->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+  std::stringstream s(highlight);
+  for (std::string name; std::getline(s, name, ',');) {
+    if (!name.empty()) o.highlight.insert(name);
+  }
+  birdseye::util::InitLogging("warn");
+  return birdseye::viewer::RunViewer(o);
+}

@@ -1,0 +1,62 @@
+#pragma once
+// What the viewer shows, free of any window: the field, zone footprints from their zone files,
+// the latest world state, each robot's trail, recent events, and a replay timeline. Live and
+// replay feed the same Feed(), so both draw through the same code.
+#include <deque>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "core/field/field_layout.h"
+#include "core/vision/zone.h"
+#include "core/world/world.h"
+
+namespace birdseye::viewer {
+
+// The floor area a zone's camera sees: its image border cut with the floor plane, as a polygon
+// (counter-clockwise seen from above), m. Empty when the camera does not see the floor.
+std::vector<Eigen::Vector2d> ZoneFootprint(const vision::Zone& zone, int samples_per_edge = 16);
+
+struct TrailPoint {
+  int64_t t_ns;
+  double x, y;
+};
+
+class Model {
+ public:
+  explicit Model(field::FieldLayout layout, double trail_seconds = 10);
+  void AddZone(const vision::Zone& zone);
+  // A new world state (live or replayed): replaces the current one, extends trails, and keeps
+  // per-robot figures (distance driven, average speed).
+  void Feed(const world::WorldState& state);
+  void AddEvent(const world::Event& e);
+  // Forgets state and trails (before replaying from another time).
+  void Reset();
+
+  const field::FieldLayout& layout() const { return layout_; }
+  const world::WorldState& state() const { return state_; }
+  const std::map<std::string, std::deque<TrailPoint>>& trails() const { return trails_; }
+  const std::map<std::string, std::vector<Eigen::Vector2d>>& footprints() const { return footprints_; }
+  const std::deque<world::Event>& events() const { return events_; }
+  double distance_m(const std::string& robot) const;
+  double average_speed(const std::string& robot) const;  // m/s over the time seen
+
+ private:
+  field::FieldLayout layout_;
+  double trail_seconds_;
+  world::WorldState state_;
+  std::map<std::string, std::deque<TrailPoint>> trails_;
+  std::map<std::string, std::vector<Eigen::Vector2d>> footprints_;
+  std::deque<world::Event> events_;
+  struct Figures {
+    double distance = 0;
+    int64_t first_ns = 0, last_ns = 0;
+    bool has_last = false;
+    double last_x = 0, last_y = 0;
+  };
+  std::map<std::string, Figures> figures_;
+};
+
+}  // namespace birdseye::viewer

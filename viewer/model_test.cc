@@ -1,0 +1,83 @@
+#include "viewer/model.h"
+
+#include <Eigen/Geometry>
+#include <gtest/gtest.h>
+
+#include "viewer/map_view.h"
+
+namespace birdseye::viewer {
+namespace {
+
+TEST(MapView, FitZoomAndPanKeepPointsWhereTheyBelong) {
+  const MapView v = MapView::Fit(4.0, 2.0, 0, 0, 1000, 600, 50);
+  EXPECT_DOUBLE_EQ(v.px_per_m, 225.0);  // min((1000-100)/4, (600-100)/2)
+  const auto origin = v.ScreenFromPolygon(0, 0), corner = v.ScreenFromPolygon(4, 2);
+  EXPECT_DOUBLE_EQ(origin.x(), 50);
+  EXPECT_DOUBLE_EQ(corner.x(), 950);
+  EXPECT_DOUBLE_EQ(origin.y() - corner.y(), 450);  // y up on the floor, down on the screen
+  EXPECT_DOUBLE_EQ((origin.y() + corner.y()) / 2, 300);
+  MapView z = v;
+  const auto before = z.PolygonFromScreen(400, 200);
+  z.ZoomAt(400, 200, 2.0);
+  const auto after = z.PolygonFromScreen(400, 200);
+  EXPECT_NEAR((before - after).norm(), 0, 1e-12);
+  EXPECT_DOUBLE_EQ(z.px_per_m, 450.0);
+  z.CentreOn(1, 1, 500, 300);
+  EXPECT_NEAR((z.ScreenFromPolygon(1, 1) - Eigen::Vector2d(500, 300)).norm(), 0, 1e-9);
+}
+
+TEST(ZoneFootprint, NadirPinholeSeesTheExpectedRectangle) {
+  vision::Zone z;
+  z.name = "z";
+  z.camera.width = 640;
+  z.camera.height = 480;
+  z.camera.fx = z.camera.fy = 320;
+  z.camera.cx = 319.5;
+  z.camera.cy = 239.5;
+  Eigen::Matrix3d nadir;
+  nadir << 1, 0, 0, 0, -1, 0, 0, 0, -1;
+  z.polygon_from_camera.linear() = nadir;
+  z.polygon_from_camera.translation() = Eigen::Vector3d(2, 1, 2);
+  const auto poly = ZoneFootprint(z, 4);
+  ASSERT_EQ(poly.size(), 16u);
+  double minx = 1e9, maxx = -1e9, miny = 1e9, maxy = -1e9, area = 0;
+  for (size_t i = 0; i < poly.size(); ++i) {
+    minx = std::min(minx, poly[i].x());
+    maxx = std::max(maxx, poly[i].x());
+    miny = std::min(miny, poly[i].y());
+    maxy = std::max(maxy, poly[i].y());
+    const auto& a = poly[i];
+    const auto& b = poly[(i + 1) % poly.size()];
+    area += a.x() * b.y() - b.x() * a.y();
+  }
+  // Half-width 319.5 px / 320 px * 2 m.
+  EXPECT_NEAR(minx, 2 - 2 * 319.5 / 320, 1e-9);
+  EXPECT_NEAR(maxx, 2 + 2 * 319.5 / 320, 1e-9);
+  EXPECT_NEAR(maxy - miny, 2 * 2 * 239.5 / 320, 1e-9);
+  EXPECT_GT(area, 0) << "counter-clockwise seen from above";
+}
+
+TEST(Model, TrailsAreBoundedAndFiguresAccumulate) {
+  field::FieldLayout f;
+  f.robots.push_back({"r1", 100, 0.1, 0.1, 0, 0.09});
+  Model m(f, 1.0);
+  for (int i = 0; i <= 30; ++i) {
+    world::WorldState w;
+    w.t_ns = i * 100'000'000ll;
+    world::Track t;
+    t.robot = "r1";
+    t.x = 0.05 * i;
+    t.state = world::TrackState::kConfirmed;
+    w.tracks = {t};
+    m.Feed(w);
+  }
+  const auto& trail = m.trails().at("r1");
+  EXPECT_EQ(trail.size(), 11u);  // the last 1 s at 10 Hz
+  EXPECT_NEAR(m.distance_m("r1"), 1.5, 1e-9);
+  EXPECT_NEAR(m.average_speed("r1"), 0.5, 1e-9);
+  m.Reset();
+  EXPECT_TRUE(m.trails().empty());
+}
+
+}  // namespace
+}  // namespace birdseye::viewer
