@@ -57,6 +57,9 @@ case "$job" in
   bench)
     "$build"/node/node_benchmark
     "$build"/aggregator/aggregator_benchmark
+    echo "units: m" > "$build"/bench_field.yaml
+    xvfb-run -a -s "-screen 0 1400x800x24" "$build"/viewer/birdseye-viewer --field "$build"/bench_field.yaml \
+      --synthetic 50 --trail 10 --bench 5
     ;;
   *)
     echo "usage: $0 demo [OUT] | zone-demo [OUT] | test | bench" >&2

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -190,6 +191,19 @@ int RunDemo(const DemoOptions& o) {
                           (out / cam.name / "node.log").string()));
   }
 
+  pid_t viewer = -1;
+  const bool want_viewer = o.viewer == "on" || (o.viewer == "auto" && std::getenv("DISPLAY") && *std::getenv("DISPLAY"));
+  const std::string viewer_bin = FindProgram(o.bin_dir, "viewer", "birdseye-viewer");
+  if (want_viewer && !viewer_bin.empty()) {
+    std::vector<std::string> args = {viewer_bin, "--field", (out / "field.yaml").string(), "--subscribe", pub};
+    for (const auto& cam : world.cameras) {
+      args.push_back("--zone");
+      args.push_back((out / cam.name / "zone.yaml").string());
+    }
+    viewer = Spawn(args, (out / "viewer.log").string());
+    std::printf("viewer: %s (close it any time; replay later with birdseye-viewer --field %s --replay %s)\n",
+                viewer > 0 ? "opened" : "could not start", (out / "field.yaml").c_str(), (out / "log").c_str());
+  }
   // Watch the world like a viewer or a robot would.
   zmq::context_t ctx;
   zmq::socket_t sub(ctx, zmq::socket_type::sub);
@@ -258,6 +272,10 @@ int RunDemo(const DemoOptions& o) {
     for (int k = 0; k < 100 && waitpid(p, &status, WNOHANG) == 0; ++k) std::this_thread::sleep_for(std::chrono::milliseconds(50));
     kill(p, SIGTERM);
     waitpid(p, &status, 0);
+  }
+  if (viewer > 0) {
+    kill(viewer, SIGTERM);
+    waitpid(viewer, nullptr, 0);
   }
   kill(agg, SIGTERM);
   int agg_status;

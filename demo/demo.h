@@ -17,6 +17,7 @@ struct DemoOptions {
   int width = 960, height = 540;
   int base_port = 0;       // first of three loopback ports (0: pick free ones)
   std::string bin_dir;     // where birdseye-node and birdseye-aggregator are ("": next to this program, then PATH)
+  std::string viewer = "auto";  // open birdseye-viewer on the live run: auto (when DISPLAY is set), on, off
   bool Check(std::string* why) const;
 };
 

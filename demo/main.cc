@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   app.add_option("--height", o.height, "image height, px")->capture_default_str();
   app.add_option("--base-port", o.base_port, "first of three loopback ports (0: pick)")->capture_default_str();
   app.add_option("--bin-dir", o.bin_dir, "folder of birdseye-node and birdseye-aggregator");
+  app.add_option("--viewer", o.viewer, "open the viewer on the live run: auto (when DISPLAY is set), on, off")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   birdseye::util::InitLogging("warn");
   return birdseye::demo::RunDemo(o);

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <thread>
 
 #define GL_SILENCE_DEPRECATION
 #include <GLFW/glfw3.h>
@@ -101,6 +102,34 @@ int RunViewer(const ViewerOptions& o) {
     std::fprintf(stderr, "birdseye-viewer: error: %s\n", e.what());
     return 2;
   }
+  if (o.synthetic_robots > 0) {
+    // A made-up site: robots r1..rN on circles over a polygon split into a grid of zones.
+    field::FieldLayout f = model->layout();
+    f.robots.clear();
+    for (int i = 0; i < o.synthetic_robots; ++i) {
+      f.robots.push_back({"r" + std::to_string(i + 1), 100 + i, 0.1, 0.1, 0, 0.08});
+    }
+    if (f.width <= 0) f.width = 6;
+    if (f.length <= 0) f.length = 4;
+    model = std::make_unique<Model>(f, o.trail_seconds);
+    const int zx = std::max(1, (o.synthetic_zones + 1) / 2), zy = o.synthetic_zones > 1 ? 2 : 1;
+    for (int j = 0; j < zy; ++j) {
+      for (int i = 0; i < zx; ++i) {
+        vision::Zone z;
+        z.name = "zone" + std::to_string(j * zx + i + 1);
+        z.camera.width = 960;
+        z.camera.height = 540;
+        z.camera.fx = z.camera.fy = 960 * 2.0 / (f.width / zx + 0.4);
+        z.camera.cx = 479.5;
+        z.camera.cy = 269.5;
+        Eigen::Matrix3d nadir;
+        nadir << 1, 0, 0, 0, -1, 0, 0, 0, -1;
+        z.polygon_from_camera.linear() = nadir;
+        z.polygon_from_camera.translation() = Eigen::Vector3d((i + 0.5) * f.width / zx, (j + 0.5) * f.length / zy, 2.0);
+        model->AddZone(z);
+      }
+    }
+  }
   if (!o.replay.empty()) {
     rec = LoadRecording(o.replay, &why);
     if (rec.states.empty()) {
@@ -160,14 +189,38 @@ int RunViewer(const ViewerOptions& o) {
   MapView view;
   std::vector<Eigen::Vector2d> measure;  // up to two clicked points, m
   int frame = 0;
-  auto last = std::chrono::steady_clock::now();
+  const auto start = std::chrono::steady_clock::now();
+  auto last = start;
+  int bench_frames = 0;
   int status = 0;
   while (!glfwWindowShouldClose(window)) {
     glfwPollEvents();
     const auto now = std::chrono::steady_clock::now();
     const double dt = std::chrono::duration<double>(now - last).count();
     last = now;
-    if (o.replay.empty()) {
+    if (o.synthetic_robots > 0) {
+      const double t = std::chrono::duration<double>(now - start).count();
+      world::WorldState w;
+      w.t_ns = static_cast<int64_t>(t * 1e9);
+      const auto& layout = model->layout();
+      for (int i = 0; i < o.synthetic_robots; ++i) {
+        world::Track tr;
+        tr.robot = layout.robots[i].name;
+        tr.tag = layout.robots[i].tag;
+        const double cx = layout.width * (0.15 + 0.7 * ((i * 37) % 100) / 100.0), cy = layout.length * (0.15 + 0.7 * ((i * 61) % 100) / 100.0);
+        const double r = 0.2 + 0.3 * ((i * 13) % 10) / 10.0, a0 = 0.5 * t + i;
+        tr.x = cx + r * std::cos(a0);
+        tr.y = cy + r * std::sin(a0);
+        tr.yaw = a0 + M_PI / 2;
+        tr.vx = -0.5 * r * std::sin(a0);
+        tr.vy = 0.5 * r * std::cos(a0);
+        tr.cov_xy = Eigen::Matrix2d::Identity() * 1e-6;
+        tr.state = world::TrackState::kConfirmed;
+        w.tracks.push_back(tr);
+      }
+      for (int z = 0; z < o.synthetic_zones; ++z) w.zones.push_back({"zone" + std::to_string(z + 1), z == 1, 30, w.t_ns, 0, "", 0});
+      model->Feed(w);
+    } else if (o.replay.empty()) {
       for (int k = 0; k < 200; ++k) {
         zmq::message_t topic, body;
         if (!sub.recv(topic, zmq::recv_flags::dontwait)) break;
@@ -276,6 +329,22 @@ int RunViewer(const ViewerOptions& o) {
       break;
     }
     glfwSwapBuffers(window);
+    if (o.bench_seconds <= 0) {
+      // At most 30 frames a second: the map needs no more, and the CPU is the nodes'.
+      const auto due = now + std::chrono::milliseconds(33);
+      std::this_thread::sleep_until(due);
+    }
+    if (o.bench_seconds > 0) {
+      // Frames are counted once the trails are full (after trail_seconds), over bench_seconds.
+      const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      if (elapsed >= o.trail_seconds) ++bench_frames;
+      if (elapsed >= o.trail_seconds + o.bench_seconds) {
+        std::printf("viewer: %d frames in %.2f s = %.1f fps with full trails (%d robots, %.0f s trails, %zu zones, %dx%d)\n",
+                    bench_frames, o.bench_seconds, bench_frames / o.bench_seconds, static_cast<int>(model->state().tracks.size()),
+                    o.trail_seconds, model->footprints().size(), fb_w, fb_h);
+        break;
+      }
+    }
   }
   ImGui_ImplOpenGL3_Shutdown();
   ImGui_ImplGlfw_Shutdown();

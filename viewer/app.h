@@ -24,6 +24,9 @@ struct ViewerOptions {
   std::string screenshot;                 // write the window to this PNG after `frames` frames, then exit
   int frames = 10;
   std::string follow;                     // robot to follow from the start
+  int synthetic_robots = 0;               // > 0: draw this many robots driving circles, no input (benchmark, docs)
+  int synthetic_zones = 6;                // with synthetic robots: zones in a grid
+  double bench_seconds = 0;               // > 0: run this long, print the frame rate, exit
   bool Check(std::string* why) const;
 };
 

@@ -26,6 +26,9 @@ int main(int argc, char** argv) {
   app.add_flag("!--no-panels", o.panels, "map only");
   app.add_option("--screenshot", o.screenshot, "write the window to this PNG after --frames frames, then exit");
   app.add_option("--frames", o.frames, "frames before the screenshot")->capture_default_str();
+  app.add_option("--synthetic", o.synthetic_robots, "draw N made-up robots driving circles (benchmark, docs)");
+  app.add_option("--synthetic-zones", o.synthetic_zones, "zones of the made-up site")->capture_default_str();
+  app.add_option("--bench", o.bench_seconds, "run this many seconds, print the frame rate, exit");
   CLI11_PARSE(app, argc, argv);
   std::stringstream s(highlight);
   for (std::string name; std::getline(s, name, ',');) {
