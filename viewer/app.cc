@@ -167,6 +167,26 @@ int RunViewer(const ViewerOptions& o) {
   ImGui_ImplGlfw_InitForOpenGL(window, true);
   ImGui_ImplOpenGL3_Init("#version 130");
 
+  DrawOptions draw;
+  GLuint background = 0;
+  if (!model->layout().background.image.empty()) {
+    cv::Mat img = cv::imread(model->layout().background.image, cv::IMREAD_COLOR);
+    if (img.empty()) {
+      std::fprintf(stderr, "birdseye-viewer: warning: %s: field background image not readable; drawing without it\n",
+                   model->layout().background.image.c_str());
+    } else {
+      cv::Mat rgba;
+      cv::cvtColor(img, rgba, cv::COLOR_BGR2RGBA);
+      glGenTextures(1, &background);
+      glBindTexture(GL_TEXTURE_2D, background);
+      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+      glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+      glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA, rgba.cols, rgba.rows, 0, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data);
+      draw.background = reinterpret_cast<ImTextureID>(static_cast<intptr_t>(background));
+      draw.background_aspect = static_cast<double>(img.rows) / img.cols;
+    }
+  }
   zmq::context_t ctx;
   zmq::socket_t sub(ctx, zmq::socket_type::sub);
   if (o.replay.empty()) {
@@ -175,7 +195,6 @@ int RunViewer(const ViewerOptions& o) {
     sub.set(zmq::sockopt::subscribe, wire::kTopicEvent);
     sub.connect(o.subscribe);
   }
-  DrawOptions draw;
   draw.dashboard = o.dashboard;
   draw.highlight = o.highlight;
   std::string follow = o.follow;
@@ -346,6 +365,7 @@ int RunViewer(const ViewerOptions& o) {
       }
     }
   }
+  if (background) glDeleteTextures(1, &background);
   ImGui_ImplOpenGL3_Shutdown();
   ImGui_ImplGlfw_Shutdown();
   ImGui::DestroyContext();

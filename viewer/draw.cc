@@ -30,6 +30,10 @@ void DrawMap(ImDrawList* dl, const Model& model, const MapView& view, const Draw
   dl->AddRectFilled(min, max, IM_COL32(28, 30, 34, 255));
   const double w = layout.width > 0 ? layout.width : 5, l = layout.length > 0 ? layout.length : 5;
   dl->AddRectFilled(P(view, 0, l), P(view, w, 0), IM_COL32(48, 52, 58, 255));
+  if (o.background) {
+    const auto& b = layout.background;
+    dl->AddImage(o.background, P(view, b.x, b.y + b.width * o.background_aspect), P(view, b.x + b.width, b.y));
+  }
   // Metre grid with labels.
   for (int x = 0; x <= static_cast<int>(std::floor(w)); ++x) {
     dl->AddLine(P(view, x, 0), P(view, x, l), IM_COL32(80, 86, 96, 255));
@@ -57,6 +61,21 @@ void DrawMap(ImDrawList* dl, const Model& model, const MapView& view, const Draw
     dl->AddPolyline(pts.data(), static_cast<int>(pts.size()), known ? ZoneColor(is_stale) : IM_COL32(120, 120, 120, 140),
                     ImDrawFlags_Closed, 2);
     if (!o.dashboard) dl->AddText(pts[0] + ImVec2(4, 4), IM_COL32(180, 180, 180, 200), name.c_str());
+  }
+  // Regions and lanes from the field file.
+  for (const auto& r : layout.regions) {
+    std::vector<ImVec2> pts;
+    for (const auto& p : r.outline) pts.push_back(P(view, p.x(), p.y()));
+    dl->AddPolyline(pts.data(), static_cast<int>(pts.size()), IM_COL32(230, 180, 60, 200), ImDrawFlags_Closed, 2);
+    dl->AddText(pts[0] + ImVec2(4, -16), IM_COL32(230, 180, 60, 255), r.name.c_str());
+  }
+  for (const auto& lane : layout.lanes) {
+    std::vector<ImVec2> pts;
+    for (const auto& p : lane.centre) pts.push_back(P(view, p.x(), p.y()));
+    dl->AddPolyline(pts.data(), static_cast<int>(pts.size()), IM_COL32(120, 160, 230, 60), 0,
+                    std::max(1.0f, static_cast<float>(lane.width * view.px_per_m)));
+    dl->AddPolyline(pts.data(), static_cast<int>(pts.size()), IM_COL32(170, 200, 255, 200), 0, 1);
+    dl->AddText(pts[0] + ImVec2(4, 4), IM_COL32(170, 200, 255, 255), lane.name.c_str());
   }
   // Floor tags.
   for (const auto& t : layout.floor_tags) {

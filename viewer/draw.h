@@ -17,6 +17,8 @@ struct DrawOptions {
   std::set<std::string> highlight;     // robots drawn emphasised (dashboard)
   double label_scale = 1.0;            // text size factor
   double ellipse_sigma = 3.0;          // uncertainty ellipse at this many sigma (inflated to be seen)
+  ImTextureID background = nullptr;    // the field's background image as a texture (nullptr: none)
+  double background_aspect = 1.0;      // its height / width
 };
 
 // The marker colour of robot i (also what tests look for at the robot's pixel).

@@ -1,6 +1,7 @@
 #include "core/field/field_layout.h"
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <set>
@@ -144,6 +145,55 @@ FieldLayout LoadFieldLayout(const std::string& path) {
       claim(f.landmarks.back().id, field);
     }
   }
+  auto points = [&](const YAML::Node& n, const std::string& key, size_t least, const std::string& field) {
+    std::vector<Eigen::Vector2d> out;
+    const YAML::Node p = n[key];
+    if (!p || !p.IsSequence()) throw ConfigError(path, field + "." + key, "expected a list of [x, y] points");
+    for (size_t k = 0; k < p.size(); ++k) {
+      std::vector<double> xy;
+      try {
+        xy = p[k].as<std::vector<double>>();
+      } catch (const YAML::Exception&) {
+      }
+      if (xy.size() != 2) throw ConfigError(path, field + "." + key + "[" + std::to_string(k) + "]", "expected [x, y]");
+      out.emplace_back(xy[0], xy[1]);
+    }
+    if (out.size() < least) {
+      throw ConfigError(path, field + "." + key, "needs at least " + std::to_string(least) + " points, got " + std::to_string(out.size()));
+    }
+    return out;
+  };
+  if (const auto lanes = list("lanes")) {
+    for (size_t i = 0; i < lanes.size(); ++i) {
+      const std::string field = Index("lanes", i);
+      Lane l;
+      l.name = Require<std::string>(lanes[i], "name", path, field);
+      l.width = Require<double>(lanes[i], "width", path, field);
+      if (!(l.width > 0)) throw ConfigError(path, field + ".width", "must be positive");
+      l.centre = points(lanes[i], "centre", 2, field);
+      f.lanes.push_back(l);
+    }
+  }
+  if (const auto regions = list("regions")) {
+    for (size_t i = 0; i < regions.size(); ++i) {
+      const std::string field = Index("regions", i);
+      Region r;
+      r.name = Require<std::string>(regions[i], "name", path, field);
+      r.outline = points(regions[i], "outline", 3, field);
+      f.regions.push_back(r);
+    }
+  }
+  if (root["background"]) {
+    const YAML::Node b = root["background"];
+    f.background.image = Require<std::string>(b, "image", path, "background");
+    if (!f.background.image.empty() && f.background.image[0] != '/') {
+      f.background.image = (std::filesystem::path(path).parent_path() / f.background.image).string();
+    }
+    f.background.x = Optional<double>(b, "x", 0.0, path, "background");
+    f.background.y = Optional<double>(b, "y", 0.0, path, "background");
+    f.background.width = Require<double>(b, "width", path, "background");
+    if (!(f.background.width > 0)) throw ConfigError(path, "background.width", "must be positive");
+  }
   std::set<std::string> names;
   if (const auto robots = list("robots")) {
     for (size_t i = 0; i < robots.size(); ++i) {
@@ -201,7 +251,37 @@ void SaveFieldLayout(const std::string& path, const FieldLayout& f) {
         << YAML::Value << r.height << YAML::Key << "yaw_offset" << YAML::Value << r.yaw_offset << YAML::Key
         << "radius" << YAML::Value << r.radius << YAML::EndMap;
   }
-  out << YAML::EndSeq << YAML::EndMap;
+  out << YAML::EndSeq;
+  auto put_points = [&](const std::vector<Eigen::Vector2d>& pts) {
+    out << YAML::Flow << YAML::BeginSeq;
+    for (const auto& p : pts) out << YAML::Flow << std::vector<double>{p.x(), p.y()};
+    out << YAML::EndSeq;
+  };
+  if (!f.lanes.empty()) {
+    out << YAML::Key << "lanes" << YAML::Value << YAML::BeginSeq;
+    for (const auto& l : f.lanes) {
+      out << YAML::BeginMap << YAML::Key << "name" << YAML::Value << l.name << YAML::Key << "width" << YAML::Value << l.width
+          << YAML::Key << "centre" << YAML::Value;
+      put_points(l.centre);
+      out << YAML::EndMap;
+    }
+    out << YAML::EndSeq;
+  }
+  if (!f.regions.empty()) {
+    out << YAML::Key << "regions" << YAML::Value << YAML::BeginSeq;
+    for (const auto& r : f.regions) {
+      out << YAML::BeginMap << YAML::Key << "name" << YAML::Value << r.name << YAML::Key << "outline" << YAML::Value;
+      put_points(r.outline);
+      out << YAML::EndMap;
+    }
+    out << YAML::EndSeq;
+  }
+  if (!f.background.image.empty()) {
+    out << YAML::Key << "background" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "image" << YAML::Value
+        << f.background.image << YAML::Key << "x" << YAML::Value << f.background.x << YAML::Key << "y" << YAML::Value
+        << f.background.y << YAML::Key << "width" << YAML::Value << f.background.width << YAML::EndMap;
+  }
+  out << YAML::EndMap;
   std::ofstream file(path);
   if (!file) throw ConfigError(path, "", "cannot open for writing");
   file << out.c_str() << "\n";

@@ -45,6 +45,26 @@ struct Robot {
   double radius = 0;      // footprint radius for contact and drawing, m (0: unknown)
 };
 
+// A driving lane: its centre polyline and width, m.
+struct Lane {
+  std::string name;
+  double width = 0;
+  std::vector<Eigen::Vector2d> centre;  // at least 2 points
+};
+
+// A named area of the floor: a closed polygon, m.
+struct Region {
+  std::string name;
+  std::vector<Eigen::Vector2d> outline;  // at least 3 points
+};
+
+// A picture of the floor drawn under the map: the image's lower-left corner at (x, y) and its
+// width in metres (height from the aspect ratio).
+struct Background {
+  std::string image;  // path, relative to the field file's folder unless absolute
+  double x = 0, y = 0, width = 0;
+};
+
 struct FieldLayout {
   std::string tag_family = "tag36h11";
   double width = 0;   // polygon extent along x, m (0: unknown)
@@ -52,6 +72,9 @@ struct FieldLayout {
   std::vector<FloorTag> floor_tags;
   std::vector<LandmarkTag> landmarks;
   std::vector<Robot> robots;
+  std::vector<Lane> lanes;
+  std::vector<Region> regions;
+  Background background;  // image empty: none
 
   // The robot carrying tag id, or nullptr.
   const Robot* FindRobot(int tag) const;

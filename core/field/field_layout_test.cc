@@ -26,6 +26,11 @@ landmarks:
   - {id: 5, size: 0.1, position: [2.0, 3.0, 0.5], rpy: [1.5707963267948966, 0, 0]}
 robots:
   - {name: r1, tag: 100, size: 0.10, height: 0.12}
+lanes:
+  - {name: outer, width: 0.3, centre: [[0.5, 0.5], [3.5, 0.5], [3.5, 2.5]]}
+regions:
+  - {name: parking, outline: [[0, 0], [1, 0], [1, 1], [0, 1]]}
+background: {image: floor.png, x: 0, y: 0, width: 4.0}
 )";
 
 TEST(FieldLayout, LoadsTheDocumentedExample) {
@@ -49,6 +54,12 @@ TEST(FieldLayout, LoadsTheDocumentedExample) {
   const auto l = *f.KnownTagCorners(5);
   EXPECT_NEAR(l[3].z() - l[0].z(), 0.1, 1e-12);
   EXPECT_FALSE(f.KnownTagCorners(100));
+  ASSERT_EQ(f.lanes.size(), 1u);
+  EXPECT_EQ(f.lanes[0].centre.size(), 3u);
+  EXPECT_DOUBLE_EQ(f.lanes[0].width, 0.3);
+  ASSERT_EQ(f.regions.size(), 1u);
+  EXPECT_EQ(f.regions[0].outline.size(), 4u);
+  EXPECT_EQ(f.background.image, testing::TempDir() + "floor.png");  // relative to the field file
 }
 
 TEST(FieldLayout, SaveLoadRoundTrip) {
@@ -63,6 +74,10 @@ TEST(FieldLayout, SaveLoadRoundTrip) {
     for (int k = 0; k < 4; ++k) EXPECT_LT((a[k] - b[k]).norm(), 1e-12);
   }
   EXPECT_EQ(g.robots[0].height, 0.12);
+  ASSERT_EQ(g.lanes.size(), 1u);
+  EXPECT_EQ(g.lanes[0].centre[2], f.lanes[0].centre[2]);
+  EXPECT_EQ(g.regions[0].outline.size(), 4u);
+  EXPECT_EQ(g.background.width, 4.0);
 }
 
 void ExpectError(const std::string& text, const std::string& needle) {
@@ -90,6 +105,9 @@ TEST(FieldLayout, BadInputNamesTheField) {
   ExpectError("landmarks:\n  - {id: 1, size: 0.1, position: [0, 0, 1]}\n", "needs an orientation");
   ExpectError("floor_tags: {id: 1}\n", "floor_tags: expected a list");
   ExpectError("floor_tags: [\n", "malformed YAML");
+  ExpectError("lanes:\n  - {name: a, width: 0.3, centre: [[0, 0]]}\n", "lanes[0].centre: needs at least 2 points");
+  ExpectError("lanes:\n  - {name: a, width: 0, centre: [[0, 0], [1, 1]]}\n", "lanes[0].width: must be positive");
+  ExpectError("regions:\n  - {name: a, outline: [[0, 0], [1], [1, 1]]}\n", "regions[0].outline[1]: expected [x, y]");
 }
 
 }  // namespace
