@@ -31,6 +31,11 @@ std::vector<world::Event> Aggregator::Feed(const world::ZoneFrame& frame, int64_
     zone.fps_window_frames = 0;
   }
   const int64_t t = frame.t_capture_ns + zone.clock_offset_ns;
+  const double alpha = zone.frames == 1 ? 1.0 : 1.0 / 30;
+  zone.capture_to_aggregator_ms += alpha * ((receive_ns - t) * 1e-6 - zone.capture_to_aggregator_ms);
+  if (frame.t_sent_ns != 0) {
+    zone.transport_ms += alpha * ((receive_ns - frame.t_sent_ns - zone.clock_offset_ns) * 1e-6 - zone.transport_ms);
+  }
   for (const auto& d : frame.detections) {
     ++stats_.detections;
     const field::Robot* robot = layout_.FindRobot(d.tag);
@@ -141,7 +146,8 @@ world::WorldState Aggregator::Tick(int64_t now_ns, std::vector<world::Event>* ev
     }
     z.stale = stale;
     if (stale) z.fps = 0;
-    w.zones.push_back({id, stale, z.fps, z.last_frame_ns, z.clock_offset_ns, z.calibration_id, z.frames});
+    w.zones.push_back({id, stale, z.fps, z.last_frame_ns, z.clock_offset_ns, z.calibration_id, z.frames, z.capture_to_aggregator_ms,
+                       z.transport_ms});
   }
   return w;
 }

@@ -75,6 +75,7 @@ class Aggregator {
     uint64_t frames = 0;
     int64_t fps_window_start = 0;
     uint64_t fps_window_frames = 0;
+    double capture_to_aggregator_ms = 0, transport_ms = 0;  // exponential means over ~30 frames
   };
   world::Track MakeTrack(const RobotTrack& t, int64_t now_ns) const;
 

@@ -154,6 +154,7 @@ int RunAggregator(const AppOptions& o, std::atomic<bool>* stop, AppSummary* summ
           if (const auto s = wire::DecodeNodeStatus(bytes, &why)) {
             ok = true;
             record(wire::kTopicStatus, "NodeStatus", t, bytes);
+            publish(wire::kTopicStatus, bytes);  // for viewers' node panels
             agg.FeedStatus(*s, t);
             if (s->clock_offset_ns != 0) {
               agg.SetClockOffset(s->node_id, s->clock_offset_ns);

@@ -193,6 +193,7 @@ int RunViewer(const ViewerOptions& o) {
     sub.set(zmq::sockopt::linger, 0);
     sub.set(zmq::sockopt::subscribe, wire::kTopicWorld);
     sub.set(zmq::sockopt::subscribe, wire::kTopicEvent);
+    sub.set(zmq::sockopt::subscribe, wire::kTopicStatus);
     sub.connect(o.subscribe);
   }
   draw.dashboard = o.dashboard;
@@ -245,8 +246,11 @@ int RunViewer(const ViewerOptions& o) {
         if (!sub.recv(topic, zmq::recv_flags::dontwait)) break;
         if (!topic.more() || !sub.recv(body, zmq::recv_flags::dontwait)) continue;
         std::string err;
-        if (topic.to_string() == wire::kTopicWorld) {
+        const std::string t = topic.to_string();
+        if (t == wire::kTopicWorld) {
           if (auto w = wire::DecodeWorldState(body.to_string(), &err)) model->Feed(*w);
+        } else if (t == wire::kTopicStatus) {
+          if (auto s = wire::DecodeNodeStatus(body.to_string(), &err)) model->AddStatus(*s);
         } else if (auto e = wire::DecodeEvent(body.to_string(), &err)) {
           model->AddEvent(*e);
         }
@@ -260,7 +264,7 @@ int RunViewer(const ViewerOptions& o) {
     ImGui::NewFrame();
     int fb_w, fb_h;
     glfwGetFramebufferSize(window, &fb_w, &fb_h);
-    const float side = (o.panels && !o.dashboard) ? 420.f : 0.f;
+    const float side = (o.panels && !o.dashboard) ? 540.f : 0.f;
     const ImVec2 map_min(0, 0), map_max(static_cast<float>(fb_w) - side, static_cast<float>(fb_h) - (o.replay.empty() ? 0.f : 60.f));
     if (!view_fitted) {
       view = MapView::Fit(model->layout().width, model->layout().length, map_min.x, map_min.y, map_max.x - map_min.x, map_max.y - map_min.y);

@@ -153,8 +153,8 @@ void DrawPanels(const Model& model, const DrawOptions& o, std::string* follow, b
   ImGui::SetNextWindowPos(ImVec2(left, 5), ImGuiCond_Always);
   ImGui::SetNextWindowSize(ImVec2(width, h), ImGuiCond_Always);
   ImGui::Begin("Robots", nullptr, flags);
-  if (ImGui::BeginTable("robots", 7, ImGuiTableFlags_Borders | ImGuiTableFlags_RowBg)) {
-    for (const char* h : {"robot", "x m", "y m", "yaw deg", "speed m/s", "zones", "state"}) ImGui::TableSetupColumn(h);
+  if (ImGui::BeginTable("robots", 8, ImGuiTableFlags_Borders | ImGuiTableFlags_RowBg)) {
+    for (const char* h : {"robot", "x m", "y m", "yaw deg", "speed m/s", "seen s ago", "zones", "state"}) ImGui::TableSetupColumn(h);
     ImGui::TableHeadersRow();
     for (const auto& t : model.state().tracks) {
       ImGui::TableNextRow();
@@ -169,6 +169,8 @@ void DrawPanels(const Model& model, const DrawOptions& o, std::string* follow, b
       ImGui::TableNextColumn();
       ImGui::Text("%.2f", std::hypot(t.vx, t.vy));
       ImGui::TableNextColumn();
+      ImGui::Text("%.2f", std::max(0.0, (model.state().t_ns - t.last_seen_ns) * 1e-9));
+      ImGui::TableNextColumn();
       std::string zones;
       for (const auto& z : t.zones) zones += (zones.empty() ? "" : ",") + z;
       ImGui::TextUnformatted(zones.c_str());
@@ -182,24 +184,36 @@ void DrawPanels(const Model& model, const DrawOptions& o, std::string* follow, b
   ImGui::SetNextWindowPos(ImVec2(left, 10 + h), ImGuiCond_Always);
   ImGui::SetNextWindowSize(ImVec2(width, h), ImGuiCond_Always);
   ImGui::Begin("Nodes", nullptr, flags);
-  if (ImGui::BeginTable("nodes", 5, ImGuiTableFlags_Borders | ImGuiTableFlags_RowBg)) {
-    for (const char* h : {"zone", "fps", "frames", "clock ms", "health"}) ImGui::TableSetupColumn(h);
+  if (ImGui::BeginTable("nodes", 8, ImGuiTableFlags_Borders | ImGuiTableFlags_RowBg)) {
+    for (const char* h : {"zone", "fps", "capture>result ms", ">aggregator ms", "drops", "clock ms", "calib px", "health"}) {
+      ImGui::TableSetupColumn(h);
+    }
     ImGui::TableHeadersRow();
     for (const auto& z : model.state().zones) {
+      const auto st = model.statuses().find(z.node_id);
+      const bool has = st != model.statuses().end();
       ImGui::TableNextRow();
       ImGui::TableNextColumn();
       ImGui::TextUnformatted(z.node_id.c_str());
       ImGui::TableNextColumn();
       ImGui::Text("%.1f", z.fps);
       ImGui::TableNextColumn();
-      ImGui::Text("%llu", static_cast<unsigned long long>(z.frames));
+      if (has) ImGui::Text("%.1f", st->second.capture_to_result_ms);
+      ImGui::TableNextColumn();
+      ImGui::Text("%.2f", z.transport_ms);
+      ImGui::TableNextColumn();
+      if (has) ImGui::Text("%llu/%llu", static_cast<unsigned long long>(st->second.dropped_frames),
+                           static_cast<unsigned long long>(st->second.dropped_messages));
       ImGui::TableNextColumn();
       ImGui::Text("%.2f", z.clock_offset_ns * 1e-6);
+      ImGui::TableNextColumn();
+      if (has) ImGui::Text("%.3f", st->second.calibration_residual_px);
       ImGui::TableNextColumn();
       ImGui::TextColored(z.stale ? ImVec4(1, 0.3f, 0.3f, 1) : ImVec4(0.3f, 1, 0.4f, 1), z.stale ? "stale" : "ok");
     }
     ImGui::EndTable();
   }
+  ImGui::TextDisabled("drops: frames (latest-frame policy) / messages (aggregator absent)");
   ImGui::End();
   ImGui::SetNextWindowPos(ImVec2(left, 15 + 2 * h), ImGuiCond_Always);
   ImGui::SetNextWindowSize(ImVec2(width, h), ImGuiCond_Always);

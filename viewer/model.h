@@ -32,6 +32,8 @@ class Model {
   // per-robot figures (distance driven, average speed).
   void Feed(const world::WorldState& state);
   void AddEvent(const world::Event& e);
+  void AddStatus(const world::NodeStatus& s) { statuses_[s.node_id] = s; }
+  const std::map<std::string, world::NodeStatus>& statuses() const { return statuses_; }
   // Forgets state and trails (before replaying from another time).
   void Reset();
 
@@ -50,6 +52,7 @@ class Model {
   std::map<std::string, std::deque<TrailPoint>> trails_;
   std::map<std::string, std::vector<Eigen::Vector2d>> footprints_;
   std::deque<world::Event> events_;
+  std::map<std::string, world::NodeStatus> statuses_;
   struct Figures {
     double distance = 0;
     int64_t first_ns = 0, last_ns = 0;

@@ -222,6 +222,8 @@ std::string Encode(const world::WorldState& m) {
     q->set_clock_offset_ns(z.clock_offset_ns);
     q->set_calibration_id(z.calibration_id);
     q->set_frames(z.frames);
+    q->set_capture_to_aggregator_ms(z.capture_to_aggregator_ms);
+    q->set_transport_ms(z.transport_ms);
   }
   return p.SerializeAsString();
 }
@@ -253,7 +255,8 @@ std::optional<world::WorldState> DecodeWorldState(const std::string& bytes, std:
     m.tracks.push_back(t);
   }
   for (const auto& q : p->zones()) {
-    m.zones.push_back({q.node_id(), q.stale(), q.fps(), q.last_frame_ns(), q.clock_offset_ns(), q.calibration_id(), q.frames()});
+    m.zones.push_back({q.node_id(), q.stale(), q.fps(), q.last_frame_ns(), q.clock_offset_ns(), q.calibration_id(), q.frames(),
+                       q.capture_to_aggregator_ms(), q.transport_ms()});
   }
   return m;
 }

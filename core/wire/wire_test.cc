@@ -85,7 +85,7 @@ TEST(Wire, NodeStatusWorldStateEventPingRoundTrip) {
   t.state = world::TrackState::kCoasting;
   t.zones = {"zone1", "zone2"};
   w.tracks = {t};
-  w.zones = {{"zone1", true, 0.0, 4'000'000'000, 1000, "abc", 77}};
+  w.zones = {{"zone1", true, 0.0, 4'000'000'000, 1000, "abc", 77, 12.5, 0.4}};
   const auto w2 = DecodeWorldState(Encode(w), &why);
   ASSERT_TRUE(w2) << why;
   ASSERT_EQ(w2->tracks.size(), 1u);
@@ -95,6 +95,8 @@ TEST(Wire, NodeStatusWorldStateEventPingRoundTrip) {
   ASSERT_EQ(w2->zones.size(), 1u);
   EXPECT_TRUE(w2->zones[0].stale);
   EXPECT_EQ(w2->zones[0].frames, 77u);
+  EXPECT_EQ(w2->zones[0].capture_to_aggregator_ms, 12.5);
+  EXPECT_EQ(w2->zones[0].transport_ms, 0.4);
 
   const auto e = DecodeEvent(Encode(world::Event{9, "handover", "r1", "zone1 -> zone2"}), &why);
   ASSERT_TRUE(e) << why;

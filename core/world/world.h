@@ -79,6 +79,8 @@ struct ZoneHealth {
   int64_t clock_offset_ns = 0;
   std::string calibration_id;
   uint64_t frames = 0;  // frames received since the aggregator started
+  double capture_to_aggregator_ms = 0;  // mean capture -> receipt, ms
+  double transport_ms = 0;              // mean send -> receipt, ms
 };
 
 struct WorldState {
