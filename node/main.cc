@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   app.add_option("--aggregator", o.aggregator, "aggregator ingest endpoint, e.g. tcp://127.0.0.1:5555");
   app.add_option("--clock-endpoint", o.clock_endpoint, "aggregator clock endpoint (default: ingest port + 2)");
   app.add_option("--node-id", o.node_id, "node name on the wire (default: the zone's name)");
+  app.add_option("--publish", o.publish, "also publish zone frames here for viewers (PUB, bound), e.g. tcp://*:5560");
   app.add_flag("--realtime", o.realtime, "pace file and sim sources at their frame rate, stamped with wall time");
   app.add_option("--max-frames", o.max_frames, "stop after this many frames (-1: all)")->capture_default_str();
   app.add_option("--mapping", mapping, "ray (tag height aware) or homography (the published floor homography)")->capture_default_str();

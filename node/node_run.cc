@@ -11,6 +11,10 @@
 #include "node/aggregator_link.h"
 #include "node/jsonl_writer.h"
 
+#include <zmq.hpp>
+
+#include "core/wire/wire.h"
+
 #include <cmath>
 #include <fstream>
 #include <thread>
@@ -52,6 +56,8 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
   NodeSummary summary;
   std::unique_ptr<JsonlWriter> writer;
   std::unique_ptr<AggregatorLink> link;
+  zmq::context_t pub_context;
+  std::unique_ptr<zmq::socket_t> pub;
   std::unique_ptr<FrameSource> source;
   std::unique_ptr<pipeline::ZonePipeline> pipe;
   vision::Zone zone;
@@ -76,6 +82,16 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
       link = std::make_unique<AggregatorLink>(lo);
     }
     pipe = std::make_unique<pipeline::ZonePipeline>(zone, layout, o.pipeline);
+    if (!o.publish.empty()) {
+      pub = std::make_unique<zmq::socket_t>(pub_context, zmq::socket_type::pub);
+      pub->set(zmq::sockopt::linger, 0);
+      pub->set(zmq::sockopt::sndhwm, 10);
+      try {
+        pub->bind(o.publish);
+      } catch (const zmq::error_t& e) {
+        throw util::ConfigError(o.publish, "", std::string("--publish: cannot bind: ") + e.what());
+      }
+    }
     BE_LOG_INFO("zone '{}' (calibration {}, {} {}x{}), source {}, mapping {}", zone.name, zone.calibration_id,
                 geometry::ToString(zone.camera.model), zone.camera.width, zone.camera.height, source->Describe(),
                 vision::ToString(o.pipeline.mapper.mode));
@@ -158,11 +174,17 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
     }
     if (writer) writer->Write(FrameToJson(result, summary.frames));
     const int64_t now_ns = WallNs();
-    if (link) {
+    if (link || pub) {
       world::ZoneFrame f = world::FromPipeline(result, node_id, zone.camera.width, zone.camera.height);
       f.t_sent_ns = now_ns;
-      link->SendFrame(f);
-      link->Poll(now_ns);
+      if (link) {
+        link->SendFrame(f);
+        link->Poll(now_ns);
+      }
+      if (pub) {
+        pub->send(zmq::buffer(std::string(wire::kTopicFrame)), zmq::send_flags::sndmore | zmq::send_flags::dontwait);
+        pub->send(zmq::buffer(wire::Encode(f)), zmq::send_flags::dontwait);
+      }
     }
     ++summary.frames;
     ++interval_frames;

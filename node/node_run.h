@@ -19,6 +19,7 @@ struct NodeOptions {
   std::string clock_endpoint;      // aggregator clock endpoint ("": the ingest port + 2)
   std::string node_id;             // name on the wire ("": the zone's name)
   bool realtime = false;           // pace file and sim sources at their frame times, stamp wall time
+  std::string publish;             // also publish zone frames on a PUB socket bound here (viewers), "" none
   pipeline::ZonePipelineOptions pipeline;
   SourceOptions source_options;
 };

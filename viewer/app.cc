@@ -194,7 +194,12 @@ int RunViewer(const ViewerOptions& o) {
     sub.set(zmq::sockopt::subscribe, wire::kTopicWorld);
     sub.set(zmq::sockopt::subscribe, wire::kTopicEvent);
     sub.set(zmq::sockopt::subscribe, wire::kTopicStatus);
-    sub.connect(o.subscribe);
+    if (o.node.empty()) {
+      sub.connect(o.subscribe);
+    } else {
+      sub.set(zmq::sockopt::subscribe, wire::kTopicFrame);
+      sub.connect(o.node);
+    }
   }
   draw.dashboard = o.dashboard;
   draw.highlight = o.highlight;
@@ -249,6 +254,28 @@ int RunViewer(const ViewerOptions& o) {
         const std::string t = topic.to_string();
         if (t == wire::kTopicWorld) {
           if (auto w = wire::DecodeWorldState(body.to_string(), &err)) model->Feed(*w);
+        } else if (t == wire::kTopicFrame) {
+          // Straight from one node: each detection is shown as it is, no fusion.
+          if (auto f = wire::DecodeZoneFrame(body.to_string(), &err)) {
+            world::WorldState w;
+            w.t_ns = f->t_capture_ns;
+            for (const auto& d : f->detections) {
+              world::Track tr;
+              tr.robot = d.robot;
+              tr.tag = d.tag;
+              tr.x = d.x;
+              tr.y = d.y;
+              tr.yaw = d.yaw;
+              tr.cov_xy = d.cov_xy;
+              tr.yaw_var = d.yaw_var;
+              tr.state = world::TrackState::kConfirmed;
+              tr.last_seen_ns = f->t_capture_ns;
+              tr.zones = {f->node_id};
+              w.tracks.push_back(tr);
+            }
+            w.zones.push_back({f->node_id, false, 0, f->t_capture_ns, 0, "", f->seq + 1, 0, 0});
+            model->Feed(w);
+          }
         } else if (t == wire::kTopicStatus) {
           if (auto s = wire::DecodeNodeStatus(body.to_string(), &err)) model->AddStatus(*s);
         } else if (auto e = wire::DecodeEvent(body.to_string(), &err)) {
@@ -308,7 +335,8 @@ int RunViewer(const ViewerOptions& o) {
       }
     }
     if (o.panels && !o.dashboard) {
-      DrawPanels(*model, draw, &follow, o.replay.empty(), o.replay.empty() ? o.subscribe : o.replay, map_max.x + 5, side - 10,
+      DrawPanels(*model, draw, &follow, o.replay.empty() && o.node.empty(),
+                 !o.replay.empty() ? o.replay : !o.node.empty() ? o.node + " (one node)" : o.subscribe, map_max.x + 5, side - 10,
                  static_cast<float>(fb_h));
     }
     if (!o.replay.empty()) {

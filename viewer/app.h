@@ -12,6 +12,7 @@ struct ViewerOptions {
   std::string field_path;
   std::vector<std::string> zone_paths;    // zone files, for footprints
   std::string subscribe = "tcp://127.0.0.1:5556";  // aggregator PUB (live)
+  std::string node;                       // a node's PUB (birdseye-node --publish): its raw detections, no aggregator
   std::string replay;                     // MCAP file or folder: replay instead of live
   double replay_start_s = 0;              // replay position, s from the recording's start
   double speed = 1.0;                     // replay speed

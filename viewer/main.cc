@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   app.add_option("--field", o.field_path, "field layout YAML")->required();
   app.add_option("--zone", o.zone_paths, "zone file (repeat) to draw its footprint");
   app.add_option("--subscribe", o.subscribe, "aggregator PUB endpoint (live)")->capture_default_str();
+  app.add_option("--node", o.node, "a node's PUB endpoint (birdseye-node --publish): its detections, no aggregator");
   app.add_option("--replay", o.replay, "MCAP recording (file or folder) to replay");
   app.add_option("--time", o.replay_start_s, "replay position, s from the start")->capture_default_str();
   app.add_option("--speed", o.speed, "replay speed")->capture_default_str();

@@ -20,6 +20,16 @@ landmarks:                    # tags off the floor (walls, posts) with a full su
   # z out of the face) as quaternion [w, x, y, z] or rpy [roll, pitch, yaw] (R = Rz Ry Rx), rad
   - {id: 50, size: 0.16, position: [3.0, 4.0, 0.5], rpy: [1.5707963267948966, 0, 0]}
 
+lanes:                        # driving lanes: centre polyline [[x, y], ...] and width, m
+  - {name: outer, width: 0.30, centre: [[0.5, 0.5], [5.5, 0.5], [5.5, 3.5], [0.5, 3.5], [0.5, 0.5]]}
+
+regions:                      # named floor areas: closed outline [[x, y], ...], m
+  - {name: parking, outline: [[2.6, 1.6], [3.4, 1.6], [3.4, 2.4], [2.6, 2.4]]}
+
+# background: an image of the floor drawn under the map: lower-left corner at (x, y), width in m
+# (height from the image's aspect ratio); the path is relative to this file unless absolute.
+# background: {image: floor.png, x: 0.0, y: 0.0, width: 6.0}
+
 robots:                       # each carries one tag on top, face up
   # tag: its id; size: its black square, m; height: the tag plane above the floor, m;
   # yaw_offset: robot heading = tag yaw + yaw_offset, rad (default 0);
