@@ -1,5 +1,6 @@
 #include "viewer/draw.h"
 
+#include <cfloat>
 #include <cmath>
 #include <cstdio>
 
@@ -86,7 +87,7 @@ void DrawMap(ImDrawList* dl, const Model& model, const MapView& view, const Draw
     dl->AddQuad(q[0], q[1], q[2], q[3], IM_COL32(20, 20, 20, 255));
   }
   // Robots: trail, ellipse, body, heading, velocity, name.
-  const float font = static_cast<float>(ImGui::GetFontSize() * o.label_scale * (o.dashboard ? 1.8 : 1.0));
+  const float font = static_cast<float>(ImGui::GetFontSize() * o.label_scale * (o.dashboard ? 1.25 : 1.0));
   for (size_t i = 0; i < layout.robots.size(); ++i) {
     const auto& robot = layout.robots[i];
     const ImU32 color = RobotColor(i);
@@ -137,11 +138,22 @@ void DrawMap(ImDrawList* dl, const Model& model, const MapView& view, const Draw
     if (std::hypot(t.vx, t.vy) > 0.02) dl->AddLine(c, P(view, t.x + t.vx, t.y + t.vy), (color & 0x00ffffff) | 0xc0000000, 2);
     char label[96];
     if (o.dashboard) {
-      std::snprintf(label, sizeof(label), "%s  %.2f m/s  %.1f m", t.robot.c_str(), model.average_speed(t.robot), model.distance_m(t.robot));
+      if (layout.lanes.empty()) {
+        std::snprintf(label, sizeof(label), "%s\n%.2f m/s  %.1f m", t.robot.c_str(), model.average_speed(t.robot), model.distance_m(t.robot));
+      } else {
+        std::snprintf(label, sizeof(label), "%s\n%.2f m/s  %.1f m\nin lane %.0f%%", t.robot.c_str(), model.average_speed(t.robot),
+                      model.distance_m(t.robot), 100 * model.time_in_lane(t.robot));
+      }
     } else {
       std::snprintf(label, sizeof(label), "%s", t.robot.c_str());
     }
-    dl->AddText(ImGui::GetFont(), font, ImVec2(c.x + r + 4, c.y - r - font), IM_COL32(255, 255, 255, 255), label);
+    // Beside the marker, flipped to its left when it would leave the map.
+    const ImVec2 size = ImGui::GetFont()->CalcTextSizeA(font, FLT_MAX, 0, label);
+    ImVec2 at(c.x + r + 4, c.y - r - font);
+    if (at.x + size.x > max.x) at.x = c.x - r - 4 - size.x;
+    if (at.y < min.y) at.y = c.y + r;
+    dl->AddRectFilled(at, ImVec2(at.x + size.x, at.y + size.y), IM_COL32(0, 0, 0, o.dashboard ? 140 : 0));
+    dl->AddText(ImGui::GetFont(), font, at, IM_COL32(255, 255, 255, 255), label);
   }
   dl->PopClipRect();
 }

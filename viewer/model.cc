@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "core/geometry/pose.h"
 
@@ -35,6 +36,17 @@ std::vector<Eigen::Vector2d> ZoneFootprint(const vision::Zone& zone, int n) {
   return out;
 }
 
+double DistanceToPolyline(const Eigen::Vector2d& p, const std::vector<Eigen::Vector2d>& line) {
+  double best = std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i + 1 < line.size(); ++i) {
+    const Eigen::Vector2d a = line[i], ab = line[i + 1] - a;
+    const double t = ab.squaredNorm() > 0 ? std::clamp((p - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0) : 0.0;
+    best = std::min(best, (a + t * ab - p).norm());
+  }
+  if (line.size() == 1) best = (line[0] - p).norm();
+  return best;
+}
+
 Model::Model(field::FieldLayout layout, double trail_seconds) : layout_(std::move(layout)), trail_seconds_(trail_seconds) {}
 
 void Model::AddZone(const vision::Zone& zone) { footprints_[zone.name] = ZoneFootprint(zone); }
@@ -51,6 +63,11 @@ void Model::Feed(const world::WorldState& s) {
       f.first_ns = s.t_ns;
     } else {
       f.distance += std::hypot(t.x - f.last_x, t.y - f.last_y);
+      bool in_lane = false;
+      for (const auto& lane : layout_.lanes) {
+        in_lane |= DistanceToPolyline({t.x, t.y}, lane.centre) <= lane.width / 2;
+      }
+      if (in_lane) f.in_lane_s += (s.t_ns - f.last_ns) * 1e-9;
     }
     f.has_last = true;
     f.last_x = t.x;
@@ -74,6 +91,13 @@ void Model::Reset() {
 double Model::distance_m(const std::string& robot) const {
   const auto it = figures_.find(robot);
   return it == figures_.end() ? 0 : it->second.distance;
+}
+
+double Model::time_in_lane(const std::string& robot) const {
+  const auto it = figures_.find(robot);
+  if (it == figures_.end()) return 0;
+  const double dt = (it->second.last_ns - it->second.first_ns) * 1e-9;
+  return dt > 0 ? it->second.in_lane_s / dt : 0;
 }
 
 double Model::average_speed(const std::string& robot) const {

@@ -15,6 +15,9 @@
 
 namespace birdseye::viewer {
 
+// Distance from a point to a polyline, m.
+double DistanceToPolyline(const Eigen::Vector2d& p, const std::vector<Eigen::Vector2d>& line);
+
 // The floor area a zone's camera sees: its image border cut with the floor plane, as a polygon
 // (counter-clockwise seen from above), m. Empty when the camera does not see the floor.
 std::vector<Eigen::Vector2d> ZoneFootprint(const vision::Zone& zone, int samples_per_edge = 16);
@@ -44,6 +47,8 @@ class Model {
   const std::deque<world::Event>& events() const { return events_; }
   double distance_m(const std::string& robot) const;
   double average_speed(const std::string& robot) const;  // m/s over the time seen
+  // Fraction of the time seen that the robot was inside some lane of the field (0..1).
+  double time_in_lane(const std::string& robot) const;
 
  private:
   field::FieldLayout layout_;
@@ -58,6 +63,7 @@ class Model {
     int64_t first_ns = 0, last_ns = 0;
     bool has_last = false;
     double last_x = 0, last_y = 0;
+    double in_lane_s = 0;
   };
   std::map<std::string, Figures> figures_;
 };

@@ -79,5 +79,27 @@ TEST(Model, TrailsAreBoundedAndFiguresAccumulate) {
   EXPECT_TRUE(m.trails().empty());
 }
 
+TEST(Model, TimeInLaneCountsOnlyTheTimeInsideTheLaneWidth) {
+  field::FieldLayout f;
+  f.robots.push_back({"r1", 100, 0.1, 0.1, 0, 0.09});
+  f.lanes.push_back({"straight", 0.2, {{0, 1}, {10, 1}}});
+  Model m(f, 10);
+  // 2 s at 10 Hz: the first second on the lane centre, the second 0.5 m beside it.
+  for (int i = 0; i <= 20; ++i) {
+    world::WorldState w;
+    w.t_ns = i * 100'000'000ll;
+    world::Track t;
+    t.robot = "r1";
+    t.x = 0.1 * i;
+    t.y = i <= 10 ? 1.0 : 1.5;
+    t.state = world::TrackState::kConfirmed;
+    w.tracks = {t};
+    m.Feed(w);
+  }
+  EXPECT_NEAR(m.time_in_lane("r1"), 0.5, 1e-9);
+  EXPECT_NEAR(DistanceToPolyline({5, 1.3}, f.lanes[0].centre), 0.3, 1e-12);
+  EXPECT_NEAR(DistanceToPolyline({-3, 5}, f.lanes[0].centre), 5.0, 1e-12);
+}
+
 }  // namespace
 }  // namespace birdseye::viewer
