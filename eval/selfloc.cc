@@ -1,0 +1,156 @@
+#include "eval/selfloc.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <CLI/CLI.hpp>
+
+#include "core/geometry/pose.h"
+#include "core/util/error.h"
+
+namespace birdseye::eval {
+
+Stats Summarise(std::vector<double> v) {
+  Stats s;
+  s.n = v.size();
+  if (v.empty()) return s;
+  std::sort(v.begin(), v.end());
+  double sum = 0, sq = 0;
+  for (double x : v) {
+    sum += x;
+    sq += x * x;
+  }
+  s.mean = sum / v.size();
+  s.rmse = std::sqrt(sq / v.size());
+  s.std = std::sqrt(std::max(0.0, sq / v.size() - s.mean * s.mean));
+  s.median = v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+  s.min = v.front();
+  s.max = v.back();
+  return s;
+}
+
+namespace {
+// SE(2) relative motion from a to b, in a's frame.
+Pose2 Between(const Pose2& a, const Pose2& b) {
+  const double c = std::cos(a.yaw), s = std::sin(a.yaw), dx = b.x - a.x, dy = b.y - a.y;
+  return {b.t - a.t, c * dx + s * dy, -s * dx + c * dy, geometry::WrapAngle(b.yaw - a.yaw)};
+}
+}  // namespace
+
+SelflocResult EvaluateSelfloc(const std::string& robot, const std::vector<Pose2>& truth, const std::vector<Pose2>& belief,
+                              const SelflocOptions& o) {
+  SelflocResult r;
+  r.robot = robot;
+  std::vector<double> pos, head, rpe_t, rpe_r;
+  std::vector<std::pair<Pose2, Pose2>> pairs;  // (belief, truth)
+  double bx = 0, by = 0;
+  for (const auto& b0 : belief) {
+    Pose2 b = b0;
+    b.t += o.time_offset_s;
+    const auto t = Interpolate(truth, b.t, o.max_gap_s);
+    if (!t) {
+      ++r.unmatched;
+      continue;
+    }
+    pairs.emplace_back(b, *t);
+    pos.push_back(std::hypot(b.x - t->x, b.y - t->y));
+    head.push_back(std::abs(geometry::WrapAngle(b.yaw - t->yaw)) * 180 / M_PI);
+    bx += b.x - t->x;
+    by += b.y - t->y;
+  }
+  for (size_t i = 0; i + 1 < pairs.size(); ++i) {
+    // evo's RPE: E = (Q_i^-1 Q_j)^-1 (P_i^-1 P_j), Q truth, P estimate.
+    const Pose2 dq = Between(pairs[i].second, pairs[i + 1].second), dp = Between(pairs[i].first, pairs[i + 1].first);
+    const Pose2 e = Between(dq, dp);
+    rpe_t.push_back(std::hypot(e.x, e.y));
+    rpe_r.push_back(std::abs(e.yaw) * 180 / M_PI);
+  }
+  r.matched = pairs.size();
+  r.position_m = Summarise(pos);
+  r.heading_deg = Summarise(head);
+  r.rpe_trans_m = Summarise(rpe_t);
+  r.rpe_rot_deg = Summarise(rpe_r);
+  if (!pairs.empty()) {
+    r.bias_x_m = bx / pairs.size();
+    r.bias_y_m = by / pairs.size();
+  }
+  return r;
+}
+
+std::string SelflocMarkdown(const std::vector<SelflocResult>& results) {
+  std::ostringstream s;
+  s << "| robot | poses | pos RMSE mm | pos std mm | heading RMSE deg | heading std deg | APE mean mm | APE max mm | RPE trans mm | RPE rot deg | bias x mm | bias y mm |\n";
+  s << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  char row[512];
+  for (const auto& r : results) {
+    std::snprintf(row, sizeof(row), "| %s | %zu | %.1f | %.1f | %.2f | %.2f | %.1f | %.1f | %.1f | %.2f | %.1f | %.1f |\n", r.robot.c_str(),
+                  r.matched, 1000 * r.position_m.rmse, 1000 * r.position_m.std, r.heading_deg.rmse, r.heading_deg.std,
+                  1000 * r.position_m.mean, 1000 * r.position_m.max, 1000 * r.rpe_trans_m.rmse, r.rpe_rot_deg.rmse, 1000 * r.bias_x_m,
+                  1000 * r.bias_y_m);
+    s << row;
+  }
+  return s.str();
+}
+
+std::string SelflocCsv(const std::vector<SelflocResult>& results) {
+  std::ostringstream s;
+  s << "robot,poses,unmatched,pos_rmse_m,pos_std_m,pos_mean_m,pos_median_m,pos_max_m,heading_rmse_deg,heading_std_deg,"
+       "rpe_trans_rmse_m,rpe_rot_rmse_deg,bias_x_m,bias_y_m\n";
+  s.precision(9);
+  for (const auto& r : results) {
+    s << r.robot << "," << r.matched << "," << r.unmatched << "," << r.position_m.rmse << "," << r.position_m.std << ","
+      << r.position_m.mean << "," << r.position_m.median << "," << r.position_m.max << "," << r.heading_deg.rmse << ","
+      << r.heading_deg.std << "," << r.rpe_trans_m.rmse << "," << r.rpe_rot_deg.rmse << "," << r.bias_x_m << "," << r.bias_y_m
+      << "\n";
+  }
+  return s.str();
+}
+
+int RunEval(int argc, char** argv) {
+  CLI::App app{"birdseye-eval: robots measured against birdseye's ground truth"};
+  app.require_subcommand(1);
+  std::vector<std::string> pairs;
+  std::string out;
+  SelflocOptions so;
+  auto* selfloc = app.add_subcommand("selfloc", "self-localisation: belief vs ground truth per robot (RMSE, std, APE, RPE)");
+  selfloc->add_option("--robot", pairs, "NAME=TRUTH.tum:BELIEF.(tum|csv), repeat per robot")->required();
+  selfloc->add_option("--max-gap", so.max_gap_s, "longest truth gap to interpolate across, s")->capture_default_str();
+  selfloc->add_option("--time-offset", so.time_offset_s, "added to belief times, s")->capture_default_str();
+  selfloc->add_option("--out", out, "folder for selfloc.md and selfloc.csv");
+  CLI11_PARSE(app, argc, argv);
+  try {
+    std::vector<SelflocResult> results;
+    for (const auto& p : pairs) {
+      const auto eq = p.find('='), colon = p.rfind(':');
+      if (eq == std::string::npos || colon == std::string::npos || colon < eq) {
+        throw util::ConfigError("--robot", p, "expected NAME=TRUTH.tum:BELIEF.tum");
+      }
+      const std::string name = p.substr(0, eq);
+      const auto truth = LoadTrajectory(p.substr(eq + 1, colon - eq - 1));
+      const auto belief = LoadTrajectory(p.substr(colon + 1));
+      results.push_back(EvaluateSelfloc(name, truth, belief, so));
+      if (results.back().matched == 0) {
+        std::fprintf(stderr, "warning: %s: no belief pose falls within the truth's time span (clock offset? --time-offset)\n",
+                     name.c_str());
+      }
+    }
+    const std::string md = SelflocMarkdown(results);
+    std::printf("%s", md.c_str());
+    if (!out.empty()) {
+      std::filesystem::create_directories(out);
+      std::ofstream(std::filesystem::path(out) / "selfloc.md") << md;
+      std::ofstream(std::filesystem::path(out) / "selfloc.csv") << SelflocCsv(results);
+      std::printf("wrote %s/selfloc.md and selfloc.csv\n", out.c_str());
+    }
+  } catch (const util::ConfigError& e) {
+    std::fprintf(stderr, "birdseye-eval: error: %s\n", e.what());
+    return 2;
+  }
+  return 0;
+}
+
+}  // namespace birdseye::eval

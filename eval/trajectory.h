@@ -1,0 +1,24 @@
+#pragma once
+// Planar trajectories for evaluation: timestamped (x, y, yaw), read from TUM files (as
+// `birdseye-log export --format tum` writes and evo reads: "t x y z qx qy qz qw", seconds) or
+// CSV ("t,x,y,yaw" with an optional header), and interpolated in time.
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace birdseye::eval {
+
+struct Pose2 {
+  double t = 0;  // s
+  double x = 0, y = 0, yaw = 0;
+};
+
+// Reads a TUM or CSV trajectory (told apart by commas); throws util::ConfigError naming the file
+// and line on malformed rows. Sorted by time.
+std::vector<Pose2> LoadTrajectory(const std::string& path);
+
+// The pose at time t by linear interpolation (yaw along the shorter arc); nullopt outside the
+// trajectory or across a gap longer than max_gap_s.
+std::optional<Pose2> Interpolate(const std::vector<Pose2>& trajectory, double t, double max_gap_s);
+
+}  // namespace birdseye::eval
