@@ -1,4 +1,5 @@
-birdseye_add_library(birdseye_eval SOURCES trajectory.cc selfloc.cc DEPS birdseye_geometry CLI11::CLI11)
+birdseye_add_library(birdseye_eval SOURCES trajectory.cc selfloc.cc lanes.cc DEPS birdseye_field CLI11::CLI11)
 add_executable(birdseye-eval main.cc)
 target_link_libraries(birdseye-eval PRIVATE birdseye_eval)
 birdseye_add_test(eval/selfloc_test SOURCES selfloc_test.cc DEPS birdseye_eval)
+birdseye_add_test(eval/lanes_test SOURCES lanes_test.cc DEPS birdseye_eval)

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "core/geometry/polyline.h"
 #include "core/geometry/pose.h"
 
 namespace birdseye::viewer {
@@ -37,14 +38,7 @@ std::vector<Eigen::Vector2d> ZoneFootprint(const vision::Zone& zone, int n) {
 }
 
 double DistanceToPolyline(const Eigen::Vector2d& p, const std::vector<Eigen::Vector2d>& line) {
-  double best = std::numeric_limits<double>::infinity();
-  for (size_t i = 0; i + 1 < line.size(); ++i) {
-    const Eigen::Vector2d a = line[i], ab = line[i + 1] - a;
-    const double t = ab.squaredNorm() > 0 ? std::clamp((p - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0) : 0.0;
-    best = std::min(best, (a + t * ab - p).norm());
-  }
-  if (line.size() == 1) best = (line[0] - p).norm();
-  return best;
+  return geometry::ProjectOntoPolyline(p, line).distance;
 }
 
 Model::Model(field::FieldLayout layout, double trail_seconds) : layout_(std::move(layout)), trail_seconds_(trail_seconds) {}

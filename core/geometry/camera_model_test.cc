@@ -129,3 +129,22 @@ TEST(Pose, RvecRoundTripAndPlaneIntersection) {
 
 }  // namespace
 }  // namespace birdseye::geometry
+
+#include "core/geometry/polyline.h"
+
+namespace birdseye::geometry {
+namespace {
+TEST(Polyline, DistanceSignAndArcLength) {
+  const std::vector<Eigen::Vector2d> l = {{0, 0}, {2, 0}, {2, 2}};
+  auto p = ProjectOntoPolyline({1, 0.3}, l);
+  EXPECT_NEAR(p.distance, 0.3, 1e-12);
+  EXPECT_NEAR(p.signed_offset, 0.3, 1e-12);  // left of +x
+  EXPECT_NEAR(p.along, 1.0, 1e-12);
+  p = ProjectOntoPolyline({2.5, 1.5}, l);
+  EXPECT_NEAR(p.signed_offset, -0.5, 1e-12);  // right of +y
+  EXPECT_NEAR(p.along, 3.5, 1e-12);
+  EXPECT_EQ(p.segment, 1u);
+  EXPECT_NEAR(ProjectOntoPolyline({-3, 4}, l).distance, 5.0, 1e-12);
+}
+}  // namespace
+}  // namespace birdseye::geometry
