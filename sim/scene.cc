@@ -197,6 +197,19 @@ std::vector<geometry::Isometry3> BoardPoses(const geometry::CameraModel& camera,
   return poses;
 }
 
+void EmitRenderOptions(YAML::Emitter* out, const RenderOptions& r) {
+  *out << YAML::Key << "supersample" << YAML::Value << r.supersample;
+  *out << YAML::Key << "blur_sigma_px" << YAML::Value << r.blur_sigma_px;
+  *out << YAML::Key << "noise_sigma" << YAML::Value << r.noise_sigma;
+}
+
+RenderOptions ReadRenderOptions(const YAML::Node& n, const std::string& path, RenderOptions r) {
+  r.supersample = util::Optional<int>(n, "supersample", r.supersample, path, "");
+  r.blur_sigma_px = util::Optional<double>(n, "blur_sigma_px", r.blur_sigma_px, path, "");
+  r.noise_sigma = util::Optional<double>(n, "noise_sigma", r.noise_sigma, path, "");
+  return r;
+}
+
 void SaveSceneOptions(const std::string& path, const ZoneSceneOptions& o) {
   YAML::Emitter out;
   out << YAML::Precision(17) << YAML::BeginMap;
@@ -211,9 +224,7 @@ void SaveSceneOptions(const std::string& path, const ZoneSceneOptions& o) {
   out << YAML::Key << "max_speed" << YAML::Value << o.max_speed;
   out << YAML::Key << "fps" << YAML::Value << o.fps;
   out << YAML::Key << "seed" << YAML::Value << o.seed;
-  out << YAML::Key << "supersample" << YAML::Value << o.render.supersample;
-  out << YAML::Key << "blur_sigma_px" << YAML::Value << o.render.blur_sigma_px;
-  out << YAML::Key << "noise_sigma" << YAML::Value << o.render.noise_sigma;
+  EmitRenderOptions(&out, o.render);
   out << YAML::EndMap;
   std::ofstream file(path);
   if (!file) throw util::ConfigError(path, "", "cannot open for writing");
@@ -239,9 +250,7 @@ ZoneSceneOptions LoadSceneOptions(const std::string& path) {
   o.max_speed = Optional<double>(n, "max_speed", o.max_speed, path, "");
   o.fps = Optional<double>(n, "fps", o.fps, path, "");
   o.seed = Optional<uint32_t>(n, "seed", o.seed, path, "");
-  o.render.supersample = Optional<int>(n, "supersample", o.render.supersample, path, "");
-  o.render.blur_sigma_px = Optional<double>(n, "blur_sigma_px", o.render.blur_sigma_px, path, "");
-  o.render.noise_sigma = Optional<double>(n, "noise_sigma", o.render.noise_sigma, path, "");
+  o.render = ReadRenderOptions(n, path, o.render);
   std::string why;
   if (!o.Check(&why)) throw util::ConfigError(path, "", why);
   return o;

@@ -8,6 +8,8 @@
 #include "core/field/field_layout.h"
 #include "core/geometry/camera_model.h"
 #include "core/geometry/pose.h"
+#include <yaml-cpp/yaml.h>
+
 #include "sim/renderer.h"
 
 namespace birdseye::sim {
@@ -53,6 +55,10 @@ bool TagInView(const ZoneScene& scene, const RobotState& state);
 // image and tilted up to 40 degrees, reproducible from seed.
 std::vector<geometry::Isometry3> BoardPoses(const geometry::CameraModel& camera, const BoardSpec& board,
                                             int n, uint32_t seed);
+
+// The render keys (supersample, blur_sigma_px, noise_sigma) of scene and world files.
+void EmitRenderOptions(YAML::Emitter* out, const RenderOptions& render);
+RenderOptions ReadRenderOptions(const YAML::Node& node, const std::string& path, RenderOptions defaults);
 
 // Scene option files (YAML) written by `birdseye-sim zone` and read by the node's sim: source.
 void SaveSceneOptions(const std::string& path, const ZoneSceneOptions& options);

@@ -140,9 +140,7 @@ void SaveWorldOptions(const std::string& path, const WorldOptions& o) {
   out << YAML::Key << "robot_tag_size" << YAML::Value << o.robot_tag_size;
   out << YAML::Key << "robots" << YAML::Value << o.robots << YAML::Key << "max_speed" << YAML::Value << o.max_speed;
   out << YAML::Key << "fps" << YAML::Value << o.fps << YAML::Key << "seed" << YAML::Value << o.seed;
-  out << YAML::Key << "supersample" << YAML::Value << o.render.supersample;
-  out << YAML::Key << "blur_sigma_px" << YAML::Value << o.render.blur_sigma_px;
-  out << YAML::Key << "noise_sigma" << YAML::Value << o.render.noise_sigma;
+  EmitRenderOptions(&out, o.render);
   out << YAML::EndMap;
   std::ofstream file(path);
   if (!file) throw util::ConfigError(path, "", "cannot open for writing");
@@ -167,9 +165,7 @@ WorldOptions LoadWorldOptions(const std::string& path) {
   o.max_speed = Optional<double>(n, "max_speed", o.max_speed, path, "");
   o.fps = Optional<double>(n, "fps", o.fps, path, "");
   o.seed = Optional<uint32_t>(n, "seed", o.seed, path, "");
-  o.render.supersample = Optional<int>(n, "supersample", o.render.supersample, path, "");
-  o.render.blur_sigma_px = Optional<double>(n, "blur_sigma_px", o.render.blur_sigma_px, path, "");
-  o.render.noise_sigma = Optional<double>(n, "noise_sigma", o.render.noise_sigma, path, "");
+  o.render = ReadRenderOptions(n, path, o.render);
   std::string why;
   if (!o.Check(&why)) throw util::ConfigError(path, "", why);
   return o;
