@@ -113,7 +113,7 @@ std::optional<RefinedCorners> RefineCorners(const cv::Mat& gray, const geometry:
       const double length = (b - a).norm();
       Eigen::Vector2d normal(-(b - a).y() / length, (b - a).x() / length);
       if (normal.dot((a + b) / 2 - centre) < 0) normal = -normal;
-      const int samples = std::clamp(static_cast<int>(length / 2.5), 6, 40);
+      const int samples = std::clamp(static_cast<int>(length / 4.0), 6, 30);
       std::vector<Eigen::Vector2d> edge_points;
       Eigen::Vector2d previous = current.normalized[k];
       for (int s = 0; s < samples; ++s) {
