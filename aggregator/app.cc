@@ -148,7 +148,21 @@ int RunAggregator(const AppOptions& o, std::atomic<bool>* stop, AppSummary* summ
               world::Track track;
               if (!d.robot.empty() && agg.TrackAt(d.robot, touched.t_ns, &track)) touched.tracks.push_back(track);
             }
-            if (!touched.tracks.empty()) publish(wire::kTopicTrack, wire::Encode(touched));
+            if (!touched.tracks.empty()) {
+              const std::string track_bytes = wire::Encode(touched);
+              publish(wire::kTopicTrack, track_bytes);
+              // Logged too: the ground truth at capture instants, which belief evaluation uses.
+              record(wire::kTopicTrack, "WorldState", touched.t_ns, track_bytes);
+            }
+          }
+        } else if (topic == wire::kTopicBelief) {
+          if (auto b = wire::DecodeBelief(bytes, &why)) {
+            ok = true;
+            ++summary.beliefs;
+            b->t_received_ns = t;
+            const std::string stamped = wire::Encode(*b);
+            record(wire::kTopicBelief, "Belief", t, stamped);
+            publish(wire::kTopicBelief, stamped);  // viewers may draw beliefs beside the truth
           }
         } else if (topic == wire::kTopicStatus) {
           if (const auto s = wire::DecodeNodeStatus(bytes, &why)) {
@@ -216,8 +230,9 @@ int RunAggregator(const AppOptions& o, std::atomic<bool>* stop, AppSummary* summ
     if (now - last_log > 5'000'000'000) {
       last_log = now;
       const auto& s = agg.stats();
-      BE_LOG_INFO("{} messages ({} malformed), {} detections ({} rejected, {} late), {} hand-overs, {} recorded",
-                  summary.messages, summary.malformed, s.detections, s.rejected, s.too_late, s.handovers, summary.recorded);
+      BE_LOG_INFO("{} messages ({} malformed), {} detections ({} rejected, {} late), {} hand-overs, {} beliefs, {} recorded",
+                  summary.messages, summary.malformed, s.detections, s.rejected, s.too_late, s.handovers, summary.beliefs,
+                  summary.recorded);
     }
   }
   summary.core = agg.stats();

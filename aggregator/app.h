@@ -1,7 +1,8 @@
 #pragma once
-// The aggregator process around the core: ZeroMQ sockets (PULL for node frames and status,
-// ROUTER for clock pings, PUB for world state, track updates and events), the fixed-rate tick,
-// and the recorder that logs everything received and published to rolling MCAP segments.
+// The aggregator process around the core: ZeroMQ sockets (PULL for node frames and status and
+// for robots' beliefs, ROUTER for clock pings, PUB for world state, track updates, events and
+// beliefs), the fixed-rate tick, and the recorder that logs everything received and published
+// to rolling MCAP segments.
 #include <atomic>
 #include <string>
 
@@ -26,7 +27,7 @@ struct AppOptions {
 };
 
 struct AppSummary {
-  uint64_t messages = 0, malformed = 0, world_published = 0, recorded = 0;
+  uint64_t messages = 0, malformed = 0, world_published = 0, recorded = 0, beliefs = 0;
   AggregatorStats core;
   std::vector<std::string> segments;
 };

@@ -7,7 +7,7 @@
 
 #include "core/field/field_layout.h"
 #include "eval/selfloc.h"
-#include "eval/trajectory.h"
+#include "core/geometry/trajectory.h"
 
 namespace birdseye::eval {
 

@@ -2,17 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <filesystem>
-#include <fstream>
 #include <sstream>
 
-#include <CLI/CLI.hpp>
-
 #include "core/geometry/pose.h"
-#include "core/field/field_layout.h"
-#include "core/util/error.h"
-#include "eval/lanes.h"
 
 namespace birdseye::eval {
 
@@ -72,6 +64,7 @@ SelflocResult EvaluateSelfloc(const std::string& robot, const std::vector<Pose2>
     rpe_r.push_back(std::abs(e.yaw) * 180 / M_PI);
   }
   r.matched = pairs.size();
+  r.position_errors_m = pos;
   r.position_m = Summarise(pos);
   r.heading_deg = Summarise(head);
   r.rpe_trans_m = Summarise(rpe_t);
@@ -110,87 +103,6 @@ std::string SelflocCsv(const std::vector<SelflocResult>& results) {
       << "\n";
   }
   return s.str();
-}
-
-int RunEval(int argc, char** argv) {
-  CLI::App app{"birdseye-eval: robots measured against birdseye's ground truth"};
-  app.require_subcommand(1);
-  std::vector<std::string> pairs;
-  std::string out;
-  SelflocOptions so;
-  auto* selfloc = app.add_subcommand("selfloc", "self-localisation: belief vs ground truth per robot (RMSE, std, APE, RPE)");
-  selfloc->add_option("--robot", pairs, "NAME=TRUTH.tum:BELIEF.(tum|csv), repeat per robot")->required();
-  selfloc->add_option("--max-gap", so.max_gap_s, "longest truth gap to interpolate across, s")->capture_default_str();
-  selfloc->add_option("--time-offset", so.time_offset_s, "added to belief times, s")->capture_default_str();
-  selfloc->add_option("--out", out, "folder for selfloc.md and selfloc.csv");
-  std::vector<std::string> lane_robots;
-  std::string field_path, lane_name, lanes_out;
-  auto* lanes = app.add_subcommand("lanes", "per robot and lane: time inside, lateral offset, average speed, path length");
-  lanes->add_option("--field", field_path, "field layout with lanes")->required();
-  lanes->add_option("--robot", lane_robots, "NAME=TRAJECTORY.(tum|csv), repeat per robot")->required();
-  lanes->add_option("--lane", lane_name, "only this lane (default: every lane)");
-  lanes->add_option("--out", lanes_out, "folder for lanes.md and lanes.csv");
-  CLI11_PARSE(app, argc, argv);
-  if (*lanes) {
-    try {
-      const auto layout = field::LoadFieldLayout(field_path);
-      if (layout.lanes.empty()) throw util::ConfigError(field_path, "lanes", "the field file has no lanes");
-      std::vector<LaneResult> results;
-      for (const auto& p : lane_robots) {
-        const auto eq = p.find('=');
-        if (eq == std::string::npos) throw util::ConfigError("--robot", p, "expected NAME=TRAJECTORY.tum");
-        const auto tr = LoadTrajectory(p.substr(eq + 1));
-        bool any = false;
-        for (const auto& lane : layout.lanes) {
-          if (!lane_name.empty() && lane.name != lane_name) continue;
-          results.push_back(EvaluateLane(p.substr(0, eq), tr, lane));
-          any = true;
-        }
-        if (!any) throw util::ConfigError(field_path, "lanes", "no lane named '" + lane_name + "'");
-      }
-      const std::string md = LanesMarkdown(results);
-      std::printf("%s", md.c_str());
-      if (!lanes_out.empty()) {
-        std::filesystem::create_directories(lanes_out);
-        std::ofstream(std::filesystem::path(lanes_out) / "lanes.md") << md;
-        std::ofstream(std::filesystem::path(lanes_out) / "lanes.csv") << LanesCsv(results);
-        std::printf("wrote %s/lanes.md and lanes.csv\n", lanes_out.c_str());
-      }
-      return 0;
-    } catch (const util::ConfigError& e) {
-      std::fprintf(stderr, "birdseye-eval: error: %s\n", e.what());
-      return 2;
-    }
-  }
-  try {
-    std::vector<SelflocResult> results;
-    for (const auto& p : pairs) {
-      const auto eq = p.find('='), colon = p.rfind(':');
-      if (eq == std::string::npos || colon == std::string::npos || colon < eq) {
-        throw util::ConfigError("--robot", p, "expected NAME=TRUTH.tum:BELIEF.tum");
-      }
-      const std::string name = p.substr(0, eq);
-      const auto truth = LoadTrajectory(p.substr(eq + 1, colon - eq - 1));
-      const auto belief = LoadTrajectory(p.substr(colon + 1));
-      results.push_back(EvaluateSelfloc(name, truth, belief, so));
-      if (results.back().matched == 0) {
-        std::fprintf(stderr, "warning: %s: no belief pose falls within the truth's time span (clock offset? --time-offset)\n",
-                     name.c_str());
-      }
-    }
-    const std::string md = SelflocMarkdown(results);
-    std::printf("%s", md.c_str());
-    if (!out.empty()) {
-      std::filesystem::create_directories(out);
-      std::ofstream(std::filesystem::path(out) / "selfloc.md") << md;
-      std::ofstream(std::filesystem::path(out) / "selfloc.csv") << SelflocCsv(results);
-      std::printf("wrote %s/selfloc.md and selfloc.csv\n", out.c_str());
-    }
-  } catch (const util::ConfigError& e) {
-    std::fprintf(stderr, "birdseye-eval: error: %s\n", e.what());
-    return 2;
-  }
-  return 0;
 }
 
 }  // namespace birdseye::eval

@@ -7,9 +7,13 @@
 #include <string>
 #include <vector>
 
-#include "eval/trajectory.h"
+#include "core/geometry/trajectory.h"
 
 namespace birdseye::eval {
+
+using geometry::Interpolate;
+using geometry::LoadTrajectory;
+using geometry::Pose2;
 
 struct Stats {
   double rmse = 0, mean = 0, median = 0, std = 0, min = 0, max = 0;
@@ -25,6 +29,7 @@ struct SelflocResult {
   Stats heading_deg;             // |wrap(yaw_belief - yaw_truth)|
   Stats rpe_trans_m, rpe_rot_deg;
   double bias_x_m = 0, bias_y_m = 0;  // mean belief - truth
+  std::vector<double> position_errors_m;  // per matched pose, for histograms
 };
 
 struct SelflocOptions {
@@ -39,6 +44,7 @@ SelflocResult EvaluateSelfloc(const std::string& robot, const std::vector<Pose2>
 std::string SelflocMarkdown(const std::vector<SelflocResult>& results);
 std::string SelflocCsv(const std::vector<SelflocResult>& results);
 
+// birdseye-eval's command line (eval/eval_tool.cc).
 int RunEval(int argc, char** argv);
 
 }  // namespace birdseye::eval

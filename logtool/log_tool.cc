@@ -13,6 +13,7 @@
 #include <CLI/CLI.hpp>
 #include <zmq.hpp>
 
+#include "core/record/log_reader.h"
 #include "core/record/mcap.h"
 #include "core/util/logging.h"
 #include "core/wire/wire.h"
@@ -21,18 +22,7 @@ namespace birdseye::logtool {
 
 namespace fs = std::filesystem;
 
-std::vector<std::string> Segments(const std::string& path) {
-  std::vector<std::string> out;
-  if (fs::is_directory(path)) {
-    for (const auto& e : fs::directory_iterator(path)) {
-      if (e.path().extension() == ".mcap") out.push_back(e.path().string());
-    }
-    std::sort(out.begin(), out.end());
-  } else if (fs::is_regular_file(path)) {
-    out.push_back(path);
-  }
-  return out;
-}
+std::vector<std::string> Segments(const std::string& path) { return record::Segments(path); }
 
 std::vector<PoseSample> ReadPoses(const std::vector<std::string>& segments, uint64_t* errors) {
   std::vector<PoseSample> out;
@@ -159,7 +149,7 @@ int Replay(const std::string& path, double speed, const std::string& endpoint) {
     return 2;
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(300));  // let subscribers connect
-  const std::set<std::string> live_topics = {wire::kTopicWorld, wire::kTopicEvent, wire::kTopicTrack};
+  const std::set<std::string> live_topics = {wire::kTopicWorld, wire::kTopicEvent, wire::kTopicTrack, wire::kTopicBelief};
   uint64_t sent = 0;
   const auto wall0 = std::chrono::steady_clock::now();
   uint64_t log0 = 0;

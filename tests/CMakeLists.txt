@@ -10,9 +10,11 @@ add_dependencies(tests_cli_test birdseye-node birdseye-calib birdseye-sim)
 birdseye_add_test(tests/mcap_compat_test SOURCES mcap_compat_test.cc
   DEPS birdseye_record birdseye_wire nlohmann_json::nlohmann_json)
 birdseye_add_test(tests/loopback_test SOURCES loopback_test.cc
-  DEPS birdseye_wire cppzmq nlohmann_json::nlohmann_json)
-add_dependencies(tests_loopback_test birdseye-demo birdseye-node birdseye-aggregator birdseye-log)
+  DEPS birdseye_wire birdseye_sim cppzmq nlohmann_json::nlohmann_json)
+add_dependencies(tests_loopback_test birdseye-demo birdseye-node birdseye-aggregator birdseye-log birdseye-belief birdseye-eval)
 set_tests_properties(tests/loopback_test PROPERTIES RUN_SERIAL TRUE)
 birdseye_add_test(tests/viewer_test SOURCES viewer_test.cc
   DEPS birdseye_viewer birdseye_record birdseye_wire nlohmann_json::nlohmann_json opencv_imgcodecs)
 add_dependencies(tests_viewer_test birdseye-viewer)
+birdseye_add_test(tests/eval_test SOURCES eval_test.cc DEPS nlohmann_json::nlohmann_json)
+add_dependencies(tests_eval_test birdseye-sim birdseye-node birdseye-eval)

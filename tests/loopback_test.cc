@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <thread>
 
 #include <gtest/gtest.h>
@@ -17,6 +18,7 @@
 #include <zmq.hpp>
 
 #include "core/wire/wire.h"
+#include "sim/world.h"
 
 extern char** environ;
 
@@ -261,3 +263,83 @@ TEST_F(Loopback, GarbageAndTruncatedMessagesAreCountedNotFatal) {
 }
 
 }  // namespace
+
+// The belief channel end to end: two zones run live, a robot's program sends its belief (the
+// simulated truth shifted 5 cm in x) and the objects it believes it sees (the other robot 2 cm
+// off, and a phantom every tenth belief) through birdseye-belief; the aggregator logs them beside
+// the ground truth; birdseye-eval selfloc --log reports the 5 cm and the phantoms.
+TEST_F(Loopback, BeliefsAreLoggedBesideTheTruthAndEvaluated) {
+  ASSERT_EQ(demo_status_, 0);
+  const int base = 27850;
+  const std::string rec = D("belief_log"), out = D("belief_eval");
+  fs::remove_all(rec);
+  fs::remove_all(out);
+  const int64_t start = Now() + 2'000'000'000;
+  const int frames = 40;  // 4 s at 10 fps
+  const pid_t agg = Aggregator(base, rec, 9);
+  const pid_t n1 = Node(base, "zone1", start, frames), n2 = Node(base, "zone2", start, frames);
+  const auto world = birdseye::sim::MakeWorld(birdseye::sim::LoadWorldOptions(D("world.yaml")));
+  std::ofstream traj(D("belief_r1.tum")), objects(D("objects_r1.csv"));
+  traj.precision(17);
+  objects.precision(17);
+  int phantoms = 0;
+  for (int k = 0; k < 80; ++k) {  // 20 Hz over the 4 s
+    const double tau = 0.05 * k, t = start * 1e-9 + tau;
+    const auto robots = birdseye::sim::WorldRobotsAt(world, tau);
+    const auto& r1 = robots.at(0);
+    const auto& r2 = robots.at(1);
+    ASSERT_EQ(r1.name, "r1");
+    traj << t << " " << r1.x + 0.05 << " " << r1.y << " 0 0 0 " << std::sin(r1.yaw / 2) << " " << std::cos(r1.yaw / 2) << "\n";
+    objects << t << ",r2," << r2.x + 0.02 << "," << r2.y << "\n";
+    if (k % 10 == 5) {
+      objects << t << ",ball,-5,-5\n";
+      ++phantoms;
+    }
+  }
+  traj.close();
+  objects.close();
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  const pid_t sender = Spawn({Bin("aggregator", "birdseye-belief"), "--aggregator", "tcp://127.0.0.1:" + std::to_string(base),
+                              "--robot", "r1", "--trajectory", D("belief_r1.tum"), "--objects", D("objects_r1.csv")},
+                             D("belief_sender.log"));
+  EXPECT_EQ(Wait(sender), 0);
+  EXPECT_EQ(Wait(n1), 0);
+  EXPECT_EQ(Wait(n2), 0);
+  EXPECT_EQ(Wait(agg), 0);
+  const pid_t eval = Spawn({Bin("eval", "birdseye-eval"), "selfloc", "--log", rec, "--out", out}, D("belief_eval.log"));
+  ASSERT_EQ(Wait(eval), 0) << std::ifstream(D("belief_eval.log")).rdbuf();
+  // selfloc.csv: robot,poses,unmatched,pos_rmse_m,pos_std_m,pos_mean_m,...,bias_x_m,bias_y_m
+  std::ifstream csv(out + "/selfloc.csv");
+  std::string header, row;
+  std::getline(csv, header);
+  std::getline(csv, row);
+  std::vector<std::string> c;
+  std::stringstream rs(row);
+  for (std::string cell; std::getline(rs, cell, ',');) c.push_back(cell);
+  ASSERT_EQ(c.size(), 14u) << row;
+  EXPECT_EQ(c[0], "r1");
+  EXPECT_GE(std::stoi(c[1]), 30) << "belief poses matched to truth";
+  EXPECT_NEAR(std::stod(c[5]), 0.050, 0.002) << "APE mean";
+  EXPECT_LT(std::stod(c[4]), 0.002) << "APE std";
+  EXPECT_NEAR(std::stod(c[12]), 0.050, 0.002) << "bias x";
+  EXPECT_NEAR(std::stod(c[13]), 0.0, 0.002) << "bias y";
+  // objects.csv: robot,beliefs,believed,true,matched,hallucinations,hallucination_rate,oversights,...
+  std::ifstream ocsv(out + "/objects.csv");
+  std::getline(ocsv, header);
+  std::getline(ocsv, row);
+  c.clear();
+  std::stringstream os(row);
+  for (std::string cell; std::getline(os, cell, ',');) c.push_back(cell);
+  ASSERT_GE(c.size(), 10u) << row;
+  const int matched = std::stoi(c[4]), hallucinations = std::stoi(c[5]), believed = std::stoi(c[2]);
+  EXPECT_GE(matched, 30);
+  // Every phantom within the recording is a hallucination and nothing else is: believed r2s
+  // while birdseye did not see r2 are unverifiable, not hallucinations.
+  EXPECT_GE(hallucinations, phantoms - 2);
+  EXPECT_LE(hallucinations, phantoms);
+  EXPECT_EQ(believed - matched, hallucinations);
+  EXPECT_EQ(std::stoi(c[7]), 0) << "no oversights: r1 reports r2 whenever birdseye sees it";
+  EXPECT_NEAR(std::stod(c[9]), 0.02, 0.003) << "matched objects are 2 cm off";
+  EXPECT_TRUE(fs::exists(out + "/selfloc_r1.png"));
+  EXPECT_TRUE(fs::exists(out + "/selfloc_errors.png"));
+}

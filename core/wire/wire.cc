@@ -268,13 +268,60 @@ std::string Encode(const world::Event& m) {
   p.set_kind(m.kind);
   p.set_subject(m.subject);
   p.set_detail(m.detail);
+  p.set_other(m.other);
+  p.set_value(m.value);
   return p.SerializeAsString();
 }
 
 std::optional<world::Event> DecodeEvent(const std::string& bytes, std::string* why) {
   const auto p = Parse<pb::Event>(bytes, why);
   if (!p) return std::nullopt;
-  return world::Event{p->t_ns(), p->kind(), p->subject(), p->detail()};
+  return world::Event{p->t_ns(), p->kind(), p->subject(), p->detail(), p->other(), p->value()};
+}
+
+std::string Encode(const world::Belief& m) {
+  pb::Belief p;
+  p.set_schema_version(pb::SCHEMA_VERSION_1);
+  p.set_robot(m.robot);
+  p.set_t_ns(m.t_ns);
+  p.set_t_received_ns(m.t_received_ns);
+  p.set_has_pose(m.has_pose);
+  p.set_x(m.x);
+  p.set_y(m.y);
+  p.set_yaw(m.yaw);
+  for (const auto& o : m.objects) {
+    auto* q = p.add_objects();
+    q->set_label(o.label);
+    q->set_x(o.x);
+    q->set_y(o.y);
+  }
+  return p.SerializeAsString();
+}
+
+std::optional<world::Belief> DecodeBelief(const std::string& bytes, std::string* why) {
+  const auto p = Parse<pb::Belief>(bytes, why);
+  if (!p) return std::nullopt;
+  auto fail = [&](const std::string& s) -> std::optional<world::Belief> {
+    if (why) *why = s;
+    return std::nullopt;
+  };
+  if (p->robot().empty()) return fail("belief without a robot name");
+  world::Belief m;
+  m.robot = p->robot();
+  m.t_ns = p->t_ns();
+  m.t_received_ns = p->t_received_ns();
+  m.has_pose = p->has_pose();
+  m.x = p->x();
+  m.y = p->y();
+  m.yaw = p->yaw();
+  if (m.has_pose && !(std::isfinite(m.x) && std::isfinite(m.y) && std::isfinite(m.yaw))) {
+    return fail("belief of " + m.robot + ": pose is not finite");
+  }
+  for (const auto& q : p->objects()) {
+    if (!(std::isfinite(q.x()) && std::isfinite(q.y()))) return fail("belief of " + m.robot + ": object '" + q.label() + "' is not finite");
+    m.objects.push_back({q.label(), q.x(), q.y()});
+  }
+  return m;
 }
 
 std::string Encode(const Ping& m) {
@@ -406,6 +453,7 @@ std::optional<Schema> SchemaFor(const std::string& short_name) {
   else if (short_name == "NodeStatus") d = pb::NodeStatus::descriptor();
   else if (short_name == "WorldState") d = pb::WorldState::descriptor();
   else if (short_name == "Event") d = pb::Event::descriptor();
+  else if (short_name == "Belief") d = pb::Belief::descriptor();
   else if (short_name == "PoseInFrame") d = foxglove::PoseInFrame::descriptor();
   else if (short_name == "FrameTransform") d = foxglove::FrameTransform::descriptor();
   else if (short_name == "SceneUpdate") d = foxglove::SceneUpdate::descriptor();

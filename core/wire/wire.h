@@ -22,16 +22,21 @@ inline constexpr const char* kTopicPing = "birdseye/ping";
 // Low-latency path: the tracks a zone frame just updated, published as soon as it is fused
 // (a WorldState holding only those tracks).
 inline constexpr const char* kTopicTrack = "birdseye/track";
+// Robots' own estimates, pushed to the aggregator's ingest endpoint and logged under this topic.
+inline constexpr const char* kTopicBelief = "birdseye/belief";
 
 std::string Encode(const world::ZoneFrame& m);
 std::string Encode(const world::NodeStatus& m);
 std::string Encode(const world::WorldState& m);
 std::string Encode(const world::Event& m);
+std::string Encode(const world::Belief& m);
 
 std::optional<world::ZoneFrame> DecodeZoneFrame(const std::string& bytes, std::string* why);
 std::optional<world::NodeStatus> DecodeNodeStatus(const std::string& bytes, std::string* why);
 std::optional<world::WorldState> DecodeWorldState(const std::string& bytes, std::string* why);
 std::optional<world::Event> DecodeEvent(const std::string& bytes, std::string* why);
+// Also rejects a belief without a robot name and non-finite coordinates.
+std::optional<world::Belief> DecodeBelief(const std::string& bytes, std::string* why);
 
 // Clock ping (see proto Ping): times in ns of the named clock.
 struct Ping {
@@ -55,7 +60,7 @@ struct Schema {
   std::string encoding = "protobuf";
   std::string data;
 };
-// Names: ZoneFrame, NodeStatus, WorldState, Event, PoseInFrame, FrameTransform, SceneUpdate.
+// Names: ZoneFrame, NodeStatus, WorldState, Event, Belief, PoseInFrame, FrameTransform, SceneUpdate.
 std::optional<Schema> SchemaFor(const std::string& short_name);
 
 }  // namespace birdseye::wire

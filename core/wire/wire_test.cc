@@ -1,5 +1,7 @@
 #include "core/wire/wire.h"
 
+#include <cmath>
+
 #include <gtest/gtest.h>
 
 namespace birdseye::wire {
@@ -98,14 +100,53 @@ TEST(Wire, NodeStatusWorldStateEventPingRoundTrip) {
   EXPECT_EQ(w2->zones[0].capture_to_aggregator_ms, 12.5);
   EXPECT_EQ(w2->zones[0].transport_ms, 0.4);
 
-  const auto e = DecodeEvent(Encode(world::Event{9, "handover", "r1", "zone1 -> zone2"}), &why);
+  const auto e = DecodeEvent(Encode(world::Event{9, "region_leave", "r1", "left parking after 2.5 s", "parking", 2.5}), &why);
   ASSERT_TRUE(e) << why;
-  EXPECT_EQ(e->kind, "handover");
-  EXPECT_EQ(e->detail, "zone1 -> zone2");
+  EXPECT_EQ(e->kind, "region_leave");
+  EXPECT_EQ(e->detail, "left parking after 2.5 s");
+  EXPECT_EQ(e->other, "parking");
+  EXPECT_EQ(e->value, 2.5);
 
   const auto p = DecodePing(Encode(Ping{"zone1", 5, 10, 20, 30}), &why);
   ASSERT_TRUE(p) << why;
   EXPECT_EQ(p->t3_aggregator_ns, 30);
+}
+
+TEST(Wire, BeliefRoundTripAndRejections) {
+  world::Belief b;
+  b.robot = "r2";
+  b.t_ns = 123456789;
+  b.t_received_ns = 123456999;
+  b.has_pose = true;
+  b.x = 1.25;
+  b.y = -0.5;
+  b.yaw = 3.0;
+  b.objects = {{"r1", 2.0, 3.0}, {"ball", 0.1, 0.2}};
+  std::string why;
+  const auto d = DecodeBelief(Encode(b), &why);
+  ASSERT_TRUE(d) << why;
+  EXPECT_EQ(d->robot, "r2");
+  EXPECT_EQ(d->t_ns, 123456789);
+  EXPECT_EQ(d->t_received_ns, 123456999);
+  EXPECT_TRUE(d->has_pose);
+  EXPECT_EQ(d->x, 1.25);
+  EXPECT_EQ(d->yaw, 3.0);
+  ASSERT_EQ(d->objects.size(), 2u);
+  EXPECT_EQ(d->objects[1].label, "ball");
+  EXPECT_EQ(d->objects[1].y, 0.2);
+  EXPECT_EQ(d->Time(), 123456789);
+  b.t_ns = 0;
+  EXPECT_EQ(DecodeBelief(Encode(b), &why)->Time(), 123456999);
+
+  world::Belief nameless = b;
+  nameless.robot.clear();
+  EXPECT_FALSE(DecodeBelief(Encode(nameless), &why));
+  EXPECT_NE(why.find("robot name"), std::string::npos);
+  world::Belief nan = b;
+  nan.objects[0].x = std::nan("");
+  EXPECT_FALSE(DecodeBelief(Encode(nan), &why));
+  EXPECT_NE(why.find("'r1'"), std::string::npos);
+  EXPECT_TRUE(SchemaFor("Belief"));
 }
 
 TEST(Wire, GarbageTruncatedAndWrongVersionAreRejectedWithAReason) {

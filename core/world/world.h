@@ -92,9 +92,30 @@ struct WorldState {
 
 struct Event {
   int64_t t_ns = 0;
-  std::string kind;     // zone_stale, zone_back, track_new, track_lost, handover, dropped
+  std::string kind;     // zone_stale, zone_back, track_new, track_lost, handover, dropped,
+                        // region_enter, region_leave, line_cross, contact, contact_end
   std::string subject;  // robot or node
   std::string detail;
+  std::string other;    // region, line or the other robot; "" if none
+  double value = 0;     // region_leave: time spent inside, s; contact: centre distance, m
+};
+
+// An object a robot believes it sees (polygon frame).
+struct ObservedObject {
+  std::string label;  // another robot's name, "ball", ...
+  double x = 0, y = 0;
+};
+
+// A robot's own estimate (see proto Belief).
+struct Belief {
+  std::string robot;
+  int64_t t_ns = 0;           // estimate time, aggregator clock; 0 = receipt time
+  int64_t t_received_ns = 0;  // aggregator clock
+  bool has_pose = false;
+  double x = 0, y = 0, yaw = 0;
+  std::vector<ObservedObject> objects;
+  // The time the estimate stands for: t_ns, or receipt when the robot gave none.
+  int64_t Time() const { return t_ns != 0 ? t_ns : t_received_ns; }
 };
 
 }  // namespace birdseye::world

@@ -1,4 +1,4 @@
-#include "eval/trajectory.h"
+#include "core/geometry/trajectory.h"
 
 #include <algorithm>
 #include <cmath>
@@ -8,7 +8,7 @@
 #include "core/geometry/pose.h"
 #include "core/util/error.h"
 
-namespace birdseye::eval {
+namespace birdseye::geometry {
 
 std::vector<Pose2> LoadTrajectory(const std::string& path) {
   std::ifstream in(path);
@@ -57,4 +57,4 @@ std::optional<Pose2> Interpolate(const std::vector<Pose2>& tr, double t, double 
   return p;
 }
 
-}  // namespace birdseye::eval
+}  // namespace birdseye::geometry

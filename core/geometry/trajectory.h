@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-namespace birdseye::eval {
+namespace birdseye::geometry {
 
 struct Pose2 {
   double t = 0;  // s
@@ -21,4 +21,4 @@ std::vector<Pose2> LoadTrajectory(const std::string& path);
 // trajectory or across a gap longer than max_gap_s.
 std::optional<Pose2> Interpolate(const std::vector<Pose2>& trajectory, double t, double max_gap_s);
 
-}  // namespace birdseye::eval
+}  // namespace birdseye::geometry

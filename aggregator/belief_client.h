@@ -1,0 +1,58 @@
+#pragma once
+// The robot side of the belief channel: a robot (or a student's program) sends its own pose
+// estimate, and the objects it believes it sees, to the aggregator's ingest endpoint. Linked by
+// C++ robot code; other languages send the same two-part ZeroMQ message (topic
+// "birdseye/belief", then a serialized birdseye.v1.Belief) on a PUSH socket.
+//
+// Times: Belief::t_ns is the estimate's time on the aggregator clock (robots on NTP/chrony can
+// use their wall clock); 0 lets the aggregator use the time it received the message.
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/geometry/trajectory.h"
+#include "core/world/world.h"
+
+namespace birdseye::aggregator {
+
+class BeliefSender {
+ public:
+  // Connects a PUSH socket to endpoint (the aggregator may start later; ZeroMQ reconnects).
+  // Throws util::ConfigError naming the endpoint when it is malformed.
+  explicit BeliefSender(const std::string& endpoint, int queue_limit = 1000);
+  ~BeliefSender();
+  BeliefSender(const BeliefSender&) = delete;
+  BeliefSender& operator=(const BeliefSender&) = delete;
+
+  // Never blocks unless told to: false (and counted in dropped()) when the outgoing queue is
+  // full, or after Flush.
+  bool Send(const world::Belief& belief, bool block = false);
+  // Closes the socket, waiting up to timeout_ms for queued messages to leave (call once, before
+  // exiting).
+  void Flush(int timeout_ms);
+  uint64_t sent() const { return sent_; }
+  uint64_t dropped() const { return dropped_; }
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  uint64_t sent_ = 0, dropped_ = 0;
+};
+
+// An object a robot believed it saw at time t (s), from a CSV file "t,label,x,y" (optional
+// header; polygon frame, m).
+struct TimedObservation {
+  double t = 0;
+  world::ObservedObject object;
+};
+// Throws util::ConfigError naming the file and line on a malformed row. Sorted by time.
+std::vector<TimedObservation> LoadObservations(const std::string& path);
+
+// Beliefs for one robot from a trajectory and (optionally) observations: one belief per pose,
+// carrying the observations whose times are within half a frame of it; observations with no
+// pose near them become object-only beliefs. Times in seconds become t_ns.
+std::vector<world::Belief> BeliefsFromFiles(const std::string& robot, const std::vector<geometry::Pose2>& poses,
+                                            const std::vector<TimedObservation>& observations);
+
+}  // namespace birdseye::aggregator

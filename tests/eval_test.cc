@@ -1,0 +1,136 @@
+// birdseye-eval static and robustness on a simulated zone as a user runs them: birdseye-sim
+// renders a zone with three robots standing still, birdseye-node detects them into JSON lines,
+// and the tools compare with the simulator's exact positions.
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string Bin(const std::string& sub, const std::string& name) {
+  const char* dir = std::getenv("BIRDSEYE_BUILD_DIR");
+  return (fs::path(dir ? dir : "build") / sub / name).string();
+}
+
+struct Outcome {
+  int status = -1;
+  std::string output;
+};
+Outcome Shell(const std::string& command) {
+  Outcome o;
+  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof(buf), pipe)) > 0) o.output.append(buf, n);
+  const int raw = pclose(pipe);
+  o.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : 128 + WTERMSIG(raw);
+  return o;
+}
+
+std::vector<std::vector<std::string>> Csv(const std::string& path) {
+  std::vector<std::vector<std::string>> rows;
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);  // header
+  while (std::getline(in, line)) {
+    std::vector<std::string> c;
+    std::stringstream s(line);
+    for (std::string cell; std::getline(s, cell, ',');) c.push_back(cell);
+    rows.push_back(c);
+  }
+  return rows;
+}
+
+class Eval : public testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = fs::path(testing::TempDir()) / "birdseye_eval";
+    fs::remove_all(dir_);
+    const auto sim = Shell(Bin("sim", "birdseye-sim") + " zone --out " + dir_.string() +
+                           " --frames 1 --views 0 --max-speed 0 --robots 3 --noise 1 --blur 0.5");
+    ASSERT_EQ(sim.status, 0) << sim.output;
+    const auto node = Shell(Bin("node", "birdseye-node") + " --zone " + D("truth/zone.yaml") + " --field " + D("field.yaml") +
+                            " --source 'sim:" + D("scene.yaml") + "?frames=30' --output jsonl:" + D("zone1.jsonl") +
+                            " --log-level warn");
+    ASSERT_EQ(node.status, 0) << node.output;
+    // The surveyed positions: the simulator's exact robot poses (they stand still).
+    const auto truth = nlohmann::json::parse(std::ifstream(D("truth/robots.jsonl")));
+    std::ofstream pos(D("positions.csv"));
+    pos.precision(17);
+    pos << "name,tag,x,y,group\n";
+    int tag = 100;
+    for (const auto& r : truth["robots"]) {
+      // r3's surveyed position is written 10 mm off in x: the tool must report that error.
+      const double dx = r["robot"] == "r3" ? 0.010 : 0.0;
+      pos << r["robot"].get<std::string>() << "," << tag++ << "," << r["x"].get<double>() + dx << "," << r["y"].get<double>() << ","
+          << (r["robot"] == "r1" ? "central" : "dispersed") << "\n";
+    }
+  }
+  static std::string D(const std::string& name) { return (dir_ / name).string(); }
+  static fs::path dir_;
+};
+fs::path Eval::dir_;
+
+TEST_F(Eval, StaticReportsSubMillimetreErrorsAndTheInjectedTenMillimetres) {
+  const auto r = Shell(Bin("eval", "birdseye-eval") + " static --positions " + D("positions.csv") + " --input zone1=" +
+                       D("zone1.jsonl") + " --samples 20 --out " + D("static"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto rows = Csv(D("static/static.csv"));
+  ASSERT_EQ(rows.size(), 3u);
+  for (const auto& row : rows) {
+    // position,tag,group,samples,real_x,mean_x,std_x,real_y,mean_y,std_y,error_x,error_y,error
+    EXPECT_EQ(std::stoi(row[3]), 20) << row[0];
+    EXPECT_LT(std::stod(row[6]), 0.0005) << row[0] << " std x";
+    EXPECT_LT(std::stod(row[9]), 0.0005) << row[0] << " std y";
+    EXPECT_LT(std::stod(row[11]), 0.001) << row[0] << " error y";
+    if (row[0] == "r3") {
+      EXPECT_NEAR(std::stod(row[10]), 0.010, 0.001) << "the injected 10 mm";
+    } else {
+      EXPECT_LT(std::stod(row[10]), 0.001) << row[0] << " error x";
+    }
+  }
+  EXPECT_NE(r.output.find("| central | 1 |"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("| zone1 | 3 |"), std::string::npos) << r.output;
+  EXPECT_TRUE(fs::exists(D("static/static.png")));
+}
+
+TEST_F(Eval, RobustnessStaticMarkersAlwaysSeenRemovedOnesNever) {
+  const auto r = Shell(Bin("eval", "birdseye-eval") + " robustness --static " + D("zone1.jsonl") + " --static-tags 100,101,102" +
+                       " --removed " + D("zone1.jsonl") + " --removed-tags 103,150 --out " + D("robust"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto rows = Csv(D("robust/robustness.csv"));
+  ASSERT_EQ(rows.size(), 5u);
+  for (const auto& row : rows) {
+    // experiment,tag,zone,frames,detected,rate
+    EXPECT_EQ(std::stoi(row[3]), 30) << row[1];
+    EXPECT_EQ(std::stod(row[5]), row[0] == "static" ? 1.0 : 0.0) << row[0] << " " << row[1];
+  }
+  EXPECT_NE(r.output.find("| removed | 30 |"), std::string::npos) << r.output;
+  EXPECT_TRUE(fs::exists(D("robust/robustness.png")));
+}
+
+TEST_F(Eval, BadInputsAreNamed) {
+  std::ofstream(D("bad_positions.csv")) << "name,tag,x,y\np1,100,1.0,abc\n";
+  auto r = Shell(Bin("eval", "birdseye-eval") + " static --positions " + D("bad_positions.csv") + " --input " + D("zone1.jsonl"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("bad_positions.csv"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("line 2 column y"), std::string::npos) << r.output;
+  std::ofstream(D("broken.jsonl")) << "{\"seq\": 1}\n";
+  r = Shell(Bin("eval", "birdseye-eval") + " robustness --static " + D("broken.jsonl") + " --static-tags 100");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("broken.jsonl: line 1"), std::string::npos) << r.output;
+  r = Shell(Bin("eval", "birdseye-eval") + " selfloc --log " + D("no_such_log"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("no_such_log"), std::string::npos) << r.output;
+}
+
+}  // namespace
