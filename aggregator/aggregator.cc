@@ -8,7 +8,7 @@
 namespace birdseye::aggregator {
 
 Aggregator::Aggregator(const field::FieldLayout& layout, const AggregatorOptions& options)
-    : layout_(layout), options_(options) {
+    : layout_(layout), options_(options), field_events_(layout, options.field_events) {
   if (!options.Check()) std::abort();
 }
 
@@ -36,6 +36,7 @@ std::vector<world::Event> Aggregator::Feed(const world::ZoneFrame& frame, int64_
   if (frame.t_sent_ns != 0) {
     zone.transport_ms += alpha * ((receive_ns - frame.t_sent_ns - zone.clock_offset_ns) * 1e-6 - zone.transport_ms);
   }
+  std::vector<std::string> updated;
   for (const auto& d : frame.detections) {
     ++stats_.detections;
     const field::Robot* robot = layout_.FindRobot(d.tag);
@@ -65,6 +66,7 @@ std::vector<world::Event> Aggregator::Feed(const world::ZoneFrame& frame, int64_
       case UpdateResult::kRejected: ++stats_.rejected; continue;
       case UpdateResult::kTooLate: ++stats_.too_late; continue;
     }
+    updated.push_back(robot->name);
     track.zone_last_seen[frame.node_id] = std::max(track.zone_last_seen[frame.node_id], t);
     track.last_seen_ns = std::max(track.last_seen_ns, t);
     track.lost_reported = false;
@@ -79,6 +81,14 @@ std::vector<world::Event> Aggregator::Feed(const world::ZoneFrame& frame, int64_
         track.primary_zone = frame.node_id;
       }
     }
+  }
+  // Field events from the fused poses at the capture instant (confirmed tracks only).
+  for (const auto& name : updated) {
+    world::Track fused;
+    if (!TrackAt(name, t, &fused) || fused.state == world::TrackState::kTentative) continue;
+    auto more = field_events_.Observe(name, t, fused.x, fused.y);
+    stats_.field_events += more.size();
+    events.insert(events.end(), more.begin(), more.end());
   }
   return events;
 }

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "aggregator/field_events.h"
 #include "aggregator/tracker.h"
 #include "core/field/field_layout.h"
 #include "core/world/world.h"
@@ -21,6 +22,7 @@ struct AggregatorOptions {
   double lost_after_s = 2.0;     // ... and lost, s
   int confirm_updates = 3;       // measurements before a track is confirmed
   double zone_memory_s = 0.2;    // a zone still "sees" a robot this long after its last measurement, s
+  FieldEventOptions field_events;  // regions, lines, footprint contact
   bool Check() const {
     return tracker.Check() && stale_after_s > 0 && coast_after_s > 0 && lost_after_s > coast_after_s && confirm_updates >= 1;
   }
@@ -35,6 +37,7 @@ struct AggregatorStats {
   uint64_t too_late = 0;        // older than the reorder window
   uint64_t unknown_robot = 0;   // tag not a robot of the layout
   uint64_t handovers = 0;       // a robot's primary zone changed
+  uint64_t field_events = 0;    // region, line and contact events
 };
 
 class Aggregator {
@@ -43,7 +46,8 @@ class Aggregator {
 
   // Capture times are moved to the aggregator clock with the node's known offset.
   void SetClockOffset(const std::string& node_id, int64_t offset_ns);
-  // Returns events (track_new, handover) caused by the frame.
+  // Returns events (track_new, handover, and the field events of aggregator/field_events.h:
+  // region_enter/leave, line_cross, contact/contact_end) caused by the frame.
   std::vector<world::Event> Feed(const world::ZoneFrame& frame, int64_t receive_ns);
   void FeedStatus(const world::NodeStatus& status, int64_t receive_ns);
   // The world at now_ns: tracks predicted to now, zone health. Appends events (zone_stale,
@@ -84,6 +88,7 @@ class Aggregator {
   std::map<std::string, RobotTrack> tracks_;  // by robot name
   std::map<std::string, ZoneInfo> zones_;
   AggregatorStats stats_;
+  FieldEvents field_events_;
   uint64_t seq_ = 0;
 };
 

@@ -1,5 +1,7 @@
 #include "aggregator/aggregator.h"
 
+#include <map>
+
 #include <gtest/gtest.h>
 
 namespace birdseye::aggregator {
@@ -97,6 +99,36 @@ TEST(Aggregator, ClockOffsetMovesCaptureTimesAndUnknownTagsAreCounted) {
   EXPECT_EQ(t.last_seen_ns, 1'000'000'000);
   EXPECT_EQ(agg.stats().unknown_robot, 1u);
   EXPECT_EQ(agg.stats().detections, 2u);
+}
+
+}  // namespace
+}  // namespace birdseye::aggregator
+
+namespace birdseye::aggregator {
+namespace {
+
+TEST(Aggregator, FieldEventsComeFromFusedPosesAtCaptureTime) {
+  auto layout = Layout();
+  layout.regions = {{"parking", {{1, -1}, {2, -1}, {2, 1}, {1, 1}}}};
+  layout.lines = {{"finish", {2.5, -1}, {2.5, 1}}};
+  Aggregator agg(layout, {});
+  // r1 drives along x at 1 m/s through the parking (1..2 m) and over the finish (2.5 m) at 30 Hz.
+  std::vector<world::Event> all;
+  for (int64_t i = 0; i <= 90; ++i) {
+    const int64_t t = i * 33'333'333;
+    auto e = agg.Feed(Frame("a", t, {{100, i / 30.0, 0.0}}), t + 1'000'000);
+    all.insert(all.end(), e.begin(), e.end());
+  }
+  std::map<std::string, std::vector<world::Event>> by_kind;
+  for (const auto& e : all) by_kind[e.kind].push_back(e);
+  ASSERT_EQ(by_kind["region_enter"].size(), 1u);
+  ASSERT_EQ(by_kind["region_leave"].size(), 1u);
+  ASSERT_EQ(by_kind["line_cross"].size(), 1u);
+  // Entered at 1.0 m (t = 1 s, the first pose inside, within a frame), left after about 1 s.
+  EXPECT_NEAR(by_kind["region_enter"][0].t_ns * 1e-9, 1.0, 0.034);
+  EXPECT_NEAR(by_kind["region_leave"][0].value, 1.0, 0.034);
+  EXPECT_NEAR(by_kind["line_cross"][0].t_ns * 1e-9, 2.5, 0.005);
+  EXPECT_EQ(agg.stats().field_events, 3u);
 }
 
 }  // namespace

@@ -23,6 +23,7 @@
 
 #include "calib/zone_calib.h"
 #include "core/geometry/camera_io.h"
+#include "core/geometry/polyline.h"
 #include "core/util/logging.h"
 #include "core/vision/zone.h"
 #include "core/wire/wire.h"
@@ -212,6 +213,7 @@ int RunDemo(const DemoOptions& o) {
   sub.connect(pub);
   std::map<std::string, RobotScore> scores;
   uint64_t handovers = 0, worlds = 0, duplicate_states = 0, lost_during_run = 0;
+  std::map<std::string, uint64_t> crossings, region_visits;  // by robot, from the aggregator's events
   std::map<std::string, uint64_t> zone_frames;
   world::WorldState last;
   const int64_t end_ns = start_ns + static_cast<int64_t>((o.seconds + 1.0) * 1e9);
@@ -245,6 +247,9 @@ int RunDemo(const DemoOptions& o) {
       } else if (t == wire::kTopicEvent) {
         if (const auto e = wire::DecodeEvent(body.to_string(), &why)) {
           handovers += e->kind == "handover";
+          const bool in_run = e->t_ns >= start_ns && e->t_ns < start_ns + static_cast<int64_t>(o.seconds * 1e9);
+          if (in_run && e->kind == "line_cross") ++crossings[e->subject];
+          if (in_run && e->kind == "region_enter") ++region_visits[e->subject];
           // A track lost while the robots drive is a break in its continuity.
           lost_during_run += e->kind == "track_lost" && e->t_ns > start_ns && e->t_ns < start_ns + static_cast<int64_t>(o.seconds * 1e9);
         }
@@ -292,6 +297,25 @@ int RunDemo(const DemoOptions& o) {
     summary["robots"][robot.name] = {{"samples", e.size()}, {"mean_mm", mean}, {"p95_mm", p95}, {"max_mm", mx}};
   }
   for (const auto& [z, n] : zone_frames) summary["zones"][z] = {{"frames", n}};
+  // Field events against the truth: crossings of the finish line by the true paths (every 5 ms).
+  std::printf("%-6s %18s %18s %14s\n", "robot", "finish crossings", "expected (truth)", "corner visits");
+  for (const auto& robot : world.layout.robots) {
+    int expected = 0;
+    sim::RobotState prev{};
+    for (int k = 0; k * 0.005 <= o.seconds; ++k) {
+      for (const auto& r : sim::WorldRobotsAt(world, k * 0.005)) {
+        if (r.name != robot.name) continue;
+        const auto& line = world.layout.lines.at(0);
+        if (k > 0 && geometry::SegmentsCross({prev.x, prev.y}, {r.x, r.y}, line.a, line.b, nullptr, nullptr)) ++expected;
+        prev = r;
+      }
+    }
+    std::printf("%-6s %18llu %18d %14llu\n", robot.name.c_str(), static_cast<unsigned long long>(crossings[robot.name]), expected,
+                static_cast<unsigned long long>(region_visits[robot.name]));
+    summary["robots"][robot.name]["finish_crossings"] = crossings[robot.name];
+    summary["robots"][robot.name]["finish_crossings_truth"] = expected;
+    summary["robots"][robot.name]["corner_visits"] = region_visits[robot.name];
+  }
   std::vector<std::string> logs;
   for (const auto& f : fs::directory_iterator(out / "log")) logs.push_back(f.path().string());
   std::sort(logs.begin(), logs.end());

@@ -24,7 +24,39 @@ namespace fs = std::filesystem;
 
 std::vector<std::string> Segments(const std::string& path) { return record::Segments(path); }
 
-std::vector<PoseSample> ReadPoses(const std::vector<std::string>& segments, uint64_t* errors) {
+std::vector<PoseSample> ReadPoses(const std::vector<std::string>& segments, uint64_t* errors, const std::string& source) {
+  if (source == "track" || source == "belief") {
+    std::vector<PoseSample> out;
+    const char* topic = source == "track" ? wire::kTopicTrack : wire::kTopicBelief;
+    std::string why;
+    for (const auto& m : record::ReadTopics(segments, {topic})) {
+      if (source == "track") {
+        const auto w = wire::DecodeWorldState(m.data, &why);
+        if (!w) {
+          ++*errors;
+          continue;
+        }
+        for (const auto& t : w->tracks) {
+          if (t.state == world::TrackState::kConfirmed || t.state == world::TrackState::kCoasting) out.push_back({w->t_ns, t.robot, t});
+        }
+      } else {
+        const auto b = wire::DecodeBelief(m.data, &why);
+        if (!b) {
+          ++*errors;
+          continue;
+        }
+        if (!b->has_pose) continue;
+        world::Track t;
+        t.robot = b->robot;
+        t.x = b->x;
+        t.y = b->y;
+        t.yaw = b->yaw;
+        out.push_back({b->Time(), b->robot, t});
+      }
+    }
+    std::stable_sort(out.begin(), out.end(), [](const PoseSample& a, const PoseSample& b) { return a.t_ns < b.t_ns; });
+    return out;
+  }
   std::vector<PoseSample> out;
   for (size_t i = 0; i < segments.size(); ++i) {
     const auto c = record::ReadMcap(segments[i]);
@@ -173,6 +205,47 @@ int Replay(const std::string& path, double speed, const std::string& endpoint) {
 
 }  // namespace
 
+namespace {
+int Events(const std::vector<std::string>& segments, const std::vector<std::string>& kinds, const std::string& csv_out) {
+  std::string why;
+  std::vector<world::Event> events;
+  uint64_t bad = 0;
+  for (const auto& m : record::ReadTopics(segments, {wire::kTopicEvent})) {
+    const auto e = wire::DecodeEvent(m.data, &why);
+    if (!e) {
+      ++bad;
+      continue;
+    }
+    if (kinds.empty() || std::find(kinds.begin(), kinds.end(), e->kind) != kinds.end()) events.push_back(*e);
+  }
+  std::stable_sort(events.begin(), events.end(), [](const auto& a, const auto& b) { return a.t_ns < b.t_ns; });
+  const int64_t t0 = events.empty() ? 0 : events.front().t_ns;
+  std::map<std::string, int> counts;
+  for (const auto& e : events) {
+    std::printf("%10.3f  %-13s %-8s %s\n", (e.t_ns - t0) * 1e-9, e.kind.c_str(), e.subject.c_str(), e.detail.c_str());
+    ++counts[e.kind];
+  }
+  std::printf("%zu events:", events.size());
+  for (const auto& [k, n] : counts) std::printf(" %s %d", k.c_str(), n);
+  std::printf("\n");
+  if (bad) std::fprintf(stderr, "warning: %llu event messages did not decode\n", static_cast<unsigned long long>(bad));
+  if (!csv_out.empty()) {
+    std::ofstream f(csv_out);
+    f << "t_ns,kind,subject,other,value,detail\n";
+    for (const auto& e : events) {
+      std::string detail = e.detail;
+      std::replace(detail.begin(), detail.end(), ',', ';');
+      f << e.t_ns << "," << e.kind << "," << e.subject << "," << e.other << "," << e.value << "," << detail << "\n";
+    }
+    if (!f) {
+      std::fprintf(stderr, "birdseye-log: error: %s: cannot write\n", csv_out.c_str());
+      return 2;
+    }
+  }
+  return 0;
+}
+}  // namespace
+
 int RunLogTool(int argc, char** argv) {
   CLI::App app{"birdseye-log: inspect, replay and export birdseye MCAP recordings"};
   app.require_subcommand(1);
@@ -184,7 +257,16 @@ int RunLogTool(int argc, char** argv) {
   replay->add_option("file", file, "MCAP file or folder of segments")->required();
   replay->add_option("--speed", speed, "playback speed factor")->capture_default_str();
   replay->add_option("--publish", endpoint, "PUB endpoint (bound)")->capture_default_str();
+  std::vector<std::string> kinds;
+  std::string csv_out;
+  auto* events = app.add_subcommand("events", "the recorded events (hand-overs, zones, regions, line crossings, contacts)");
+  events->add_option("file", file, "MCAP file or folder of segments")->required();
+  events->add_option("--kind", kinds, "only these kinds (repeatable), e.g. line_cross");
+  events->add_option("--csv", csv_out, "also write them as CSV here");
+  std::string source = "world";
   auto* exp = app.add_subcommand("export", "robot trajectories as TUM, EuRoC or CSV");
+  exp->add_option("--source", source, "world (30 Hz world states), track (fused at capture instants) or belief (robots' own)")
+      ->capture_default_str();
   exp->add_option("file", file, "MCAP file or folder of segments")->required();
   exp->add_option("--format", format, "tum, euroc or csv")->required();
   exp->add_option("--robot", robot, "robot name (required for tum and euroc)");
@@ -198,8 +280,13 @@ int RunLogTool(int argc, char** argv) {
     std::fprintf(stderr, "birdseye-log: error: %s: no MCAP file or folder of them\n", file.c_str());
     return 2;
   }
+  if (*events) return Events(segments, kinds, csv_out);
+  if (source != "world" && source != "track" && source != "belief") {
+    std::fprintf(stderr, "birdseye-log: error: --source: expected world, track or belief, got '%s'\n", source.c_str());
+    return 2;
+  }
   uint64_t errors = 0;
-  const auto samples = ReadPoses(segments, &errors);
+  const auto samples = ReadPoses(segments, &errors, source);
   if (errors) std::fprintf(stderr, "warning: %llu world-state messages did not decode\n", static_cast<unsigned long long>(errors));
   std::string why;
   if (!Export(samples, format, robot, out, &why)) {

@@ -4,7 +4,9 @@
 //   info FILE                      segments, completeness, time span, messages per topic
 //   replay FILE [--speed X]        republish world state, tracks and events on the aggregator's
 //                                  PUB topics, paced by log time, so a viewer works unchanged
-//   export FILE --format tum|euroc|csv [--robot NAME] --out PATH
+//   events FILE [--kind K] [--csv OUT]
+//                                  the recorded events, one per line
+//   export FILE --format tum|euroc|csv [--robot NAME] [--source world|track|belief] --out PATH
 //                                  robot trajectories from the world states (TUM as evo reads it:
 //                                  "t x y z qx qy qz qw", seconds; EuRoC: ns and w-first quaternion)
 #include <string>
@@ -24,9 +26,10 @@ struct PoseSample {
   world::Track track;
 };
 
-// Confirmed and coasting track poses from every birdseye/world message, in time order.
-// *errors counts messages that did not decode.
-std::vector<PoseSample> ReadPoses(const std::vector<std::string>& segments, uint64_t* errors);
+// Robot poses in time order from source "world" (confirmed and coasting tracks of every
+// birdseye/world message), "track" (birdseye/track: fused at capture instants) or "belief"
+// (robots' own estimates, birdseye/belief). *errors counts messages that did not decode.
+std::vector<PoseSample> ReadPoses(const std::vector<std::string>& segments, uint64_t* errors, const std::string& source = "world");
 
 // Writes samples of one robot (or all, for csv) in the format; false with *why on failure.
 bool Export(const std::vector<PoseSample>& samples, const std::string& format, const std::string& robot,

@@ -71,6 +71,10 @@ World MakeWorld(const WorldOptions& o) {
     }
   }
   w.layout.robots = StandardRobots(o.robots, o.robot_tag_size);
+  // Something for field events: a finish line across the bottom straights, half way along x,
+  // and a square region in the lower-left corner that every lane's corner passes through.
+  w.layout.lines.push_back({"finish", {w.layout.width / 2, 0.0}, {w.layout.width / 2, w.layout.length / 2}});
+  w.layout.regions.push_back({"corner", {{0, 0}, {1.2, 0}, {1.2, 1.2}, {0, 1.2}}});
   return w;
 }
 

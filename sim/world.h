@@ -37,6 +37,8 @@ struct World {
   std::vector<WorldCamera> cameras;
 };
 
+// The layout also holds a line "finish" (x = width / 2, from y = 0 to length / 2, crossed by the
+// lanes' bottom straights) and a region "corner" (the 1.2 m square at the origin) for events.
 World MakeWorld(const WorldOptions& options);
 // Robots at time t, s: each drives a lane (a rounded rectangle) spanning several zones.
 std::vector<RobotState> WorldRobotsAt(const World& world, double t);

@@ -118,10 +118,27 @@ TEST_F(Loopback, DemoChainPositionsMatchTruthWithOneTrackPerRobot) {
   EXPECT_GE(s["handovers"].get<int>(), 1);
   ASSERT_EQ(s["zones"].size(), 2u);
   for (const auto& [zone, z] : s["zones"].items()) EXPECT_GE(z["frames"].get<int>(), 50) << zone;
+  int crossings = 0;
   for (const auto& [robot, r] : s["robots"].items()) {
     EXPECT_GE(r["samples"].get<int>(), 30) << robot;
     EXPECT_LT(r["mean_mm"].get<double>(), 2.0) << robot;
+    // The aggregator's line_cross events match the true paths' crossings of the finish line
+    // (one may fall before the track is confirmed).
+    const int expected = r["finish_crossings_truth"].get<int>(), got = r["finish_crossings"].get<int>();
+    EXPECT_LE(got, expected) << robot;
+    EXPECT_GE(got, expected - 1) << robot;
+    crossings += got;
   }
+  EXPECT_GE(crossings, 1) << "the demo's robots cross the finish line";
+  // The same events are in the log: birdseye-log events lists them.
+  const pid_t events = Spawn({Bin("logtool", "birdseye-log"), "events", D("log"), "--kind", "line_cross", "--csv", D("events.csv")},
+                             D("events.log"));
+  ASSERT_EQ(Wait(events), 0);
+  std::ifstream csv(D("events.csv"));
+  std::string line;
+  int logged = -1;  // the header
+  while (std::getline(csv, line)) logged += line.find(",line_cross,") != std::string::npos || logged < 0;
+  EXPECT_GE(logged, crossings);
   ASSERT_GE(s["logs"].size(), 1u);
   EXPECT_TRUE(fs::exists(s["logs"][0].get<std::string>()));
 }

@@ -183,6 +183,19 @@ FieldLayout LoadFieldLayout(const std::string& path) {
       f.regions.push_back(r);
     }
   }
+  if (const auto lines = list("lines")) {
+    for (size_t i = 0; i < lines.size(); ++i) {
+      const std::string field = Index("lines", i);
+      Line l;
+      l.name = Require<std::string>(lines[i], "name", path, field);
+      const auto ends = points(lines[i], "points", 2, field);
+      if (ends.size() != 2) throw ConfigError(path, field + ".points", "a line has exactly 2 points, got " + std::to_string(ends.size()));
+      if ((ends[0] - ends[1]).norm() < 1e-6) throw ConfigError(path, field + ".points", "the two points coincide");
+      l.a = ends[0];
+      l.b = ends[1];
+      f.lines.push_back(l);
+    }
+  }
   if (root["background"]) {
     const YAML::Node b = root["background"];
     f.background.image = Require<std::string>(b, "image", path, "background");
@@ -272,6 +285,15 @@ void SaveFieldLayout(const std::string& path, const FieldLayout& f) {
     for (const auto& r : f.regions) {
       out << YAML::BeginMap << YAML::Key << "name" << YAML::Value << r.name << YAML::Key << "outline" << YAML::Value;
       put_points(r.outline);
+      out << YAML::EndMap;
+    }
+    out << YAML::EndSeq;
+  }
+  if (!f.lines.empty()) {
+    out << YAML::Key << "lines" << YAML::Value << YAML::BeginSeq;
+    for (const auto& l : f.lines) {
+      out << YAML::BeginMap << YAML::Key << "name" << YAML::Value << l.name << YAML::Key << "points" << YAML::Value;
+      put_points({l.a, l.b});
       out << YAML::EndMap;
     }
     out << YAML::EndSeq;

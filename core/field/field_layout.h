@@ -58,6 +58,12 @@ struct Region {
   std::vector<Eigen::Vector2d> outline;  // at least 3 points
 };
 
+// A named line segment on the floor (a finish line, a gate): crossing it is an event, m.
+struct Line {
+  std::string name;
+  Eigen::Vector2d a = Eigen::Vector2d::Zero(), b = Eigen::Vector2d::Zero();
+};
+
 // A picture of the floor drawn under the map: the image's lower-left corner at (x, y) and its
 // width in metres (height from the aspect ratio).
 struct Background {
@@ -74,6 +80,7 @@ struct FieldLayout {
   std::vector<Robot> robots;
   std::vector<Lane> lanes;
   std::vector<Region> regions;
+  std::vector<Line> lines;
   Background background;  // image empty: none
 
   // The robot carrying tag id, or nullptr.

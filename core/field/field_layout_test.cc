@@ -30,6 +30,8 @@ lanes:
   - {name: outer, width: 0.3, centre: [[0.5, 0.5], [3.5, 0.5], [3.5, 2.5]]}
 regions:
   - {name: parking, outline: [[0, 0], [1, 0], [1, 1], [0, 1]]}
+lines:
+  - {name: finish, points: [[2, 0], [2, 1.5]]}
 background: {image: floor.png, x: 0, y: 0, width: 4.0}
 )";
 
@@ -59,6 +61,9 @@ TEST(FieldLayout, LoadsTheDocumentedExample) {
   EXPECT_DOUBLE_EQ(f.lanes[0].width, 0.3);
   ASSERT_EQ(f.regions.size(), 1u);
   EXPECT_EQ(f.regions[0].outline.size(), 4u);
+  ASSERT_EQ(f.lines.size(), 1u);
+  EXPECT_EQ(f.lines[0].name, "finish");
+  EXPECT_EQ(f.lines[0].b.y(), 1.5);
   EXPECT_EQ(f.background.image, testing::TempDir() + "floor.png");  // relative to the field file
 }
 
@@ -77,6 +82,9 @@ TEST(FieldLayout, SaveLoadRoundTrip) {
   ASSERT_EQ(g.lanes.size(), 1u);
   EXPECT_EQ(g.lanes[0].centre[2], f.lanes[0].centre[2]);
   EXPECT_EQ(g.regions[0].outline.size(), 4u);
+  ASSERT_EQ(g.lines.size(), 1u);
+  EXPECT_EQ(g.lines[0].a, f.lines[0].a);
+  EXPECT_EQ(g.lines[0].b, f.lines[0].b);
   EXPECT_EQ(g.background.width, 4.0);
 }
 
@@ -108,6 +116,8 @@ TEST(FieldLayout, BadInputNamesTheField) {
   ExpectError("lanes:\n  - {name: a, width: 0.3, centre: [[0, 0]]}\n", "lanes[0].centre: needs at least 2 points");
   ExpectError("lanes:\n  - {name: a, width: 0, centre: [[0, 0], [1, 1]]}\n", "lanes[0].width: must be positive");
   ExpectError("regions:\n  - {name: a, outline: [[0, 0], [1], [1, 1]]}\n", "regions[0].outline[1]: expected [x, y]");
+  ExpectError("lines:\n  - {name: a, points: [[0, 0], [1, 1], [2, 2]]}\n", "lines[0].points: a line has exactly 2 points");
+  ExpectError("lines:\n  - {name: a, points: [[1, 1], [1, 1]]}\n", "lines[0].points: the two points coincide");
 }
 
 }  // namespace

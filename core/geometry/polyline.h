@@ -16,4 +16,13 @@ struct PolylineProjection {
 
 PolylineProjection ProjectOntoPolyline(const Eigen::Vector2d& p, const std::vector<Eigen::Vector2d>& line);
 
+// True when p lies inside the closed polygon (even-odd rule; points on an edge may go either way).
+bool InsidePolygon(const Eigen::Vector2d& p, const std::vector<Eigen::Vector2d>& polygon);
+
+// Whether the step p0 -> p1 crosses the segment a-b: the fraction s along the step (0..1) and
+// the side p1 ends on (+1 left of a->b, -1 right). A point on the line counts as left, so a step
+// ending exactly on the line and the next one leaving it make one crossing.
+bool SegmentsCross(const Eigen::Vector2d& p0, const Eigen::Vector2d& p1, const Eigen::Vector2d& a, const Eigen::Vector2d& b,
+                   double* s, int* side);
+
 }  // namespace birdseye::geometry

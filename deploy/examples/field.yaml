@@ -26,6 +26,9 @@ lanes:                        # driving lanes: centre polyline [[x, y], ...] and
 regions:                      # named floor areas: closed outline [[x, y], ...], m
   - {name: parking, outline: [[2.6, 1.6], [3.4, 1.6], [3.4, 2.4], [2.6, 2.4]]}
 
+lines:                        # named segments [[x, y], [x, y]], m: crossing one is an event
+  - {name: finish, points: [[3.0, 0.0], [3.0, 1.0]]}
+
 # background: an image of the floor drawn under the map: lower-left corner at (x, y), width in m
 # (height from the image's aspect ratio); the path is relative to this file unless absolute.
 # background: {image: floor.png, x: 0.0, y: 0.0, width: 6.0}

@@ -1,0 +1,88 @@
+#include "aggregator/field_events.h"
+
+#include <gtest/gtest.h>
+
+namespace birdseye::aggregator {
+namespace {
+
+field::FieldLayout Layout() {
+  field::FieldLayout f;
+  f.robots = {{"r1", 100, 0.1, 0.1, 0, 0.10}, {"r2", 101, 0.1, 0.1, 0, 0.15}, {"r3", 102, 0.1, 0.1, 0, 0}};
+  f.regions = {{"parking", {{1, 1}, {2, 1}, {2, 2}, {1, 2}}}};
+  f.lines = {{"finish", {3, 0}, {3, 4}}};
+  return f;
+}
+
+constexpr int64_t kS = 1'000'000'000;
+
+std::vector<world::Event> Kinds(const std::vector<world::Event>& in, const std::string& kind) {
+  std::vector<world::Event> out;
+  for (const auto& e : in) {
+    if (e.kind == kind) out.push_back(e);
+  }
+  return out;
+}
+
+TEST(FieldEvents, RegionEnterLeaveWithTheTimeSpent) {
+  FieldEvents ev(Layout());
+  // r1 drives along y = 1.5 at 0.5 m/s from x = 0, one pose every 0.1 s: enters at x = 1 (t = 2 s)
+  // and leaves after x = 2 (t = 4.1 s, the first pose outside).
+  std::vector<world::Event> all;
+  for (int k = 0; k <= 60; ++k) {
+    auto e = ev.Observe("r1", k * kS / 10, 0.05 * k + 0.001, 1.5);
+    all.insert(all.end(), e.begin(), e.end());
+  }
+  const auto enter = Kinds(all, "region_enter"), leave = Kinds(all, "region_leave");
+  ASSERT_EQ(enter.size(), 1u);
+  ASSERT_EQ(leave.size(), 1u);
+  EXPECT_EQ(enter[0].t_ns, 2 * kS);
+  EXPECT_EQ(enter[0].other, "parking");
+  EXPECT_EQ(leave[0].t_ns, 4 * kS);
+  EXPECT_NEAR(leave[0].value, 2.0, 1e-9);
+  EXPECT_NEAR(ev.TimeInRegion("r1", "parking", 10 * kS), 2.0, 1e-9);
+}
+
+TEST(FieldEvents, LineCrossingTimeIsInterpolatedAndDirectionGiven) {
+  FieldEvents ev(Layout());
+  EXPECT_TRUE(ev.Observe("r3", 0, 2.5, 1).empty());
+  // From x = 2.5 to 3.5 in 1 s: crosses x = 3 at 0.5 s, moving right: the line runs up (+y), so
+  // the robot goes from its left to its right.
+  auto e = Kinds(ev.Observe("r3", kS, 3.5, 1), "line_cross");
+  ASSERT_EQ(e.size(), 1u);
+  EXPECT_EQ(e[0].t_ns, kS / 2);
+  EXPECT_EQ(e[0].other, "finish");
+  EXPECT_NE(e[0].detail.find("left to right"), std::string::npos);
+  e = Kinds(ev.Observe("r3", 2 * kS, 2.9, 1), "line_cross");
+  ASSERT_EQ(e.size(), 1u);
+  EXPECT_NE(e[0].detail.find("right to left"), std::string::npos);
+  // A step past the gap limit is not a step.
+  EXPECT_TRUE(Kinds(ev.Observe("r3", 10 * kS, 3.5, 1), "line_cross").empty());
+  // Ending exactly on the line and leaving it again makes one crossing (on the line counts as
+  // left, so the second step is the crossing).
+  FieldEvents ev2(Layout());
+  ev2.Observe("r3", 0, 2.5, 1);
+  size_t n = Kinds(ev2.Observe("r3", kS, 3.0, 1), "line_cross").size();
+  n += Kinds(ev2.Observe("r3", 2 * kS, 3.5, 1), "line_cross").size();
+  EXPECT_EQ(n, 1u);
+}
+
+TEST(FieldEvents, FootprintsTouchAtTheSumOfRadii) {
+  FieldEvents ev(Layout());
+  ev.Observe("r2", 0, 1.0, 0);
+  // r1 approaches r2: radii 0.10 + 0.15 = 0.25 m.
+  EXPECT_TRUE(Kinds(ev.Observe("r1", kS / 10, 0.70, 0), "contact").empty());  // 0.30 apart
+  auto c = Kinds(ev.Observe("r1", 2 * kS / 10, 0.76, 0), "contact");           // 0.24 apart
+  ASSERT_EQ(c.size(), 1u);
+  EXPECT_EQ(c[0].other, "r2");
+  EXPECT_NEAR(c[0].value, 0.24, 1e-12);
+  // Hysteresis: 0.253 apart is still in contact, 0.26 ends it.
+  EXPECT_TRUE(Kinds(ev.Observe("r1", 3 * kS / 10, 0.747, 0), "contact_end").empty());
+  EXPECT_EQ(Kinds(ev.Observe("r1", 4 * kS / 10, 0.74, 0), "contact_end").size(), 1u);
+  // r3 has no radius: never in contact.
+  EXPECT_TRUE(Kinds(ev.Observe("r3", 5 * kS / 10, 1.0, 0), "contact").empty());
+  // A stale pose of r2 (over 0.5 s old) does not make contact.
+  EXPECT_TRUE(Kinds(ev.Observe("r1", 20 * kS / 10, 0.9, 0), "contact").empty());
+}
+
+}  // namespace
+}  // namespace birdseye::aggregator
