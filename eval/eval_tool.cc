@@ -12,7 +12,7 @@
 #include "core/field/field_layout.h"
 #include "core/util/error.h"
 #include "aggregator/belief_client.h"
-#include "eval/figures.h"
+#include "core/report/figures.h"
 #include "eval/inputs.h"
 #include "eval/lanes.h"
 #include "eval/objects.h"
@@ -53,14 +53,14 @@ std::vector<cv::Point2d> Xy(const std::vector<Pose2>& v) {
 // Truth and belief of one robot on the map.
 bool TrajectoryFigure(const std::string& robot, const std::vector<Pose2>& truth, const std::vector<Pose2>& belief,
                       const std::string& path, std::string* why) {
-  Figure f(900, 700, "Trajectory of " + robot + ": ground truth and belief", "x, m", "y, m");
+  report::Figure f(900, 700, "Trajectory of " + robot + ": ground truth and belief", "x, m", "y, m");
   auto all = Xy(truth);
   const auto b = Xy(belief);
   all.insert(all.end(), b.begin(), b.end());
   f.FitRange(all, 0.08, true);
-  f.Line(Xy(truth), kBlue, 2);
-  f.Line(b, kOrange, 1);
-  f.Legend({{"birdseye (truth)", kBlue}, {"belief", kOrange}});
+  f.Line(Xy(truth), report::kBlue, 2);
+  f.Line(b, report::kOrange, 1);
+  f.Legend({{"birdseye (truth)", report::kBlue}, {"belief", report::kOrange}});
   return f.Save(path, why);
 }
 
@@ -133,13 +133,14 @@ int Selfloc(const std::vector<std::string>& pairs, const std::string& log, const
       SaveFigure(TrajectoryFigure(r.robot, truth[r.robot], belief[r.robot], (fs::path(out) / ("selfloc_" + r.robot + ".png")).string(), &why), why);
       for (double e : r.position_errors_m) all_mm.push_back(1000 * e);
     }
-    SaveFigure(SaveHistogram(all_mm, 40, "Belief position error, all robots", "error, mm", (fs::path(out) / "selfloc_errors.png").string(), &why), why);
+    SaveFigure(report::SaveHistogram(all_mm, 40, "Belief position error, all robots", "error, mm", (fs::path(out) / "selfloc_errors.png").string(), &why), why);
     std::printf("wrote %s: selfloc.md, selfloc.csv, selfloc_errors.png and one trajectory figure per robot\n", out.c_str());
   }
   return 0;
 }
 
-int Lanes(const std::string& field_path, const std::vector<std::string>& robots, const std::string& lane_name, const std::string& out) {
+int Lanes(const std::string& field_path, const std::vector<std::string>& robots, const std::string& lane_name,
+          const std::string& reference, double turn_curvature, const std::string& out) {
   const auto layout = field::LoadFieldLayout(field_path);
   if (layout.lanes.empty()) throw util::ConfigError(field_path, "lanes", "the field file has no lanes");
   std::vector<LaneResult> results;
@@ -155,13 +156,31 @@ int Lanes(const std::string& field_path, const std::vector<std::string>& robots,
     }
     if (!any) throw util::ConfigError(field_path, "lanes", "no lane named '" + lane_name + "'");
   }
-  const std::string md = LanesMarkdown(results);
+  // A reference path: a trajectory file, or the lane named by --lane (its centre).
+  std::vector<PathResult> paths;
+  if (!reference.empty()) {
+    std::vector<Eigen::Vector2d> ref;
+    std::string ref_name = reference;
+    if (reference.rfind("lane:", 0) == 0) {
+      ref_name = reference.substr(5);
+      const auto it = std::find_if(layout.lanes.begin(), layout.lanes.end(), [&](const field::Lane& l) { return l.name == ref_name; });
+      if (it == layout.lanes.end()) throw util::ConfigError(field_path, "lanes", "no lane named '" + ref_name + "' for --reference");
+      ref = it->centre;
+    } else {
+      for (const auto& p : LoadTrajectory(reference)) ref.push_back({p.x, p.y});
+      if (ref.size() < 2) throw util::ConfigError(reference, "", "a reference path needs at least 2 poses");
+    }
+    for (const auto& [name, tr] : trajectories) paths.push_back(EvaluatePath(name, tr, ref_name, ref, turn_curvature));
+  }
+  std::string md = LanesMarkdown(results);
+  if (!paths.empty()) md += "\n" + PathsMarkdown(paths);
   std::printf("%s", md.c_str());
   if (!out.empty()) {
     fs::create_directories(out);
     WriteFile(out, "lanes.md", md);
     WriteFile(out, "lanes.csv", LanesCsv(results));
-    Figure f(900, 700, "Lanes and trajectories", "x, m", "y, m");
+    if (!paths.empty()) WriteFile(out, "paths.csv", PathsCsv(paths));
+    report::Figure f(900, 700, "Lanes and trajectories", "x, m", "y, m");
     std::vector<cv::Point2d> extent = {{0, 0}, {layout.width, layout.length}};
     for (const auto& lane : layout.lanes) {
       for (const auto& q : lane.centre) extent.push_back({q.x(), q.y()});
@@ -175,14 +194,14 @@ int Lanes(const std::string& field_path, const std::vector<std::string>& robots,
       for (const auto& q : lane.centre) c.push_back({q.x(), q.y()});
       const double px_per_m = f.ToPixel({1, 0}).x - f.ToPixel({0, 0}).x;
       f.Line(c, cv::Scalar(220, 220, 220), std::max(1, static_cast<int>(lane.width * px_per_m)));
-      f.Line(c, kGrey, 1);
-      if (!c.empty()) f.Text(c.front(), lane.name, kGrey);
+      f.Line(c, report::kGrey, 1);
+      if (!c.empty()) f.Text(c.front(), lane.name, report::kGrey);
     }
     std::vector<std::pair<std::string, cv::Scalar>> legend;
     size_t k = 0;
     for (const auto& [name, tr] : trajectories) {
-      f.Line(Xy(tr), SeriesColour(k), 2);
-      legend.push_back({name, SeriesColour(k++)});
+      f.Line(Xy(tr), report::SeriesColour(k), 2);
+      legend.push_back({name, report::SeriesColour(k++)});
     }
     f.Legend(legend);
     std::string why;
@@ -287,7 +306,12 @@ int RunEval(int argc, char** argv) {
   lanes->add_option("--field", field_path, "field layout with lanes")->required();
   lanes->add_option("--robot", lane_robots, "NAME=TRAJECTORY.(tum|csv), repeat per robot")->required();
   lanes->add_option("--lane", lane_name, "only this lane (default: every lane)");
-  lanes->add_option("--out", out, "folder for lanes.md, lanes.csv and lanes.png");
+  std::string reference;
+  double turn_curvature = 0.5;
+  lanes->add_option("--reference", reference, "reference path: a trajectory file (TUM or CSV) or lane:NAME; reports the "
+                                              "deviation from it overall and in turns");
+  lanes->add_option("--turn-curvature", turn_curvature, "reference path turns faster than this are turns, rad/m")->capture_default_str();
+  lanes->add_option("--out", out, "folder for lanes.md, lanes.csv, paths.csv and lanes.png");
 
   std::string positions;
   std::vector<std::string> static_inputs;
@@ -315,7 +339,7 @@ int RunEval(int argc, char** argv) {
       if (log.empty() && pairs.empty()) throw util::ConfigError("birdseye-eval selfloc", "", "give --log or --robot");
       return Selfloc(pairs, log, only, objects, extra_truth, so, oo, out);
     }
-    if (*lanes) return Lanes(field_path, lane_robots, lane_name, out);
+    if (*lanes) return Lanes(field_path, lane_robots, lane_name, reference, turn_curvature, out);
     if (*stat) return Static(positions, static_inputs, sto, out);
     if (*robust) return Robustness(experiments, ro, out);
   } catch (const util::ConfigError& e) {

@@ -58,4 +58,56 @@ std::string LanesCsv(const std::vector<LaneResult>& results) {
   return s.str();
 }
 
+PathResult EvaluatePath(const std::string& robot, const std::vector<Pose2>& tr, const std::string& name,
+                        const std::vector<Eigen::Vector2d>& ref, double turn_curvature) {
+  PathResult r;
+  r.robot = robot;
+  r.reference = name;
+  // Curvature at each reference vertex: turn angle over the mean length of its two segments.
+  std::vector<bool> turning(ref.size() > 0 ? ref.size() - 1 : 0, false);  // per segment
+  for (size_t i = 1; i + 1 < ref.size(); ++i) {
+    const Eigen::Vector2d a = ref[i] - ref[i - 1], b = ref[i + 1] - ref[i];
+    if (a.norm() < 1e-9 || b.norm() < 1e-9) continue;
+    const double turn = std::abs(std::atan2(a.x() * b.y() - a.y() * b.x(), a.dot(b)));
+    if (turn / (0.5 * (a.norm() + b.norm())) > turn_curvature) turning[i - 1] = turning[i] = true;
+  }
+  std::vector<double> all, turns;
+  for (const auto& p : tr) {
+    const auto q = geometry::ProjectOntoPolyline({p.x, p.y}, ref);
+    all.push_back(q.distance);
+    if (q.segment < turning.size() && turning[q.segment]) turns.push_back(q.distance);
+  }
+  r.deviation_m = Summarise(all);
+  r.turn_deviation_m = Summarise(turns);
+  r.turn_poses = turns.size();
+  return r;
+}
+
+std::string PathsMarkdown(const std::vector<PathResult>& results) {
+  std::ostringstream s;
+  s << "Deviation from the reference path, mm\n\n";
+  s << "| robot | reference | poses | mean | RMS | max | turn poses | turn mean | turn RMS | turn max |\n";
+  s << "|---|---|---|---|---|---|---|---|---|---|\n";
+  char row[400];
+  for (const auto& r : results) {
+    std::snprintf(row, sizeof(row), "| %s | %s | %zu | %.1f | %.1f | %.1f | %zu | %.1f | %.1f | %.1f |\n", r.robot.c_str(),
+                  r.reference.c_str(), r.deviation_m.n, 1000 * r.deviation_m.mean, 1000 * r.deviation_m.rmse, 1000 * r.deviation_m.max,
+                  r.turn_poses, 1000 * r.turn_deviation_m.mean, 1000 * r.turn_deviation_m.rmse, 1000 * r.turn_deviation_m.max);
+    s << row;
+  }
+  return s.str();
+}
+
+std::string PathsCsv(const std::vector<PathResult>& results) {
+  std::ostringstream s;
+  s.precision(9);
+  s << "robot,reference,poses,mean_m,rms_m,max_m,turn_poses,turn_mean_m,turn_rms_m,turn_max_m\n";
+  for (const auto& r : results) {
+    s << r.robot << "," << r.reference << "," << r.deviation_m.n << "," << r.deviation_m.mean << "," << r.deviation_m.rmse << ","
+      << r.deviation_m.max << "," << r.turn_poses << "," << r.turn_deviation_m.mean << "," << r.turn_deviation_m.rmse << ","
+      << r.turn_deviation_m.max << "\n";
+  }
+  return s.str();
+}
+
 }  // namespace birdseye::eval

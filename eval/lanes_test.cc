@@ -28,5 +28,32 @@ TEST(Lanes, ARobotDrivingAKnownLaneReportsTheKnownTimeInside) {
   EXPECT_NE(md.find("| r1 | straight | 6.00 | 60.0 |"), std::string::npos) << md;
 }
 
+TEST(Lanes, ATurnsDeviationFromTheReferencePathIsMeasuredApart) {
+  // Reference: 2 m straight along x, a quarter circle of radius 0.5 m, then 2 m up.
+  std::vector<Eigen::Vector2d> ref;
+  for (int i = 0; i <= 20; ++i) ref.push_back({0.1 * i, 0});
+  for (int i = 1; i <= 20; ++i) {
+    const double a = -M_PI / 2 + M_PI / 2 * i / 20;
+    ref.push_back({2 + 0.5 * std::cos(a), 0.5 + 0.5 * std::sin(a)});
+  }
+  for (int i = 1; i <= 20; ++i) ref.push_back({2.5, 0.5 + 0.1 * i});
+  // The drive follows the straights exactly and cuts the turn 4 cm inside (radius 0.46 m).
+  std::vector<Pose2> tr;
+  double t = 0;
+  for (int i = 0; i <= 19; ++i) tr.push_back({t += 0.1, 0.1 * i, 0, 0});
+  for (int i = 3; i <= 17; ++i) {
+    const double a = -M_PI / 2 + M_PI / 2 * i / 20;
+    tr.push_back({t += 0.1, 2 + 0.46 * std::cos(a), 0.5 + 0.46 * std::sin(a), 0});
+  }
+  for (int i = 2; i <= 20; ++i) tr.push_back({t += 0.1, 2.5, 0.5 + 0.1 * i, 0});
+  const auto r = EvaluatePath("r1", tr, "ref", ref);
+  EXPECT_EQ(r.turn_poses, 15u);
+  // The polyline's chords sit inside the arc by at most r (1 - cos(pi/80)) = 0.4 mm.
+  EXPECT_NEAR(r.turn_deviation_m.mean, 0.04, 0.0005);
+  EXPECT_NEAR(r.turn_deviation_m.max, 0.04, 0.0005);
+  EXPECT_NEAR(r.deviation_m.max, 0.04, 0.0005);
+  EXPECT_NEAR(r.deviation_m.mean, 0.04 * 15 / tr.size(), 0.0005);
+}
+
 }  // namespace
 }  // namespace birdseye::eval

@@ -5,7 +5,7 @@
 #include <set>
 #include <sstream>
 
-#include "eval/figures.h"
+#include "core/report/figures.h"
 
 namespace birdseye::eval {
 
@@ -113,19 +113,19 @@ bool RobustnessFigure(const std::vector<ExperimentResult>& results, const std::s
       if (std::find(tags.begin(), tags.end(), m.tag) == tags.end()) tags.push_back(m.tag);
     }
   }
-  Figure f(900, 450, "Detection rate per marker and experiment", "marker (tag id)", "% of frames");
+  report::Figure f(900, 450, "Detection rate per marker and experiment", "marker (tag id)", "% of frames");
   f.SetRange(-0.6, tags.size() - 0.4, 0, 110);
   const double w = 0.8 / std::max<size_t>(1, results.size());
   std::vector<std::pair<std::string, cv::Scalar>> legend;
   for (size_t k = 0; k < results.size(); ++k) {
-    legend.push_back({ToString(results[k].experiment), SeriesColour(k)});
+    legend.push_back({ToString(results[k].experiment), report::SeriesColour(k)});
     for (const auto& m : results[k].markers) {
       const size_t i = std::find(tags.begin(), tags.end(), m.tag) - tags.begin();
       const double x = i - 0.4 + w * (k + 0.5);
-      f.Bar(x, w * 0.9, std::max(0.8, 100 * m.Rate()), SeriesColour(k));  // a sliver shows 0 %
+      f.Bar(x, w * 0.9, std::max(0.8, 100 * m.Rate()), report::SeriesColour(k));  // a sliver shows 0 %
     }
   }
-  for (size_t i = 0; i < tags.size(); ++i) f.Text({i - 0.25, 104}, std::to_string(tags[i]), kBlack, 0.4);
+  for (size_t i = 0; i < tags.size(); ++i) f.Text({i - 0.25, 104}, std::to_string(tags[i]), report::kBlack, 0.4);
   f.Legend(legend);
   return f.Save(path, why);
 }

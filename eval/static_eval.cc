@@ -8,7 +8,7 @@
 #include <sstream>
 
 #include "core/util/error.h"
-#include "eval/figures.h"
+#include "core/report/figures.h"
 
 namespace birdseye::eval {
 
@@ -210,18 +210,18 @@ bool StaticFigure(const StaticResult& r, const std::string& path, std::string* w
   const double scale = largest > 0 ? 0.1 * extent / largest : 1;
   char title[160];
   std::snprintf(title, sizeof(title), "Error of the mean at each position (arrows x%.0f; largest %.2f mm)", scale, 1000 * largest);
-  Figure f(900, 700, title, "x, m", "y, m");
+  report::Figure f(900, 700, title, "x, m", "y, m");
   f.FitRange(pts, 0.15, true);
   for (const auto& p : r.positions) {
-    const cv::Scalar c = p.position.group == "central" ? kBlue : kOrange;
-    f.Points({{p.position.x, p.position.y}}, p.samples ? c : kRed, 4);
+    const cv::Scalar c = p.position.group == "central" ? report::kBlue : report::kOrange;
+    f.Points({{p.position.x, p.position.y}}, p.samples ? c : report::kRed, 4);
     if (p.samples) {
       f.Arrow({p.position.x, p.position.y},
               {p.position.x + scale * (p.x.mean - p.position.x), p.position.y + scale * (p.y.mean - p.position.y)}, c);
     }
-    f.Text({p.position.x, p.position.y}, " " + p.position.name, kBlack, 0.4);
+    f.Text({p.position.x, p.position.y}, " " + p.position.name, report::kBlack, 0.4);
   }
-  f.Legend({{"central", kBlue}, {"dispersed", kOrange}, {"no samples", kRed}});
+  f.Legend({{"central", report::kBlue}, {"dispersed", report::kOrange}, {"no samples", report::kRed}});
   return f.Save(path, why);
 }
 

@@ -7,16 +7,19 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <sstream>
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include "core/geometry/camera_io.h"
+#include "core/report/figures.h"
 #include "core/util/error.h"
 #include "core/util/logging.h"
 #include "core/vision/zone.h"
 #include "sim/scene.h"
+#include "sim/sweep.h"
 
 namespace birdseye::sim {
 namespace {
@@ -176,6 +179,90 @@ int RunScore(const std::string& truth_path, const std::string& detections_path, 
   return 0;
 }
 
+// "1280x720,1920x1080" -> pairs; "0.16,0.13" -> numbers.
+std::vector<std::pair<int, int>> ParseResolutions(const std::string& list) {
+  std::vector<std::pair<int, int>> out;
+  std::stringstream s(list);
+  for (std::string r; std::getline(s, r, ',');) {
+    int w = 0, h = 0;
+    char x = 0, extra = 0;
+    if (std::sscanf(r.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || x != 'x') {
+      throw util::ConfigError("--resolutions", list, "expected WIDTHxHEIGHT[,WIDTHxHEIGHT...], got '" + r + "'");
+    }
+    out.push_back({w, h});
+  }
+  return out;
+}
+std::vector<double> ParseNumbers(const std::string& option, const std::string& list) {
+  std::vector<double> out;
+  std::stringstream s(list);
+  for (std::string v; std::getline(s, v, ',');) {
+    try {
+      size_t used = 0;
+      out.push_back(std::stod(v, &used));
+      if (used != v.size()) throw std::invalid_argument("");
+    } catch (const std::exception&) {
+      throw util::ConfigError(option, list, "expected numbers separated by commas, got '" + v + "'");
+    }
+  }
+  return out;
+}
+
+int RunSweepTool(SweepOptions o, const std::string& resolutions, const std::string& tags, const std::string& model,
+                 const std::string& out_dir) {
+  if (!resolutions.empty()) o.resolutions = ParseResolutions(resolutions);
+  if (!tags.empty()) o.tag_sizes = ParseNumbers("--tags", tags);
+  const auto lens = geometry::ParseLensModel(model);
+  if (!lens) throw util::ConfigError("--model", "", "unknown lens model '" + model + "', expected pinhole or fisheye");
+  o.model = *lens;
+  std::string why;
+  if (!o.Check(&why)) throw util::ConfigError("birdseye-sim sweep", "", why);
+  const auto r = RunSweep(o, [](int done, int total) { std::fprintf(stderr, "\rsweep: %d/%d cells", done, total); });
+  std::fprintf(stderr, "\n");
+  const std::string md = SweepMarkdown(r);
+  std::printf("%s", md.c_str());
+  if (out_dir.empty()) return 0;
+  const fs::path out(out_dir);
+  fs::create_directories(out);
+  std::ofstream(out / "sweep.md") << md;
+  std::ofstream(out / "sweep_cells.csv") << SweepCellsCsv(r);
+  const auto bins = BinByEdge(r.trials, 2.0);
+  std::ofstream(out / "detection_model.csv") << EdgeModelCsv(bins);
+  // Figures: detection probability and error by pixels per tag edge; error by resolution.
+  report::Figure f(900, 500, "Detection probability by shortest tag edge in the image", "shortest tag edge, px", "probability");
+  double max_px = 10;
+  for (const auto& b : bins) max_px = std::max(max_px, b.edge_px);
+  f.SetRange(0, std::min(max_px, 120.0) + 2, 0, 1.05);
+  std::vector<cv::Point2d> curve;
+  for (const auto& b : bins) curve.push_back({b.edge_px, double(b.detected) / b.trials});
+  f.Line(curve, report::kBlue, 2);
+  f.Points(curve, report::kBlue, 3);
+  if (!f.Save((out / "sweep_detection.png").string(), &why)) throw util::ConfigError("figure", "", why);
+  report::Figure e(900, 500, "Mean position error by image width (tag " + std::to_string(int(std::lround(1000 * o.error_tag_size))) + " mm)",
+                   "image width, px", "mean error, mm");
+  std::vector<cv::Point2d> ours, pub;
+  for (const auto& [w, h] : o.resolutions) {
+    if (const auto* c = r.Find(w, h, o.error_tag_size); c && c->detected) ours.push_back({double(w), 1000 * c->mean_error});
+    const double px = PublishedErrorX(w, h), py = PublishedErrorY(w, h);
+    if (px >= 0) pub.push_back({double(w), 1000 * std::hypot(px, py)});
+  }
+  std::vector<cv::Point2d> all = ours;
+  all.insert(all.end(), pub.begin(), pub.end());
+  all.push_back({0, 0});
+  e.FitRange(all, 0.08);
+  std::sort(ours.begin(), ours.end(), [](auto& a, auto& b) { return a.x < b.x; });
+  std::sort(pub.begin(), pub.end(), [](auto& a, auto& b) { return a.x < b.x; });
+  e.Line(ours, report::kBlue, 2);
+  e.Points(ours, report::kBlue, 4);
+  e.Line(pub, report::kOrange, 2);
+  e.Points(pub, report::kOrange, 4);
+  e.Legend({{"birdseye (simulated)", report::kBlue}, {"published, |(x, y)| of Table II", report::kOrange}});
+  if (!e.Save((out / "sweep_error.png").string(), &why)) throw util::ConfigError("figure", "", why);
+  std::printf("wrote %s: sweep.md, sweep_cells.csv, detection_model.csv (for birdseye-plan --model), sweep_detection.png, "
+              "sweep_error.png\n", out_dir.c_str());
+  return 0;
+}
+
 }  // namespace
 
 int RunSimTool(int argc, char** argv) {
@@ -215,6 +302,26 @@ int RunSimTool(int argc, char** argv) {
   score->add_option("--detections", detections, "birdseye-node --output jsonl file")->required();
   score->add_option("--json", json_out, "also write the figures as JSON here");
 
+  SweepOptions sw;
+  std::string sw_res, sw_tags, sw_model = "pinhole", sw_out;
+  auto* sweep = app.add_subcommand("sweep", "error vs resolution and detection probability vs tag size x resolution "
+                                            "(Tables II and III of the published system, beside its figures)");
+  sweep->add_option("--resolutions", sw_res, "WIDTHxHEIGHT list (default 3840x2160 ... 1024x576, the paper's seven)");
+  sweep->add_option("--tags", sw_tags, "tag sizes, m (default 0.16,0.13,0.09,0.065,0.055)");
+  sweep->add_option("--error-tag", sw.error_tag_size, "tag size of the error table, m")->capture_default_str();
+  sweep->add_option("--camera-height", sw.camera_height, "camera above the floor, m")->capture_default_str();
+  sweep->add_option("--hfov", sw.hfov_deg, "horizontal field of view, degrees")->capture_default_str();
+  sweep->add_option("--model", sw_model, "lens model: pinhole or fisheye")->capture_default_str();
+  sweep->add_option("--tilt", sw.tilt_deg, "camera tilt from nadir, degrees")->capture_default_str();
+  sweep->add_option("--robots", sw.robots, "robots per frame")->capture_default_str();
+  sweep->add_option("--frames", sw.frames, "frames per cell")->capture_default_str();
+  sweep->add_option("--blur", sw.render.blur_sigma_px, "Gaussian blur, px")->capture_default_str();
+  sweep->add_option("--noise", sw.render.noise_sigma, "Gaussian noise, grey levels")->capture_default_str();
+  sweep->add_option("--supersample", sw.render.supersample, "samples per pixel per axis")->capture_default_str();
+  sweep->add_option("--decimate", sw.pipeline.detector.decimate, "libapriltag quad_decimate")->capture_default_str();
+  sweep->add_option("--seed", sw.seed, "mounting jitter and noise seed")->capture_default_str();
+  sweep->add_option("--out", sw_out, "folder for sweep.md, CSVs and figures");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -223,6 +330,7 @@ int RunSimTool(int argc, char** argv) {
   try {
     util::InitLogging(log_level);
     if (*zone) return RunZone(z);
+    if (*sweep) return RunSweepTool(sw, sw_res, sw_tags, sw_model, sw_out);
     return RunScore(truth, detections, json_out);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "birdseye-sim: error: %s\n", e.what());

@@ -1,5 +1,5 @@
 #pragma once
 namespace birdseye::sim {
-// The birdseye-sim command line (subcommands zone, score). Returns the process exit status.
+// The birdseye-sim command line (subcommands zone, score, sweep). Returns the process exit status.
 int RunSimTool(int argc, char** argv);
 }  // namespace birdseye::sim

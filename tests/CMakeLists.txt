@@ -17,4 +17,4 @@ birdseye_add_test(tests/viewer_test SOURCES viewer_test.cc
   DEPS birdseye_viewer birdseye_record birdseye_wire nlohmann_json::nlohmann_json opencv_imgcodecs)
 add_dependencies(tests_viewer_test birdseye-viewer)
 birdseye_add_test(tests/eval_test SOURCES eval_test.cc DEPS nlohmann_json::nlohmann_json)
-add_dependencies(tests_eval_test birdseye-sim birdseye-node birdseye-eval)
+add_dependencies(tests_eval_test birdseye-sim birdseye-node birdseye-eval birdseye-plan)

@@ -1,6 +1,7 @@
-// birdseye-eval static and robustness on a simulated zone as a user runs them: birdseye-sim
-// renders a zone with three robots standing still, birdseye-node detects them into JSON lines,
-// and the tools compare with the simulator's exact positions.
+// The evaluation and planning tools as a user runs them. birdseye-eval static and robustness on
+// a simulated zone: birdseye-sim renders a zone with three robots standing still, birdseye-node
+// detects them into JSON lines, and the tools compare with the simulator's exact positions.
+// birdseye-sim sweep feeds birdseye-plan its detection model.
 #include <sys/wait.h>
 
 #include <cstdio>
@@ -131,6 +132,36 @@ TEST_F(Eval, BadInputsAreNamed) {
   r = Shell(Bin("eval", "birdseye-eval") + " selfloc --log " + D("no_such_log"));
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.output.find("no_such_log"), std::string::npos) << r.output;
+}
+
+TEST_F(Eval, ASweepsDetectionModelDrivesThePlanner) {
+  auto r = Shell(Bin("sim", "birdseye-sim") + " sweep --resolutions 640x360,1280x720 --tags 0.16,0.02 --error-tag 0.16 --frames 2" +
+                 " --robots 4 --decimate 1 --out " + D("sweep"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("| 1280x720 |"), std::string::npos) << r.output;
+  for (const char* f : {"sweep.md", "sweep_cells.csv", "detection_model.csv", "sweep_detection.png", "sweep_error.png"}) {
+    EXPECT_TRUE(fs::exists(D(std::string("sweep/") + f))) << f;
+  }
+  // 16 cm tags always seen, 2 cm tags at 640x360 (4 px) never.
+  for (const auto& row : Csv(D("sweep/sweep_cells.csv"))) {
+    // width,height,tag_size_m,trials,detected,occluded,probability,...
+    if (row[2] == "0.16") EXPECT_EQ(std::stod(row[6]), 1.0) << row[0];
+    if (row[2] == "0.02" && row[0] == "640") EXPECT_EQ(std::stod(row[6]), 0.0);
+  }
+  r = Shell(Bin("plan", "birdseye-plan") + " --room 6x4 --camera-height 2.2 --hfov 70 --resolution 1280x720 --tag 0.1" +
+            " --price 100 --model " + D("sweep/detection_model.csv") + " --out " + D("plan"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("| zone grid (x by y) | 3 x 3 = 9 |"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("| cost | 900 |"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("| predicted detection probability, worst point | 1.000 |"), std::string::npos) << r.output;
+  EXPECT_EQ(Csv(D("plan/cameras.csv")).size(), 9u);
+  EXPECT_TRUE(fs::exists(D("plan/coverage.png")));
+  r = Shell(Bin("plan", "birdseye-plan") + " --room 6by4");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("--room"), std::string::npos) << r.output;
+  r = Shell(Bin("plan", "birdseye-plan") + " --model " + D("positions.csv"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("positions.csv: line"), std::string::npos) << r.output;
 }
 
 }  // namespace

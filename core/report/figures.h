@@ -6,7 +6,7 @@
 
 #include <opencv2/core.hpp>
 
-namespace birdseye::eval {
+namespace birdseye::report {
 
 // Colours (BGR) used across reports, picked apart for colour-blind readers (Okabe-Ito).
 inline const cv::Scalar kBlue{178, 114, 0}, kOrange{0, 159, 230}, kGreen{115, 158, 0}, kRed{0, 94, 213},
@@ -47,4 +47,4 @@ class Figure {
 bool SaveHistogram(const std::vector<double>& values, int bins, const std::string& title, const std::string& x_label,
                    const std::string& path, std::string* why);
 
-}  // namespace birdseye::eval
+}  // namespace birdseye::report

@@ -1,4 +1,4 @@
-#include "eval/figures.h"
+#include "core/report/figures.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +7,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-namespace birdseye::eval {
+namespace birdseye::report {
 
 const cv::Scalar& SeriesColour(size_t i) {
   static const cv::Scalar colours[] = {kBlue, kOrange, kGreen, kRed, kPurple, kSky, kGrey};
@@ -180,4 +180,4 @@ bool SaveHistogram(const std::vector<double>& values, int bins, const std::strin
   return f.Save(path, why);
 }
 
-}  // namespace birdseye::eval
+}  // namespace birdseye::report
