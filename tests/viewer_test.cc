@@ -28,6 +28,7 @@ struct Robot {
   double x, y, yaw;
 };
 const Robot kRobots[] = {{"r1", 0.7, 0.6, 0.3}, {"r2", 2.9, 2.2, 2.0}, {"r3", 3.5, 0.5, -1.0}};
+const double kBall[2] = {2.0, 0.5};
 
 class ViewerScreenshot : public testing::Test {
  protected:
@@ -67,6 +68,17 @@ class ViewerScreenshot : public testing::Test {
       }
       r.Write(ch, w.t_ns, w.t_ns, wire::Encode(w));
     }
+    // r1 believes itself 0.4 m right of where it is and sees a ball at (2.0, 0.5), at 1.0 s.
+    const auto bs = wire::SchemaFor("Belief");
+    const int bch = r.AddChannel(wire::kTopicBelief, bs->name, bs->encoding, bs->data);
+    world::Belief b;
+    b.robot = "r1";
+    b.t_ns = 5'000'000'000 + 30 * 33'333'333;
+    b.has_pose = true;
+    b.x = kRobots[0].x + 0.4;
+    b.y = kRobots[0].y;
+    b.objects = {{"ball", kBall[0], kBall[1]}};
+    r.Write(bch, b.t_ns, b.t_ns, wire::Encode(b));
     r.Close();
   }
 
@@ -116,6 +128,31 @@ TEST_F(ViewerScreenshot, RobotsAppearAtTheirPixels) {
     const cv::Vec3b away = img.at<cv::Vec3b>(v + 12, u_away);
     EXPECT_GT(cv::norm(cv::Vec3i(away) - cv::Vec3i(expected), cv::NORM_INF), 30) << kRobots[i].name;
   }
+}
+
+TEST_F(ViewerScreenshot, BeliefsAreDrawnBesideTheTruth) {
+  if (std::system("command -v xvfb-run > /dev/null 2>&1") != 0) GTEST_SKIP() << "xvfb-run not installed";
+  nlohmann::json tf;
+  const cv::Mat img = Shoot("belief_1s.png", 1.0, &tf);
+  ASSERT_FALSE(img.empty());
+  const double s = tf["px_per_m"], u0 = tf["origin_u"], v0 = tf["origin_v"];
+  auto at = [&](double x, double y) {
+    return img.at<cv::Vec3b>(static_cast<int>(std::lround(v0 - s * y)), static_cast<int>(std::lround(u0 + s * x)));
+  };
+  // The believed ball is a magenta square at its place.
+  EXPECT_LE(cv::norm(cv::Vec3i(at(kBall[0], kBall[1])) - cv::Vec3i(255, 0, 255), cv::NORM_INF), 3);
+  // The believed pose's ring: r1's colour 9 px from the believed centre (below it, clear of the
+  // heading tick and the line to the truth).
+  const ImU32 c = viewer::RobotColor(0);
+  const cv::Vec3i expected((c >> 16) & 0xff, (c >> 8) & 0xff, c & 0xff);
+  const int u = static_cast<int>(std::lround(u0 + s * (kRobots[0].x + 0.4))), v = static_cast<int>(std::lround(v0 - s * kRobots[0].y));
+  int best = 255;
+  for (int dv = 7; dv <= 11; ++dv) best = std::min<int>(best, cv::norm(cv::Vec3i(img.at<cv::Vec3b>(v + dv, u)) - expected, cv::NORM_INF));
+  EXPECT_LE(best, 40) << "ring of the believed pose";
+  // 0.9 s later (beliefs older than 0.5 s are not shown) it is gone.
+  const cv::Mat later = Shoot("belief_gone.png", 1.9, &tf);
+  EXPECT_GT(cv::norm(cv::Vec3i(later.at<cv::Vec3b>(static_cast<int>(std::lround(v0 - s * kBall[1])), static_cast<int>(std::lround(u0 + s * kBall[0])))) -
+                         cv::Vec3i(255, 0, 255), cv::NORM_INF), 50);
 }
 
 TEST_F(ViewerScreenshot, SameTimestampGivesTheSameImage) {

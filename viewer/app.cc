@@ -41,6 +41,7 @@ namespace {
 struct Recording {
   std::vector<world::WorldState> states;  // time order
   std::vector<world::Event> events;
+  std::vector<world::Belief> beliefs;     // time order
 };
 
 Recording LoadRecording(const std::string& path, std::string* why) {
@@ -55,10 +56,13 @@ Recording LoadRecording(const std::string& path, std::string* why) {
         if (auto w = wire::DecodeWorldState(m.data, &err)) r.states.push_back(*w);
       } else if (ch->second.topic == wire::kTopicEvent) {
         if (auto e = wire::DecodeEvent(m.data, &err)) r.events.push_back(*e);
+      } else if (ch->second.topic == wire::kTopicBelief) {
+        if (auto b = wire::DecodeBelief(m.data, &err)) r.beliefs.push_back(*b);
       }
     }
   }
   std::stable_sort(r.states.begin(), r.states.end(), [](const auto& a, const auto& b) { return a.t_ns < b.t_ns; });
+  std::stable_sort(r.beliefs.begin(), r.beliefs.end(), [](const auto& a, const auto& b) { return a.Time() < b.Time(); });
   if (r.states.empty() && why) *why = path + ": no birdseye/world messages in the recording";
   return r;
 }
@@ -72,6 +76,10 @@ void SeekTo(const Recording& rec, int64_t t_ns, double trail_s, Model* model) {
   for (; it != rec.states.end() && it->t_ns <= t_ns; ++it) model->Feed(*it);
   for (const auto& e : rec.events) {
     if (e.t_ns <= t_ns && e.t_ns > from) model->AddEvent(e);
+  }
+  for (const auto& b : rec.beliefs) {
+    if (b.Time() > t_ns) break;
+    if (b.Time() > from) model->AddBelief(b);
   }
 }
 
@@ -194,6 +202,7 @@ int RunViewer(const ViewerOptions& o) {
     sub.set(zmq::sockopt::subscribe, wire::kTopicWorld);
     sub.set(zmq::sockopt::subscribe, wire::kTopicEvent);
     sub.set(zmq::sockopt::subscribe, wire::kTopicStatus);
+    sub.set(zmq::sockopt::subscribe, wire::kTopicBelief);
     if (o.node.empty()) {
       sub.connect(o.subscribe);
     } else {
@@ -278,6 +287,8 @@ int RunViewer(const ViewerOptions& o) {
           }
         } else if (t == wire::kTopicStatus) {
           if (auto s = wire::DecodeNodeStatus(body.to_string(), &err)) model->AddStatus(*s);
+        } else if (t == wire::kTopicBelief) {
+          if (auto b = wire::DecodeBelief(body.to_string(), &err)) model->AddBelief(*b);
         } else if (auto e = wire::DecodeEvent(body.to_string(), &err)) {
           model->AddEvent(*e);
         }

@@ -98,6 +98,28 @@ void DrawMap(ImDrawList* dl, const Model& model, const MapView& view, const Draw
       dl->AddPolyline(pts.data(), static_cast<int>(pts.size()), (color & 0x00ffffff) | 0x90000000, 0, 2);
     }
   }
+  // Beliefs (under the robots' markers): each robot's own estimate as a ring in its colour with a heading tick, joined to
+  // the truth by a thin line (the error a class sees), believed objects as small squares.
+  for (const auto& b : model.CurrentBeliefs()) {
+    size_t index = 0;
+    for (size_t i = 0; i < layout.robots.size(); ++i) {
+      if (layout.robots[i].name == b.robot) index = i;
+    }
+    const ImU32 color = RobotColor(index);
+    if (b.has_pose) {
+      const ImVec2 c = P(view, b.x, b.y);
+      for (const auto& t : model.state().tracks) {
+        if (t.robot == b.robot) dl->AddLine(P(view, t.x, t.y), c, IM_COL32(255, 255, 255, 200), 1);
+      }
+      dl->AddCircle(c, 9, color, 24, 2.5f);
+      dl->AddLine(c, ImVec2(c.x + 14 * static_cast<float>(std::cos(b.yaw)), c.y - 14 * static_cast<float>(std::sin(b.yaw))), color, 2);
+    }
+    for (const auto& obj : b.objects) {
+      const ImVec2 c = P(view, obj.x, obj.y);
+      dl->AddRectFilled(ImVec2(c.x - 4, c.y - 4), ImVec2(c.x + 4, c.y + 4), kBeliefObjectColor);
+      dl->AddRect(ImVec2(c.x - 4, c.y - 4), ImVec2(c.x + 4, c.y + 4), color, 0, 0, 1.5f);
+    }
+  }
   for (const auto& t : model.state().tracks) {
     size_t index = 0;
     const field::Robot* robot = nullptr;

@@ -1,7 +1,7 @@
 #pragma once
 // Draws the model with Dear ImGui: the map (metre grid, zone footprints coloured by health,
-// floor tags, trails, robots with name, heading, velocity and uncertainty ellipse) into a draw
-// list, and the panels (robots, nodes, recording). One code path for live and replay.
+// floor tags, trails, robots with name, heading, velocity and uncertainty ellipse, robots'
+// beliefs beside them) into a draw list, and the panels (robots, nodes, recording). One code path for live and replay.
 #include <set>
 #include <string>
 
@@ -23,6 +23,8 @@ struct DrawOptions {
 
 // The marker colour of robot i (also what tests look for at the robot's pixel).
 ImU32 RobotColor(size_t index);
+// The fill of an object a robot believes it sees (tests look for it at the object's pixel).
+inline constexpr ImU32 kBeliefObjectColor = IM_COL32(255, 0, 255, 255);
 // Zone footprint colours.
 ImU32 ZoneColor(bool stale);
 

@@ -75,10 +75,25 @@ void Model::AddEvent(const world::Event& e) {
   while (events_.size() > 50) events_.pop_front();
 }
 
+void Model::AddBelief(const world::Belief& b) {
+  auto [it, fresh] = beliefs_.try_emplace(b.robot, b);
+  if (!fresh && b.Time() >= it->second.Time()) it->second = b;
+}
+
+std::vector<world::Belief> Model::CurrentBeliefs(double max_age_s) const {
+  std::vector<world::Belief> out;
+  for (const auto& [_, b] : beliefs_) {
+    const double age = (state_.t_ns - b.Time()) * 1e-9;
+    if (age <= max_age_s && age >= -max_age_s) out.push_back(b);
+  }
+  return out;
+}
+
 void Model::Reset() {
   state_ = {};
   trails_.clear();
   events_.clear();
+  beliefs_.clear();
   figures_.clear();
 }
 

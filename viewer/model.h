@@ -35,6 +35,11 @@ class Model {
   // per-robot figures (distance driven, average speed).
   void Feed(const world::WorldState& state);
   void AddEvent(const world::Event& e);
+  // A robot's own estimate (birdseye/belief): the newest per robot is kept; an older one is
+  // ignored.
+  void AddBelief(const world::Belief& b);
+  // Beliefs no older than max_age_s at the current state's time (shown beside the truth).
+  std::vector<world::Belief> CurrentBeliefs(double max_age_s = 0.5) const;
   void AddStatus(const world::NodeStatus& s) { statuses_[s.node_id] = s; }
   const std::map<std::string, world::NodeStatus>& statuses() const { return statuses_; }
   // Forgets state and trails (before replaying from another time).
@@ -58,6 +63,7 @@ class Model {
   std::map<std::string, std::vector<Eigen::Vector2d>> footprints_;
   std::deque<world::Event> events_;
   std::map<std::string, world::NodeStatus> statuses_;
+  std::map<std::string, world::Belief> beliefs_;
   struct Figures {
     double distance = 0;
     int64_t first_ns = 0, last_ns = 0;

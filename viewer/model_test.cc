@@ -103,3 +103,36 @@ TEST(Model, TimeInLaneCountsOnlyTheTimeInsideTheLaneWidth) {
 
 }  // namespace
 }  // namespace birdseye::viewer
+
+namespace birdseye::viewer {
+namespace {
+
+TEST(Model, TheNewestBeliefPerRobotIsShownWhileFresh) {
+  field::FieldLayout f;
+  f.robots.push_back({"r1", 100, 0.1, 0.1, 0, 0.1});
+  Model m(f);
+  world::WorldState w;
+  w.t_ns = 10'000'000'000;
+  m.Feed(w);
+  world::Belief b;
+  b.robot = "r1";
+  b.has_pose = true;
+  b.t_ns = 9'800'000'000;
+  b.x = 1;
+  m.AddBelief(b);
+  world::Belief older = b;
+  older.t_ns = 9'700'000'000;
+  older.x = 2;
+  m.AddBelief(older);  // arrives late: ignored
+  auto shown = m.CurrentBeliefs();
+  ASSERT_EQ(shown.size(), 1u);
+  EXPECT_EQ(shown[0].x, 1);
+  w.t_ns = 10'400'000'000;  // 0.6 s after the belief: stale
+  m.Feed(w);
+  EXPECT_TRUE(m.CurrentBeliefs().empty());
+  m.Reset();
+  EXPECT_TRUE(m.CurrentBeliefs(1e9).empty());
+}
+
+}  // namespace
+}  // namespace birdseye::viewer
