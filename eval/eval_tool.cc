@@ -5,12 +5,12 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <sstream>
 
 #include <CLI/CLI.hpp>
 
 #include "core/field/field_layout.h"
 #include "core/util/error.h"
+#include "core/util/lists.h"
 #include "aggregator/belief_client.h"
 #include "core/report/figures.h"
 #include "eval/inputs.h"
@@ -238,28 +238,13 @@ int Static(const std::string& positions_path, const std::vector<std::string>& in
   return r.missing == positions.size() ? 1 : 0;
 }
 
-std::vector<int> ParseTags(const std::string& option, const std::string& list) {
-  std::vector<int> out;
-  std::stringstream s(list);
-  for (std::string t; std::getline(s, t, ',');) {
-    try {
-      size_t used = 0;
-      out.push_back(std::stoi(t, &used));
-      if (used != t.size()) throw std::invalid_argument("");
-    } catch (const std::exception&) {
-      throw util::ConfigError(option, list, "expected tag ids separated by commas, got '" + t + "'");
-    }
-  }
-  return out;
-}
-
 int Robustness(const std::map<Experiment, std::pair<std::vector<std::string>, std::string>>& experiments,
                const RobustnessOptions& ro, const std::string& out) {
   std::vector<ExperimentResult> results;
   for (const auto& [e, spec] : experiments) {
     if (spec.first.empty()) continue;
     if (spec.second.empty()) throw util::ConfigError("--" + ToString(e) + "-tags", "", "give the tag ids of the " + ToString(e) + " markers");
-    results.push_back(EvaluateRobustness(e, ParseTags("--" + ToString(e) + "-tags", spec.second), ReadInputs(spec.first), ro));
+    results.push_back(EvaluateRobustness(e, util::ParseIntList("--" + ToString(e) + "-tags", spec.second), ReadInputs(spec.first), ro));
   }
   if (results.empty()) throw util::ConfigError("birdseye-eval robustness", "", "give at least one of --static, --removed, --dynamic");
   const std::string md = RobustnessMarkdown(results);

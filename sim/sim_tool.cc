@@ -16,6 +16,7 @@
 #include "core/geometry/camera_io.h"
 #include "core/report/figures.h"
 #include "core/util/error.h"
+#include "core/util/lists.h"
 #include "core/util/logging.h"
 #include "core/vision/zone.h"
 #include "sim/scene.h"
@@ -179,7 +180,7 @@ int RunScore(const std::string& truth_path, const std::string& detections_path, 
   return 0;
 }
 
-// "1280x720,1920x1080" -> pairs; "0.16,0.13" -> numbers.
+// "1280x720,1920x1080" -> pairs.
 std::vector<std::pair<int, int>> ParseResolutions(const std::string& list) {
   std::vector<std::pair<int, int>> out;
   std::stringstream s(list);
@@ -193,25 +194,10 @@ std::vector<std::pair<int, int>> ParseResolutions(const std::string& list) {
   }
   return out;
 }
-std::vector<double> ParseNumbers(const std::string& option, const std::string& list) {
-  std::vector<double> out;
-  std::stringstream s(list);
-  for (std::string v; std::getline(s, v, ',');) {
-    try {
-      size_t used = 0;
-      out.push_back(std::stod(v, &used));
-      if (used != v.size()) throw std::invalid_argument("");
-    } catch (const std::exception&) {
-      throw util::ConfigError(option, list, "expected numbers separated by commas, got '" + v + "'");
-    }
-  }
-  return out;
-}
-
 int RunSweepTool(SweepOptions o, const std::string& resolutions, const std::string& tags, const std::string& model,
                  const std::string& out_dir) {
   if (!resolutions.empty()) o.resolutions = ParseResolutions(resolutions);
-  if (!tags.empty()) o.tag_sizes = ParseNumbers("--tags", tags);
+  if (!tags.empty()) o.tag_sizes = util::ParseNumberList("--tags", tags);
   const auto lens = geometry::ParseLensModel(model);
   if (!lens) throw util::ConfigError("--model", "", "unknown lens model '" + model + "', expected pinhole or fisheye");
   o.model = *lens;

@@ -2,7 +2,6 @@
 // (missing files, malformed YAML, unknown lens model, a tag id listed twice, an unreadable image,
 // a zone whose image size differs from the frames), each a clear error naming the file and
 // field, a non-zero exit status, and no crash.
-#include <sys/wait.h>
 
 #include <cstdio>
 #include <cstdlib>
@@ -14,14 +13,15 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "tests/shell.h"
+
+namespace birdseye {
 namespace {
 
 namespace fs = std::filesystem;
 
-struct Outcome {
-  int status = -1;     // exit status; 128 + signal when killed by one
-  std::string output;  // stdout and stderr
-};
+using testing_util::Outcome;
+using testing_util::Shell;
 
 std::string Bin(const std::string& name) {
   const char* dir = std::getenv("BIRDSEYE_BUILD_DIR");
@@ -33,17 +33,6 @@ std::string Bin(const std::string& name) {
   return name;
 }
 
-Outcome Shell(const std::string& command) {
-  Outcome o;
-  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
-  if (!pipe) return o;
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof(buf), pipe)) > 0) o.output.append(buf, n);
-  const int raw = pclose(pipe);
-  o.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : 128 + WTERMSIG(raw);
-  return o;
-}
 
 void Write(const fs::path& path, const std::string& text) { std::ofstream(path) << text; }
 
@@ -176,3 +165,4 @@ TEST_F(Cli, CalibAndSimBadInput) {
 }
 
 }  // namespace
+}  // namespace birdseye

@@ -2,7 +2,6 @@
 // a simulated zone: birdseye-sim renders a zone with three robots standing still, birdseye-node
 // detects them into JSON lines, and the tools compare with the simulator's exact positions.
 // birdseye-sim sweep feeds birdseye-plan its detection model.
-#include <sys/wait.h>
 
 #include <cstdio>
 #include <cstdlib>
@@ -13,6 +12,9 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "tests/shell.h"
+
+namespace birdseye {
 namespace {
 
 namespace fs = std::filesystem;
@@ -22,20 +24,8 @@ std::string Bin(const std::string& sub, const std::string& name) {
   return (fs::path(dir ? dir : "build") / sub / name).string();
 }
 
-struct Outcome {
-  int status = -1;
-  std::string output;
-};
-Outcome Shell(const std::string& command) {
-  Outcome o;
-  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof(buf), pipe)) > 0) o.output.append(buf, n);
-  const int raw = pclose(pipe);
-  o.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : 128 + WTERMSIG(raw);
-  return o;
-}
+using testing_util::Outcome;
+using testing_util::Shell;
 
 std::vector<std::vector<std::string>> Csv(const std::string& path) {
   std::vector<std::vector<std::string>> rows;
@@ -165,3 +155,4 @@ TEST_F(Eval, ASweepsDetectionModelDrivesThePlanner) {
 }
 
 }  // namespace
+}  // namespace birdseye
