@@ -30,6 +30,7 @@ Recording LoadRecording(const std::string& path) {
   const bool has_track = std::any_of(messages.begin(), messages.end(), [](const auto& m) { return m.topic == wire::kTopicTrack; });
   r.truth_topic = has_track ? wire::kTopicTrack : wire::kTopicWorld;
   std::string why;
+  std::vector<world::Belief> beliefs;
   for (const auto& m : messages) {
     if (m.topic == r.truth_topic) {
       const auto w = wire::DecodeWorldState(m.data, &why);
@@ -42,22 +43,19 @@ Recording LoadRecording(const std::string& path) {
         r.truth[t.robot].push_back({Seconds(w->t_ns), t.x, t.y, t.yaw});
       }
     } else if (m.topic == wire::kTopicBelief) {
-      const auto b = wire::DecodeBelief(m.data, &why);
+      auto b = wire::DecodeBelief(m.data, &why);
       if (!b) {
         ++r.malformed;
         continue;
       }
-      const double t = Seconds(b->Time());
-      if (b->has_pose) r.belief[b->robot].push_back({t, b->x, b->y, b->yaw});
-      if (!b->objects.empty()) r.objects[b->robot];  // reports objects: every belief counts
+      if (b->has_pose) r.belief[b->robot].push_back({Seconds(b->Time()), b->x, b->y, b->yaw});
+      if (!b->objects.empty()) r.objects[b->robot];  // reports objects: every belief of it counts
+      beliefs.push_back(std::move(*b));
     }
   }
-  // Second pass: the object beliefs of robots that report objects, empty ones included.
-  for (const auto& m : messages) {
-    if (m.topic != wire::kTopicBelief) continue;
-    const auto b = wire::DecodeBelief(m.data, &why);
-    if (!b || !r.objects.count(b->robot)) continue;
-    r.objects[b->robot].push_back({Seconds(b->Time()), b->objects});
+  // The object beliefs of robots that report objects, empty ones included.
+  for (auto& b : beliefs) {
+    if (r.objects.count(b.robot)) r.objects[b.robot].push_back({Seconds(b.Time()), std::move(b.objects)});
   }
   for (auto& [_, v] : r.truth) SortByTime(&v);
   for (auto& [_, v] : r.belief) SortByTime(&v);

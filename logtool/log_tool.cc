@@ -25,62 +25,35 @@ namespace fs = std::filesystem;
 std::vector<std::string> Segments(const std::string& path) { return record::Segments(path); }
 
 std::vector<PoseSample> ReadPoses(const std::vector<std::string>& segments, uint64_t* errors, const std::string& source) {
-  if (source == "track" || source == "belief") {
-    std::vector<PoseSample> out;
-    const char* topic = source == "track" ? wire::kTopicTrack : wire::kTopicBelief;
-    std::string why;
-    for (const auto& m : record::ReadTopics(segments, {topic})) {
-      if (source == "track") {
-        const auto w = wire::DecodeWorldState(m.data, &why);
-        if (!w) {
-          ++*errors;
-          continue;
-        }
-        for (const auto& t : w->tracks) {
-          if (t.state == world::TrackState::kConfirmed || t.state == world::TrackState::kCoasting) out.push_back({w->t_ns, t.robot, t});
-        }
-      } else {
-        const auto b = wire::DecodeBelief(m.data, &why);
-        if (!b) {
-          ++*errors;
-          continue;
-        }
-        if (!b->has_pose) continue;
-        world::Track t;
-        t.robot = b->robot;
-        t.x = b->x;
-        t.y = b->y;
-        t.yaw = b->yaw;
-        out.push_back({b->Time(), b->robot, t});
-      }
-    }
-    std::stable_sort(out.begin(), out.end(), [](const PoseSample& a, const PoseSample& b) { return a.t_ns < b.t_ns; });
-    return out;
-  }
+  // World states and track updates share a message type; beliefs carry one robot's own pose.
+  const char* topic = source == "track" ? wire::kTopicTrack : source == "belief" ? wire::kTopicBelief : wire::kTopicWorld;
   std::vector<PoseSample> out;
-  for (size_t i = 0; i < segments.size(); ++i) {
-    const auto c = record::ReadMcap(segments[i]);
-    uint16_t world_channel = 0;
-    for (const auto& [id, ch] : c.channels) {
-      if (ch.topic == wire::kTopicWorld) world_channel = id;
-    }
-    for (const auto& m : c.messages) {
-      if (m.channel_id != world_channel) continue;
-      std::string why;
-      const auto w = wire::DecodeWorldState(m.data, &why);
-      if (!w) {
+  std::string why;
+  for (const auto& m : record::ReadTopics(segments, {topic})) {
+    if (source == "belief") {
+      const auto b = wire::DecodeBelief(m.data, &why);
+      if (!b) {
         ++*errors;
         continue;
       }
-      for (const auto& t : w->tracks) {
-        if (t.state == world::TrackState::kConfirmed || t.state == world::TrackState::kCoasting) {
-          out.push_back({w->t_ns, t.robot, t});
-        }
-      }
+      if (!b->has_pose) continue;
+      world::Track t;
+      t.robot = b->robot;
+      t.x = b->x;
+      t.y = b->y;
+      t.yaw = b->yaw;
+      out.push_back({b->Time(), b->robot, t});
+      continue;
     }
-    if (segments.size() > 1) std::fprintf(stderr, "\rread %zu/%zu segments", i + 1, segments.size());
+    const auto w = wire::DecodeWorldState(m.data, &why);
+    if (!w) {
+      ++*errors;
+      continue;
+    }
+    for (const auto& t : w->tracks) {
+      if (t.state == world::TrackState::kConfirmed || t.state == world::TrackState::kCoasting) out.push_back({w->t_ns, t.robot, t});
+    }
   }
-  if (segments.size() > 1) std::fprintf(stderr, "\n");
   std::stable_sort(out.begin(), out.end(), [](const PoseSample& a, const PoseSample& b) { return a.t_ns < b.t_ns; });
   return out;
 }
