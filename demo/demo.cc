@@ -15,18 +15,23 @@
 #include <fstream>
 #include <map>
 #include <set>
+#include <random>
 #include <thread>
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <zmq.hpp>
 
+#include "aggregator/belief_client.h"
 #include "calib/zone_calib.h"
 #include "core/geometry/camera_io.h"
 #include "core/geometry/polyline.h"
 #include "core/util/logging.h"
 #include "core/vision/zone.h"
 #include "core/wire/wire.h"
+#include "eval/inputs.h"
+#include "eval/objects.h"
+#include "eval/selfloc.h"
 #include "sim/world.h"
 
 extern char** environ;
@@ -218,7 +223,38 @@ int RunDemo(const DemoOptions& o) {
   world::WorldState last;
   const int64_t end_ns = start_ns + static_cast<int64_t>((o.seconds + 1.0) * 1e9);
   int64_t next_print = start_ns;
+  const bool tty = isatty(1);
+  // r1 is a student's robot that localises itself 3 cm off in x and -2 cm in y with 5 mm noise,
+  // and reports the robots it sees within 2 m (2 cm noise, each missed one time in ten) and now
+  // and then a ball that is not there: its beliefs go to the aggregator like a real robot's.
+  aggregator::BeliefSender belief_sender(ingest);
+  std::mt19937 rng(7);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  int64_t next_belief = start_ns;
+  int phantoms = 0;
+  const double kBeliefDx = 0.03, kBeliefDy = -0.02;
   while (WallNs() < end_ns) {
+    if (const int64_t now = WallNs(); now >= next_belief && now < start_ns + static_cast<int64_t>(o.seconds * 1e9)) {
+      next_belief = now + 50'000'000;  // 20 Hz
+      const auto truth = sim::WorldRobotsAt(world, (now - start_ns) * 1e-9);
+      world::Belief b;
+      b.robot = truth.at(0).name;
+      b.t_ns = now;
+      b.has_pose = true;
+      b.x = truth[0].x + kBeliefDx + 0.005 * noise(rng);
+      b.y = truth[0].y + kBeliefDy + 0.005 * noise(rng);
+      b.yaw = truth[0].yaw + 0.01 * noise(rng);
+      for (size_t k = 1; k < truth.size(); ++k) {
+        if (std::hypot(truth[k].x - truth[0].x, truth[k].y - truth[0].y) > 2.0 || unit(rng) < 0.1) continue;
+        b.objects.push_back({truth[k].name, truth[k].x + 0.02 * noise(rng), truth[k].y + 0.02 * noise(rng)});
+      }
+      if (unit(rng) < 0.05) {
+        b.objects.push_back({"ball", truth[0].x + 1.0, truth[0].y + 1.0});  // nothing there
+        ++phantoms;
+      }
+      belief_sender.Send(b);
+    }
     zmq::message_t topic, body;
     if (!sub.recv(topic, zmq::recv_flags::dontwait)) {
       std::this_thread::sleep_for(std::chrono::milliseconds(2));
@@ -257,7 +293,7 @@ int RunDemo(const DemoOptions& o) {
     }
     const int64_t now = WallNs();
     if (now >= next_print) {
-      next_print = now + 1'000'000'000;
+      next_print = now + (tty ? 1'000'000'000 : 5'000'000'000);  // a log file gets a line every 5 s
       int confirmed = 0, fresh = 0;
       for (const auto& tr : last.tracks) confirmed += tr.state == world::TrackState::kConfirmed;
       for (const auto& z : last.zones) fresh += !z.stale;
@@ -265,9 +301,9 @@ int RunDemo(const DemoOptions& o) {
       for (const auto& [n, s] : scores) all.insert(all.end(), s.errors_mm.begin(), s.errors_mm.end());
       double mean = 0;
       for (double e : all) mean += e / all.size();
-      std::printf("\r  t=%5.1f s  tracks %d/%d confirmed  zones %d/%d fresh  mean error %.2f mm  hand-overs %llu   ",
+      std::printf("%s  t=%5.1f s  tracks %d/%d confirmed  zones %d/%d fresh  mean error %.2f mm  hand-overs %llu   %s", tty ? "\r" : "",
                   std::max(0.0, (now - start_ns) * 1e-9), confirmed, o.robots, fresh, o.zones, mean,
-                  static_cast<unsigned long long>(handovers));
+                  static_cast<unsigned long long>(handovers), tty ? "" : "\n");
       std::fflush(stdout);
     }
   }
@@ -324,6 +360,38 @@ int RunDemo(const DemoOptions& o) {
   summary["tracks_lost_during_run"] = lost_during_run;
   summary["world_states"] = worlds;
   summary["logs"] = logs;
+  // Evaluate r1's beliefs against the recorded ground truth, as a class would afterwards.
+  try {
+    const auto rec = eval::LoadRecording((out / "log").string());
+    const std::string r1 = world.layout.robots.at(0).name;
+    if (rec.belief.count(r1) && rec.truth.count(r1)) {
+      const auto self = eval::EvaluateSelfloc(r1, rec.truth.at(r1), rec.belief.at(r1), {});
+      std::vector<eval::ObjectResult> objects;
+      if (rec.objects.count(r1)) {
+        eval::ObjectOptions oo;
+        oo.view_radius_m = 2.0;
+        objects.push_back(eval::EvaluateObjects(r1, rec.objects.at(r1), rec.truth, oo));
+      }
+      const std::string md = eval::SelflocMarkdown({self}) + (objects.empty() ? "" : "\n" + eval::ObjectsMarkdown(objects, 0.3));
+      std::printf("%s's own localisation (3 cm / -2 cm off, 5 mm noise) against birdseye:\n%s", r1.c_str(), md.c_str());
+      std::ofstream(out / "selfloc.md") << md;
+      summary["belief"] = {{"robot", r1},
+                           {"poses", self.matched},
+                           {"ape_mean_mm", 1000 * self.position_m.mean},
+                           {"bias_x_mm", 1000 * self.bias_x_m},
+                           {"bias_y_mm", 1000 * self.bias_y_m},
+                           {"injected_x_mm", 1000 * kBeliefDx},
+                           {"injected_y_mm", 1000 * kBeliefDy},
+                           {"phantoms_sent", phantoms}};
+      if (!objects.empty()) {
+        summary["belief"]["hallucinations"] = objects[0].hallucinations;
+        summary["belief"]["oversight_rate"] = objects[0].OversightRate();
+        summary["belief"]["matched_error_mm"] = 1000 * objects[0].match_error_m.mean;
+      }
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "warning: could not evaluate the beliefs: %s\n", e.what());
+  }
   std::ofstream(out / "summary.json") << summary.dump(2) << "\n";
   std::printf("hand-overs %llu, duplicate tracks %llu (in %llu world states), tracks lost while driving %llu\n",
               static_cast<unsigned long long>(handovers), static_cast<unsigned long long>(duplicate_states),

@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -130,6 +131,17 @@ TEST_F(Loopback, DemoChainPositionsMatchTruthWithOneTrackPerRobot) {
     crossings += got;
   }
   EXPECT_GE(crossings, 1) << "the demo's robots cross the finish line";
+  // r1's beliefs (3 cm / -2 cm off, 5 mm noise) evaluated against the recorded truth.
+  const auto& b = s["belief"];
+  ASSERT_TRUE(b.is_object()) << s.dump();
+  EXPECT_GE(b["poses"].get<int>(), 100);
+  EXPECT_NEAR(b["bias_x_mm"].get<double>(), 30.0, 2.0);
+  EXPECT_NEAR(b["bias_y_mm"].get<double>(), -20.0, 2.0);
+  EXPECT_NEAR(b["ape_mean_mm"].get<double>(), std::hypot(30.0, 20.0), 3.0);
+  EXPECT_LE(b["hallucinations"].get<int>(), b["phantoms_sent"].get<int>());
+  EXPECT_GE(b["hallucinations"].get<int>(), b["phantoms_sent"].get<int>() * 7 / 10);
+  EXPECT_GT(b["oversight_rate"].get<double>(), 0.02);
+  EXPECT_LT(b["oversight_rate"].get<double>(), 0.25) << "one robot in ten is missed";
   // The same events are in the log: birdseye-log events lists them.
   const pid_t events = Spawn({Bin("logtool", "birdseye-log"), "events", D("log"), "--kind", "line_cross", "--csv", D("events.csv")},
                              D("events.log"));

@@ -63,7 +63,7 @@ void DrawMap(ImDrawList* dl, const Model& model, const MapView& view, const Draw
                     ImDrawFlags_Closed, 2);
     if (!o.dashboard) dl->AddText(pts[0] + ImVec2(4, 4), IM_COL32(180, 180, 180, 200), name.c_str());
   }
-  // Regions and lanes from the field file.
+  // Regions, lanes and lines from the field file.
   for (const auto& r : layout.regions) {
     std::vector<ImVec2> pts;
     for (const auto& p : r.outline) pts.push_back(P(view, p.x(), p.y()));
@@ -77,6 +77,12 @@ void DrawMap(ImDrawList* dl, const Model& model, const MapView& view, const Draw
                     std::max(1.0f, static_cast<float>(lane.width * view.px_per_m)));
     dl->AddPolyline(pts.data(), static_cast<int>(pts.size()), IM_COL32(170, 200, 255, 200), 0, 1);
     dl->AddText(pts[0] + ImVec2(4, 4), IM_COL32(170, 200, 255, 255), lane.name.c_str());
+  }
+  // Lines (finish lines, gates): crossing one is an event.
+  for (const auto& line : layout.lines) {
+    const ImVec2 a = P(view, line.a.x(), line.a.y()), b = P(view, line.b.x(), line.b.y());
+    dl->AddLine(a, b, IM_COL32(240, 240, 240, 230), 3);
+    dl->AddText(b + ImVec2(4, -16), IM_COL32(240, 240, 240, 255), line.name.c_str());
   }
   // Floor tags.
   for (const auto& t : layout.floor_tags) {

@@ -1,6 +1,6 @@
 #pragma once
 // Draws the model with Dear ImGui: the map (metre grid, zone footprints coloured by health,
-// floor tags, trails, robots with name, heading, velocity and uncertainty ellipse, robots'
+// lines, floor tags, trails, robots with name, heading, velocity and uncertainty ellipse, robots'
 // beliefs beside them) into a draw list, and the panels (robots, nodes, recording). One code path for live and replay.
 #include <set>
 #include <string>
