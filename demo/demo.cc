@@ -85,6 +85,7 @@ bool PortFree(int port) {
 
 struct RobotScore {
   std::vector<double> errors_mm;
+  std::vector<double> yaw_errors_deg;
 };
 
 double Percentile(std::vector<double> v, double q) {
@@ -267,7 +268,9 @@ int RunDemo(const DemoOptions& o) {
           for (const auto& tr : w->tracks) {
             if (tr.state != world::TrackState::kConfirmed || w->t_ns < start_ns) continue;
             for (const auto& r : truth) {
-              if (r.name == tr.robot) scores[tr.robot].errors_mm.push_back(1000 * std::hypot(tr.x - r.x, tr.y - r.y));
+              if (r.name != tr.robot) continue;
+              scores[tr.robot].errors_mm.push_back(1000 * std::hypot(tr.x - r.x, tr.y - r.y));
+              scores[tr.robot].yaw_errors_deg.push_back(std::abs(std::remainder(tr.yaw - r.yaw, 2 * M_PI)) * 180 / M_PI);
             }
           }
         }
@@ -323,14 +326,16 @@ int RunDemo(const DemoOptions& o) {
   waitpid(agg, &agg_status, 0);
 
   nlohmann::json summary{{"robots", nlohmann::json::object()}, {"zones", nlohmann::json::object()}};
-  std::printf("%-6s %8s %10s %10s %10s\n", "robot", "samples", "mean_mm", "p95_mm", "max_mm");
+  std::printf("%-6s %8s %10s %10s %10s %12s\n", "robot", "samples", "mean_mm", "p95_mm", "max_mm", "mean_yaw_deg");
   for (const auto& robot : world.layout.robots) {
     const auto& e = scores[robot.name].errors_mm;
     double mean = 0;
     for (double v : e) mean += v / e.size();
     const double p95 = Percentile(e, 0.95), mx = Percentile(e, 1.0);
-    std::printf("%-6s %8zu %10.3f %10.3f %10.3f\n", robot.name.c_str(), e.size(), mean, p95, mx);
-    summary["robots"][robot.name] = {{"samples", e.size()}, {"mean_mm", mean}, {"p95_mm", p95}, {"max_mm", mx}};
+    double yaw = 0;
+    for (double v : scores[robot.name].yaw_errors_deg) yaw += v / scores[robot.name].yaw_errors_deg.size();
+    std::printf("%-6s %8zu %10.3f %10.3f %10.3f %12.3f\n", robot.name.c_str(), e.size(), mean, p95, mx, yaw);
+    summary["robots"][robot.name] = {{"samples", e.size()}, {"mean_mm", mean}, {"p95_mm", p95}, {"max_mm", mx}, {"mean_yaw_deg", yaw}};
   }
   for (const auto& [z, n] : zone_frames) summary["zones"][z] = {{"frames", n}};
   // Field events against the truth: crossings of the finish line by the true paths (every 5 ms).

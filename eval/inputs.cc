@@ -40,7 +40,7 @@ Recording LoadRecording(const std::string& path) {
       }
       for (const auto& t : w->tracks) {
         if (t.state == world::TrackState::kLost || t.state == world::TrackState::kTentative) continue;
-        r.truth[t.robot].push_back({Seconds(w->t_ns), t.x, t.y, t.yaw});
+        r.truth[t.robot].push_back({Seconds(w->t_ns), t.x, t.y, t.yaw, true, t.vx, t.vy, t.yaw_rate});
       }
     } else if (m.topic == wire::kTopicBelief) {
       auto b = wire::DecodeBelief(m.data, &why);

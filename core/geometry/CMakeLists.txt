@@ -3,3 +3,4 @@ birdseye_add_library(birdseye_geometry
   DEPS birdseye_util Eigen3::Eigen opencv_core opencv_calib3d)
 birdseye_add_test(geometry/camera_model_test SOURCES camera_model_test.cc DEPS birdseye_geometry)
 birdseye_add_test(geometry/camera_io_test SOURCES camera_io_test.cc DEPS birdseye_geometry)
+birdseye_add_test(geometry/trajectory_test SOURCES trajectory_test.cc DEPS birdseye_geometry)
