@@ -18,6 +18,7 @@ std::vector<SurveyedPosition> LoadPositions(const std::string& path) {
   std::vector<SurveyedPosition> out;
   std::string line;
   int n = 0;
+  bool seen_header = false;
   while (std::getline(in, line)) {
     ++n;
     if (!line.empty() && line.back() == '\r') line.pop_back();
@@ -26,7 +27,10 @@ std::vector<SurveyedPosition> LoadPositions(const std::string& path) {
     std::stringstream s(line);
     for (std::string cell; std::getline(s, cell, ',');) c.push_back(cell);
     const std::string where = "line " + std::to_string(n);
-    if (n == 1 && c.size() >= 2 && c[1] == "tag") continue;  // header
+    if (out.empty() && !seen_header && c.size() >= 2 && c[1] == "tag") {  // the header: the first row that is not a comment
+      seen_header = true;
+      continue;
+    }
     if (c.size() < 4 || c.size() > 7 || c.size() == 6) {
       throw util::ConfigError(path, where, "expected name,tag,x,y[,group[,t_from,t_to]]");
     }
