@@ -23,9 +23,15 @@ std::vector<SurveyedPosition> LoadPositions(const std::string& path) {
     ++n;
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line.empty() || line[0] == '#') continue;
-    std::vector<std::string> c;
-    std::stringstream s(line);
-    for (std::string cell; std::getline(s, cell, ',');) c.push_back(cell);
+    // Cells split at every comma, trailing empty ones kept ("p1,100,1,1,,," has 7).
+    std::vector<std::string> c(1);
+    for (char ch : line) {
+      if (ch == ',') {
+        c.emplace_back();
+      } else {
+        c.back() += ch;
+      }
+    }
     const std::string where = "line " + std::to_string(n);
     if (out.empty() && !seen_header && c.size() >= 2 && c[1] == "tag") {  // the header: the first row that is not a comment
       seen_header = true;
