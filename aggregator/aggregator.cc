@@ -84,9 +84,12 @@ std::vector<world::Event> Aggregator::Feed(const world::ZoneFrame& frame, int64_
   }
   // Field events from the fused poses at the capture instant (confirmed tracks only).
   for (const auto& name : updated) {
-    world::Track fused;
-    if (!TrackAt(name, t, &fused) || fused.state == world::TrackState::kTentative) continue;
-    auto more = field_events_.Observe(name, t, fused.x, fused.y);
+    const RobotTrack& track = tracks_.at(name);
+    if (track.filter.updates() < static_cast<uint64_t>(options_.confirm_updates)) continue;
+    Tracker::Vec x;
+    Tracker::Mat cov;
+    track.filter.PredictTo(std::max(t, track.filter.last_time_ns()), &x, &cov);
+    auto more = field_events_.Observe(name, t, x[0], x[1]);
     stats_.field_events += more.size();
     events.insert(events.end(), more.begin(), more.end());
   }

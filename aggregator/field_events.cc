@@ -1,5 +1,6 @@
 #include "aggregator/field_events.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -8,7 +9,16 @@
 namespace birdseye::aggregator {
 
 FieldEvents::FieldEvents(const field::FieldLayout& layout, const FieldEventOptions& options) : layout_(layout), options_(options) {
-  for (const auto& r : layout_.robots) robots_[r.name].radius = r.radius;
+  double largest = 0;
+  for (const auto& r : layout_.robots) {
+    robots_[r.name].radius = r.radius;
+    largest = std::max(largest, r.radius);
+  }
+  cell_size_ = std::max(0.05, 2 * largest + options_.contact_hysteresis_m);
+}
+
+std::pair<int, int> FieldEvents::CellOf(const Eigen::Vector2d& p) const {
+  return {static_cast<int>(std::floor(p.x() / cell_size_)), static_cast<int>(std::floor(p.y() / cell_size_))};
 }
 
 std::vector<world::Event> FieldEvents::Observe(const std::string& robot, int64_t t_ns, double x, double y) {
@@ -43,26 +53,53 @@ std::vector<world::Event> FieldEvents::Observe(const std::string& robot, int64_t
       out.push_back({t_ns, "region_leave", robot, text, region.name, spent});
     }
   }
+  // Footprints: the robot moves to its grid cell, then meets its neighbours' (3 x 3 cells) and
+  // the robots it was touching.
+  const bool placed = me.known;
   me.known = true;
   me.t_ns = t_ns;
   me.p = p;
-  // Footprints.
-  if (me.radius > 0) {
-    for (const auto& [name, other] : robots_) {
-      if (name == robot || !other.known || !(other.radius > 0)) continue;
-      const auto key = robot < name ? std::make_pair(robot, name) : std::make_pair(name, robot);
-      const double d = (other.p - p).norm(), touch = me.radius + other.radius;
-      const bool fresh = std::abs(t_ns - other.t_ns) * 1e-9 <= options_.max_pose_age_s;
-      const bool was = contacts_.count(key) > 0;
-      if (!was && fresh && d <= touch) {
-        contacts_.insert(key);
-        std::snprintf(text, sizeof(text), "%s touches %s (centres %.3f m apart)", robot.c_str(), name.c_str(), d);
-        out.push_back({t_ns, "contact", robot, text, name, d});
-      } else if (was && (!fresh || d > touch + options_.contact_hysteresis_m)) {
-        contacts_.erase(key);
-        std::snprintf(text, sizeof(text), "%s and %s apart (centres %.3f m)", robot.c_str(), name.c_str(), d);
-        out.push_back({t_ns, "contact_end", robot, text, name, d});
-      }
+  if (!(me.radius > 0)) return out;
+  const auto cell = CellOf(p);
+  const auto self = robots_.find(robot);
+  if (!placed || cell != me.cell) {
+    if (placed) {
+      auto& v = grid_[me.cell];
+      v.erase(std::remove_if(v.begin(), v.end(), [&](const auto& e) { return e.second == &me; }), v.end());
+    }
+    grid_[cell].push_back({&self->first, &me});
+    me.cell = cell;
+  }
+  std::vector<std::pair<const std::string*, RobotState*>> candidates;
+  for (int dx = -1; dx <= 1; ++dx) {
+    for (int dy = -1; dy <= 1; ++dy) {
+      const auto it = grid_.find({cell.first + dx, cell.second + dy});
+      if (it != grid_.end()) candidates.insert(candidates.end(), it->second.begin(), it->second.end());
+    }
+  }
+  for (const auto& name : me.touching) {
+    auto o = robots_.find(name);
+    if (o != robots_.end() && std::abs(o->second.cell.first - cell.first) + std::abs(o->second.cell.second - cell.second) > 2) {
+      candidates.push_back({&o->first, &o->second});  // moved out of the neighbourhood: ends below
+    }
+  }
+  for (const auto& [name_ptr, other_ptr] : candidates) {
+    RobotState& other = *other_ptr;
+    const std::string& name = *name_ptr;
+    if (&other == &me || !other.known || !(other.radius > 0)) continue;
+    const double d = (other.p - p).norm(), touch = me.radius + other.radius;
+    const bool fresh = std::abs(t_ns - other.t_ns) * 1e-9 <= options_.max_pose_age_s;
+    const bool was = me.touching.count(name) > 0;
+    if (!was && fresh && d <= touch) {
+      me.touching.insert(name);
+      other.touching.insert(robot);
+      std::snprintf(text, sizeof(text), "%s touches %s (centres %.3f m apart)", robot.c_str(), name.c_str(), d);
+      out.push_back({t_ns, "contact", robot, text, name, d});
+    } else if (was && (!fresh || d > touch + options_.contact_hysteresis_m)) {
+      me.touching.erase(name);
+      other.touching.erase(robot);
+      std::snprintf(text, sizeof(text), "%s and %s apart (centres %.3f m)", robot.c_str(), name.c_str(), d);
+      out.push_back({t_ns, "contact_end", robot, text, name, d});
     }
   }
   return out;

@@ -45,11 +45,17 @@ class FieldEvents {
     double radius = 0;
     std::map<std::string, int64_t> inside_since;  // region -> entry time
     std::map<std::string, double> time_in;        // region -> closed visits, s
+    std::set<std::string> touching;               // robots in contact with this one
+    std::pair<int, int> cell{0, 0};               // where it sits in the contact grid
   };
   field::FieldLayout layout_;
   FieldEventOptions options_;
   std::map<std::string, RobotState> robots_;
-  std::set<std::pair<std::string, std::string>> contacts_;  // ordered pairs in contact
+  // Robots with a footprint by grid cell (edge: the largest contact distance), so a pose is
+  // checked against its neighbours only.
+  double cell_size_ = 1.0;
+  std::map<std::pair<int, int>, std::vector<std::pair<const std::string*, RobotState*>>> grid_;
+  std::pair<int, int> CellOf(const Eigen::Vector2d& p) const;
 };
 
 }  // namespace birdseye::aggregator
