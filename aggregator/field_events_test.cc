@@ -1,5 +1,8 @@
 #include "aggregator/field_events.h"
 
+#include <map>
+#include <set>
+
 #include <gtest/gtest.h>
 
 namespace birdseye::aggregator {
@@ -80,8 +83,49 @@ TEST(FieldEvents, FootprintsTouchAtTheSumOfRadii) {
   EXPECT_EQ(Kinds(ev.Observe("r1", 4 * kS / 10, 0.74, 0), "contact_end").size(), 1u);
   // r3 has no radius: never in contact.
   EXPECT_TRUE(Kinds(ev.Observe("r3", 5 * kS / 10, 1.0, 0), "contact").empty());
+  // Touching again, then r1 jumps far away (out of the neighbouring grid cells): the contact ends.
+  ASSERT_EQ(Kinds(ev.Observe("r1", 5 * kS / 10, 0.8, 0), "contact").size(), 1u);
+  EXPECT_EQ(Kinds(ev.Observe("r1", 6 * kS / 10, 5.0, 3.0), "contact_end").size(), 1u);
   // A stale pose of r2 (over 0.5 s old) does not make contact.
   EXPECT_TRUE(Kinds(ev.Observe("r1", 20 * kS / 10, 0.9, 0), "contact").empty());
+}
+
+TEST(FieldEvents, TheContactGridFindsWhatCheckingEveryPairFinds) {
+  // 40 robots wandering in 3 x 3 m; a brute-force reference applies the same rules to every pair.
+  field::FieldLayout f;
+  for (int i = 0; i < 40; ++i) f.robots.push_back({"r" + std::to_string(i), 100 + i, 0.1, 0.1, 0, 0.05 + 0.002 * i});
+  FieldEvents ev(f);
+  std::map<std::string, std::pair<Eigen::Vector2d, int64_t>> pose;
+  std::set<std::pair<std::string, std::string>> reference, found;
+  uint32_t seed = 12345;
+  auto rnd = [&]() { return (seed = seed * 1664525u + 1013904223u) / 4294967296.0; };
+  std::vector<Eigen::Vector2d> at(40);
+  for (auto& p : at) p = {3 * rnd(), 3 * rnd()};
+  int contacts = 0;
+  for (int step = 0; step < 400; ++step) {
+    const int i = step % 40;
+    at[i] += Eigen::Vector2d(rnd() - 0.5, rnd() - 0.5) * 0.3;
+    const int64_t t = step * kS / 100;
+    const std::string me = f.robots[i].name;
+    for (const auto& e : ev.Observe(me, t, at[i].x(), at[i].y())) {
+      const auto key = std::minmax(e.subject, e.other);
+      if (e.kind == "contact") found.insert(key), ++contacts;
+      if (e.kind == "contact_end") found.erase(key);
+    }
+    pose[me] = {at[i], t};
+    for (const auto& [name, q] : pose) {
+      if (name == me) continue;
+      const int j = std::stoi(name.substr(1));
+      const double d = (q.first - at[i]).norm(), touch = f.robots[i].radius + f.robots[j].radius;
+      const bool fresh = std::abs(t - q.second) * 1e-9 <= 0.5;
+      const auto key = std::minmax(me, name);
+      const bool was = reference.count(key) > 0;
+      if (!was && fresh && d <= touch) reference.insert(key);
+      if (was && (!fresh || d > touch + 0.005)) reference.erase(key);
+    }
+    ASSERT_EQ(found, reference) << "step " << step;
+  }
+  EXPECT_GT(contacts, 5) << "the walk makes contacts to compare";
 }
 
 }  // namespace
