@@ -18,6 +18,6 @@ target_link_libraries(birdseye_imgui_backends PUBLIC ${IMGUI_LIB} ${STB_LIB} glf
 target_compile_options(birdseye_imgui_backends PRIVATE -w)
 
 birdseye_add_library(birdseye_viewer SOURCES draw.cc app.cc
-  DEPS birdseye_viewer_model birdseye_imgui_backends birdseye_logtool birdseye_wire cppzmq opencv_imgcodecs opencv_imgproc)
+  DEPS birdseye_viewer_model birdseye_imgui_backends birdseye_record birdseye_wire cppzmq opencv_imgcodecs opencv_imgproc)
 add_executable(birdseye-viewer main.cc)
 target_link_libraries(birdseye-viewer PRIVATE birdseye_viewer CLI11::CLI11)

@@ -15,10 +15,9 @@
 #include <opencv2/imgproc.hpp>
 #include <zmq.hpp>
 
-#include "core/record/mcap.h"
+#include "core/record/log_reader.h"
 #include "core/util/error.h"
 #include "core/wire/wire.h"
-#include "logtool/log_tool.h"
 #include "viewer/draw.h"
 #include "viewer/model.h"
 
@@ -46,19 +45,14 @@ struct Recording {
 
 Recording LoadRecording(const std::string& path, std::string* why) {
   Recording r;
-  for (const auto& seg : logtool::Segments(path)) {
-    const auto c = record::ReadMcap(seg);
-    for (const auto& m : c.messages) {
-      const auto ch = c.channels.find(m.channel_id);
-      if (ch == c.channels.end()) continue;
-      std::string err;
-      if (ch->second.topic == wire::kTopicWorld) {
-        if (auto w = wire::DecodeWorldState(m.data, &err)) r.states.push_back(*w);
-      } else if (ch->second.topic == wire::kTopicEvent) {
-        if (auto e = wire::DecodeEvent(m.data, &err)) r.events.push_back(*e);
-      } else if (ch->second.topic == wire::kTopicBelief) {
-        if (auto b = wire::DecodeBelief(m.data, &err)) r.beliefs.push_back(*b);
-      }
+  std::string err;
+  for (const auto& m : record::ReadTopics(record::Segments(path), {wire::kTopicWorld, wire::kTopicEvent, wire::kTopicBelief})) {
+    if (m.topic == wire::kTopicWorld) {
+      if (auto w = wire::DecodeWorldState(m.data, &err)) r.states.push_back(*w);
+    } else if (m.topic == wire::kTopicEvent) {
+      if (auto e = wire::DecodeEvent(m.data, &err)) r.events.push_back(*e);
+    } else if (auto b = wire::DecodeBelief(m.data, &err)) {
+      r.beliefs.push_back(*b);
     }
   }
   std::stable_sort(r.states.begin(), r.states.end(), [](const auto& a, const auto& b) { return a.t_ns < b.t_ns; });
