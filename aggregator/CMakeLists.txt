@@ -15,7 +15,7 @@ if(BIRDSEYE_BUILD_BENCHMARKS)
 endif()
 birdseye_add_library(birdseye_belief_client
   SOURCES belief_client.cc
-  DEPS birdseye_wire birdseye_geometry cppzmq)
+  DEPS birdseye_wire cppzmq)
 birdseye_add_test(aggregator/belief_client_test SOURCES belief_client_test.cc DEPS birdseye_belief_client)
 add_executable(birdseye-belief belief_main.cc)
 target_link_libraries(birdseye-belief PRIVATE birdseye_belief_client CLI11::CLI11)

@@ -9,9 +9,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
-#include <vector>
 
-#include "core/geometry/trajectory.h"
 #include "core/world/world.h"
 
 namespace birdseye::aggregator {
@@ -39,20 +37,5 @@ class BeliefSender {
   std::unique_ptr<Impl> impl_;
   uint64_t sent_ = 0, dropped_ = 0;
 };
-
-// An object a robot believed it saw at time t (s), from a CSV file "t,label,x,y" (optional
-// header; polygon frame, m).
-struct TimedObservation {
-  double t = 0;
-  world::ObservedObject object;
-};
-// Throws util::ConfigError naming the file and line on a malformed row. Sorted by time.
-std::vector<TimedObservation> LoadObservations(const std::string& path);
-
-// Beliefs for one robot from a trajectory and (optionally) observations: one belief per pose,
-// carrying the observations whose times are within half a frame of it; observations with no
-// pose near them become object-only beliefs. Times in seconds become t_ns.
-std::vector<world::Belief> BeliefsFromFiles(const std::string& robot, const std::vector<geometry::Pose2>& poses,
-                                            const std::vector<TimedObservation>& observations);
 
 }  // namespace birdseye::aggregator

@@ -9,6 +9,7 @@
 
 #include "aggregator/belief_client.h"
 #include "core/util/error.h"
+#include "core/world/belief_files.h"
 
 int main(int argc, char** argv) {
   using namespace birdseye;
@@ -30,8 +31,8 @@ int main(int argc, char** argv) {
       throw util::ConfigError("birdseye-belief", "", "give --trajectory, --objects or both");
     }
     const auto poses = trajectory.empty() ? std::vector<geometry::Pose2>{} : geometry::LoadTrajectory(trajectory);
-    const auto objects = observations.empty() ? std::vector<aggregator::TimedObservation>{} : aggregator::LoadObservations(observations);
-    auto beliefs = aggregator::BeliefsFromFiles(robot, poses, objects);
+    const auto objects = observations.empty() ? std::vector<world::TimedObservation>{} : world::LoadObservations(observations);
+    auto beliefs = world::BeliefsFromFiles(robot, poses, objects);
     if (beliefs.empty()) throw util::ConfigError(trajectory.empty() ? observations : trajectory, "", "no beliefs in the file");
     aggregator::BeliefSender sender(endpoint);
     const auto start = std::chrono::system_clock::now();
