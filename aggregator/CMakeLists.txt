@@ -1,6 +1,6 @@
 birdseye_add_library(birdseye_aggregator
   SOURCES tracker.cc aggregator.cc field_events.cc
-  DEPS birdseye_world birdseye_field birdseye_geometry)
+  DEPS birdseye_messages birdseye_field birdseye_geometry)
 birdseye_add_test(aggregator/tracker_test SOURCES tracker_test.cc DEPS birdseye_aggregator)
 birdseye_add_test(aggregator/aggregator_test SOURCES aggregator_test.cc DEPS birdseye_aggregator)
 birdseye_add_test(aggregator/field_events_test SOURCES field_events_test.cc DEPS birdseye_aggregator)

@@ -16,8 +16,8 @@ void Aggregator::SetClockOffset(const std::string& node_id, int64_t offset_ns) {
   zones_[node_id].clock_offset_ns = offset_ns;
 }
 
-std::vector<world::Event> Aggregator::Feed(const world::ZoneFrame& frame, int64_t receive_ns) {
-  std::vector<world::Event> events;
+std::vector<messages::Event> Aggregator::Feed(const messages::ZoneFrame& frame, int64_t receive_ns) {
+  std::vector<messages::Event> events;
   ++stats_.frames;
   ZoneInfo& zone = zones_[frame.node_id];
   if (zone.frames == 0) zone.fps_window_start = receive_ns;
@@ -96,16 +96,16 @@ std::vector<world::Event> Aggregator::Feed(const world::ZoneFrame& frame, int64_
   return events;
 }
 
-void Aggregator::FeedStatus(const world::NodeStatus& status, int64_t receive_ns) {
+void Aggregator::FeedStatus(const messages::NodeStatus& status, int64_t receive_ns) {
   ZoneInfo& zone = zones_[status.node_id];
   zone.calibration_id = status.calibration_id;
 }
 
-world::Track Aggregator::MakeTrack(const RobotTrack& t, int64_t now_ns) const {
+messages::Track Aggregator::MakeTrack(const RobotTrack& t, int64_t now_ns) const {
   Tracker::Vec x;
   Tracker::Mat p;
   t.filter.PredictTo(std::max(now_ns, t.filter.last_time_ns()), &x, &p);
-  world::Track out;
+  messages::Track out;
   out.robot = t.robot->name;
   out.tag = t.robot->tag;
   out.x = x[0];
@@ -118,10 +118,10 @@ world::Track Aggregator::MakeTrack(const RobotTrack& t, int64_t now_ns) const {
   out.yaw_var = p(2, 2);
   out.last_seen_ns = t.last_seen_ns;
   const double age = (now_ns - t.last_seen_ns) * 1e-9;
-  if (age > options_.lost_after_s) out.state = world::TrackState::kLost;
-  else if (age > options_.coast_after_s) out.state = world::TrackState::kCoasting;
-  else if (t.filter.updates() >= static_cast<uint64_t>(options_.confirm_updates)) out.state = world::TrackState::kConfirmed;
-  else out.state = world::TrackState::kTentative;
+  if (age > options_.lost_after_s) out.state = messages::TrackState::kLost;
+  else if (age > options_.coast_after_s) out.state = messages::TrackState::kCoasting;
+  else if (t.filter.updates() >= static_cast<uint64_t>(options_.confirm_updates)) out.state = messages::TrackState::kConfirmed;
+  else out.state = messages::TrackState::kTentative;
   for (const auto& [zone, seen] : t.zone_last_seen) {
     if ((t.last_seen_ns - seen) * 1e-9 <= options_.zone_memory_s) out.zones.push_back(zone);
   }
@@ -133,20 +133,20 @@ int64_t Aggregator::ToAggregatorTime(const std::string& node_id, int64_t node_ns
   return node_ns + (it == zones_.end() ? 0 : it->second.clock_offset_ns);
 }
 
-bool Aggregator::TrackAt(const std::string& robot, int64_t now_ns, world::Track* out) const {
+bool Aggregator::TrackAt(const std::string& robot, int64_t now_ns, messages::Track* out) const {
   const auto it = tracks_.find(robot);
   if (it == tracks_.end()) return false;
   *out = MakeTrack(it->second, now_ns);
   return true;
 }
 
-world::WorldState Aggregator::Tick(int64_t now_ns, std::vector<world::Event>* events) {
-  world::WorldState w;
+messages::WorldState Aggregator::Tick(int64_t now_ns, std::vector<messages::Event>* events) {
+  messages::WorldState w;
   w.t_ns = now_ns;
   w.seq = seq_++;
   for (auto& [name, t] : tracks_) {
     w.tracks.push_back(MakeTrack(t, now_ns));
-    if (w.tracks.back().state == world::TrackState::kLost && !t.lost_reported) {
+    if (w.tracks.back().state == messages::TrackState::kLost && !t.lost_reported) {
       t.lost_reported = true;
       if (events) events->push_back({now_ns, "track_lost", name, fmt::format("not seen for {:.1f} s", options_.lost_after_s)});
     }

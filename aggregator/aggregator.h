@@ -11,7 +11,7 @@
 #include "aggregator/field_events.h"
 #include "aggregator/tracker.h"
 #include "core/field/field_layout.h"
-#include "core/world/world.h"
+#include "core/messages/messages.h"
 
 namespace birdseye::aggregator {
 
@@ -48,16 +48,16 @@ class Aggregator {
   void SetClockOffset(const std::string& node_id, int64_t offset_ns);
   // Returns events (track_new, handover, and the field events of aggregator/field_events.h:
   // region_enter/leave, line_cross, contact/contact_end) caused by the frame.
-  std::vector<world::Event> Feed(const world::ZoneFrame& frame, int64_t receive_ns);
-  void FeedStatus(const world::NodeStatus& status, int64_t receive_ns);
+  std::vector<messages::Event> Feed(const messages::ZoneFrame& frame, int64_t receive_ns);
+  void FeedStatus(const messages::NodeStatus& status, int64_t receive_ns);
   // The world at now_ns: tracks predicted to now, zone health. Appends events (zone_stale,
   // zone_back, track_lost) to *events when given.
-  world::WorldState Tick(int64_t now_ns, std::vector<world::Event>* events);
+  messages::WorldState Tick(int64_t now_ns, std::vector<messages::Event>* events);
 
   // A node's capture time on the aggregator clock (its known clock offset applied).
   int64_t ToAggregatorTime(const std::string& node_id, int64_t node_ns) const;
   // One robot's track predicted to now_ns, as in Tick (false when the robot has no track).
-  bool TrackAt(const std::string& robot, int64_t now_ns, world::Track* out) const;
+  bool TrackAt(const std::string& robot, int64_t now_ns, messages::Track* out) const;
 
   const AggregatorStats& stats() const { return stats_; }
 
@@ -81,7 +81,7 @@ class Aggregator {
     uint64_t fps_window_frames = 0;
     double capture_to_aggregator_ms = 0, transport_ms = 0;  // exponential means over ~30 frames
   };
-  world::Track MakeTrack(const RobotTrack& t, int64_t now_ns) const;
+  messages::Track MakeTrack(const RobotTrack& t, int64_t now_ns) const;
 
   field::FieldLayout layout_;
   AggregatorOptions options_;

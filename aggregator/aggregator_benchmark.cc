@@ -15,6 +15,7 @@
 
 #include "aggregator/aggregator.h"
 #include "aggregator/app.h"
+#include "core/util/clock.h"
 #include "core/wire/wire.h"
 
 namespace {
@@ -32,12 +33,12 @@ std::vector<std::string> Traffic() {
   std::vector<std::string> frames;
   for (int f = 0; f < 30; ++f) {
     for (int node = 0; node < 64; ++node) {
-      world::ZoneFrame z;
+      messages::ZoneFrame z;
       z.node_id = "zone" + std::to_string(node);
       z.seq = f;
       z.t_capture_ns = f * 33'333'333;
       for (int k = 0; k < 10; ++k) {
-        world::Detection d;
+        messages::Detection d;
         d.tag = 100 + (node * 10 + k) % 640;
         d.robot = "r" + std::to_string((node * 10 + k) % 640);
         d.x = 0.01 * f + k;
@@ -80,7 +81,7 @@ void BM_Tick640Tracks(benchmark::State& state) {
   for (const auto& t : traffic) agg.Feed(*wire::DecodeZoneFrame(t, &why), 0);
   int64_t now = 1'000'000'000;
   for (auto _ : state) {
-    std::vector<world::Event> events;
+    std::vector<messages::Event> events;
     benchmark::DoNotOptimize(wire::Encode(agg.Tick(now += 33'333'333, &events)));
   }
 }
@@ -121,12 +122,12 @@ void Latency() {
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
   std::vector<double> ms;
   for (int i = 0; i < 2000; ++i) {
-    world::ZoneFrame z;
+    messages::ZoneFrame z;
     z.node_id = "zone1";
     z.seq = i;
-    z.t_capture_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+    z.t_capture_ns = util::WallNs();
     for (int k = 0; k < 10; ++k) {
-      world::Detection d;
+      messages::Detection d;
       d.tag = 100 + k;
       d.robot = "r" + std::to_string(k);
       d.x = 0.001 * i + k;

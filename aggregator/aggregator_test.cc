@@ -14,12 +14,12 @@ field::FieldLayout Layout() {
   return f;
 }
 
-world::ZoneFrame Frame(const std::string& node, int64_t t_ns, std::vector<std::tuple<int, double, double>> robots) {
-  world::ZoneFrame f;
+messages::ZoneFrame Frame(const std::string& node, int64_t t_ns, std::vector<std::tuple<int, double, double>> robots) {
+  messages::ZoneFrame f;
   f.node_id = node;
   f.t_capture_ns = t_ns;
   for (const auto& [tag, x, y] : robots) {
-    world::Detection d;
+    messages::Detection d;
     d.tag = tag;
     d.x = x;
     d.y = y;
@@ -49,10 +49,10 @@ TEST(Aggregator, OneTrackPerRobotAcrossAHandOver) {
   }
   EXPECT_EQ(agg.stats().handovers, 1u);
   EXPECT_EQ(handover_events, 1);
-  world::Track t;
+  messages::Track t;
   ASSERT_TRUE(agg.TrackAt("r1", 60 * 33'333'333, &t));
   EXPECT_EQ(t.zones, std::vector<std::string>{"b"});
-  EXPECT_EQ(t.state, world::TrackState::kConfirmed);
+  EXPECT_EQ(t.state, messages::TrackState::kConfirmed);
   EXPECT_NEAR(t.vx, 1.0, 0.05);
 }
 
@@ -60,7 +60,7 @@ TEST(Aggregator, ZonesGoStaleAfterTwoSecondsAndComeBack) {
   Aggregator agg(Layout(), {});
   agg.Feed(Frame("a", 0, {}), 0);
   agg.Feed(Frame("b", 0, {}), 0);
-  std::vector<world::Event> events;
+  std::vector<messages::Event> events;
   for (int64_t t = 0; t <= 2'500'000'000; t += 100'000'000) {
     agg.Feed(Frame("a", t, {}), t);  // only a keeps sending
     auto w = agg.Tick(t, &events);
@@ -82,10 +82,10 @@ TEST(Aggregator, ZonesGoStaleAfterTwoSecondsAndComeBack) {
 TEST(Aggregator, TracksCoastThenAreLost) {
   Aggregator agg(Layout(), {});
   for (int i = 0; i < 5; ++i) agg.Feed(Frame("a", i * 33'000'000, {{101, 1, 1}}), i * 33'000'000);
-  std::vector<world::Event> events;
-  EXPECT_EQ(agg.Tick(200'000'000, &events).tracks[0].state, world::TrackState::kConfirmed);
-  EXPECT_EQ(agg.Tick(600'000'000, &events).tracks[0].state, world::TrackState::kCoasting);
-  EXPECT_EQ(agg.Tick(2'500'000'000, &events).tracks[0].state, world::TrackState::kLost);
+  std::vector<messages::Event> events;
+  EXPECT_EQ(agg.Tick(200'000'000, &events).tracks[0].state, messages::TrackState::kConfirmed);
+  EXPECT_EQ(agg.Tick(600'000'000, &events).tracks[0].state, messages::TrackState::kCoasting);
+  EXPECT_EQ(agg.Tick(2'500'000'000, &events).tracks[0].state, messages::TrackState::kLost);
   agg.Tick(2'600'000'000, &events);
   ASSERT_EQ(std::count_if(events.begin(), events.end(), [](const auto& e) { return e.kind == "track_lost"; }), 1);
 }
@@ -94,7 +94,7 @@ TEST(Aggregator, ClockOffsetMovesCaptureTimesAndUnknownTagsAreCounted) {
   Aggregator agg(Layout(), {});
   agg.SetClockOffset("a", 1'000'000'000);  // the node's clock is 1 s behind
   agg.Feed(Frame("a", 0, {{100, 1, 1}, {555, 2, 2}}), 1'000'000'000);
-  world::Track t;
+  messages::Track t;
   ASSERT_TRUE(agg.TrackAt("r1", 1'000'000'000, &t));
   EXPECT_EQ(t.last_seen_ns, 1'000'000'000);
   EXPECT_EQ(agg.stats().unknown_robot, 1u);
@@ -113,13 +113,13 @@ TEST(Aggregator, FieldEventsComeFromFusedPosesAtCaptureTime) {
   layout.lines = {{"finish", {2.5, -1}, {2.5, 1}}};
   Aggregator agg(layout, {});
   // r1 drives along x at 1 m/s through the parking (1..2 m) and over the finish (2.5 m) at 30 Hz.
-  std::vector<world::Event> all;
+  std::vector<messages::Event> all;
   for (int64_t i = 0; i <= 90; ++i) {
     const int64_t t = i * 33'333'333;
     auto e = agg.Feed(Frame("a", t, {{100, i / 30.0, 0.0}}), t + 1'000'000);
     all.insert(all.end(), e.begin(), e.end());
   }
-  std::map<std::string, std::vector<world::Event>> by_kind;
+  std::map<std::string, std::vector<messages::Event>> by_kind;
   for (const auto& e : all) by_kind[e.kind].push_back(e);
   ASSERT_EQ(by_kind["region_enter"].size(), 1u);
   ASSERT_EQ(by_kind["region_leave"].size(), 1u);

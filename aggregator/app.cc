@@ -6,10 +6,11 @@
 
 #include <zmq.hpp>
 
-#include "core/util/error.h"
+#include "core/util/config_error.h"
 #include "core/util/logging.h"
 #include "core/util/rate_limiter.h"
 #include "core/wire/wire.h"
+#include "core/util/clock.h"
 
 namespace birdseye::aggregator {
 
@@ -26,10 +27,6 @@ bool AppOptions::Check(std::string* why) const {
 }
 
 namespace {
-
-int64_t WallNs() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
-}
 
 }  // namespace
 
@@ -88,7 +85,7 @@ int RunAggregator(const AppOptions& o, std::atomic<bool>* stop, AppSummary* summ
     pub.send(zmq::buffer(std::string(topic)), zmq::send_flags::sndmore | zmq::send_flags::dontwait);
     pub.send(zmq::buffer(bytes), zmq::send_flags::dontwait);
   };
-  auto emit_events = [&](const std::vector<world::Event>& events) {
+  auto emit_events = [&](const std::vector<messages::Event>& events) {
     for (const auto& e : events) {
       BE_LOG_INFO("event {} {}: {}", e.kind, e.subject, e.detail);
       const std::string bytes = wire::Encode(e);
@@ -100,13 +97,13 @@ int RunAggregator(const AppOptions& o, std::atomic<bool>* stop, AppSummary* summ
   Aggregator agg(layout, o.core);
   util::RateLimiter malformed_log, clock_log(5'000'000'000);
   const int64_t period_ns = static_cast<int64_t>(1e9 / o.rate_hz);
-  const int64_t start_ns = WallNs();
+  const int64_t start_ns = util::WallNs();
   int64_t next_tick = start_ns + period_ns, next_scene = start_ns, last_log = start_ns;
   BE_LOG_INFO("aggregator: ingest {}, publish {}, clock {}, {} Hz, recording to {}", o.listen, o.publish, o.clock, o.rate_hz,
               o.record_dir.empty() ? "(off)" : o.record_dir);
   zmq::pollitem_t items[] = {{ingest.handle(), 0, ZMQ_POLLIN, 0}, {clock.handle(), 0, ZMQ_POLLIN, 0}};
   while (!stop->load()) {
-    int64_t now = WallNs();
+    int64_t now = util::WallNs();
     if (o.run_seconds > 0 && (now - start_ns) * 1e-9 >= o.run_seconds) break;
     const int64_t wait_ms = std::max<int64_t>(0, (next_tick - now) / 1'000'000);
     try {
@@ -131,7 +128,7 @@ int RunAggregator(const AppOptions& o, std::atomic<bool>* stop, AppSummary* summ
         }
         if (!got) break;
         ++summary.messages;
-        const int64_t t = WallNs();
+        const int64_t t = util::WallNs();
         const std::string topic = parts.size() == 2 ? parts[0].to_string() : "";
         const std::string bytes = parts.size() == 2 ? parts[1].to_string() : "";
         bool ok = false;
@@ -142,10 +139,10 @@ int RunAggregator(const AppOptions& o, std::atomic<bool>* stop, AppSummary* summ
             emit_events(agg.Feed(*f, t));
             // Low latency: the tracks this frame touched, right away, at the frame's capture time
             // (aggregator clock), so a robot gets its pose for a stated instant.
-            world::WorldState touched;
+            messages::WorldState touched;
             touched.t_ns = agg.ToAggregatorTime(f->node_id, f->t_capture_ns);
             for (const auto& d : f->detections) {
-              world::Track track;
+              messages::Track track;
               if (!d.robot.empty() && agg.TrackAt(d.robot, touched.t_ns, &track)) touched.tracks.push_back(track);
             }
             if (!touched.tracks.empty()) {
@@ -195,22 +192,22 @@ int RunAggregator(const AppOptions& o, std::atomic<bool>* stop, AppSummary* summ
         zmq::message_t id, body;
         if (!clock.recv(id, zmq::recv_flags::dontwait)) break;
         if (!id.more() || !clock.recv(body, zmq::recv_flags::dontwait)) continue;
-        const int64_t t2 = WallNs();
+        const int64_t t2 = util::WallNs();
         auto ping = wire::DecodePing(body.to_string(), &why);
         if (!ping) {
           ++summary.malformed;
           continue;
         }
         ping->t2_aggregator_ns = t2;
-        ping->t3_aggregator_ns = WallNs();
+        ping->t3_aggregator_ns = util::WallNs();
         clock.send(id, zmq::send_flags::sndmore | zmq::send_flags::dontwait);
         clock.send(zmq::buffer(wire::Encode(*ping)), zmq::send_flags::dontwait);
       }
     }
-    now = WallNs();
+    now = util::WallNs();
     if (now >= next_tick) {
-      std::vector<world::Event> events;
-      const world::WorldState w = agg.Tick(now, &events);
+      std::vector<messages::Event> events;
+      const messages::WorldState w = agg.Tick(now, &events);
       const std::string bytes = wire::Encode(w);
       publish(wire::kTopicWorld, bytes);
       ++summary.world_published;

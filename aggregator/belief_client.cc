@@ -4,7 +4,7 @@
 
 #include <zmq.hpp>
 
-#include "core/util/error.h"
+#include "core/util/config_error.h"
 #include "core/wire/wire.h"
 
 namespace birdseye::aggregator {
@@ -26,7 +26,7 @@ BeliefSender::BeliefSender(const std::string& endpoint, int queue_limit) : impl_
 
 BeliefSender::~BeliefSender() = default;
 
-bool BeliefSender::Send(const world::Belief& belief, bool block) {
+bool BeliefSender::Send(const messages::Belief& belief, bool block) {
   if (!impl_->socket) {
     ++dropped_;
     return false;

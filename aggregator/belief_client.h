@@ -10,7 +10,7 @@
 #include <memory>
 #include <string>
 
-#include "core/world/world.h"
+#include "core/messages/messages.h"
 
 namespace birdseye::aggregator {
 
@@ -25,7 +25,7 @@ class BeliefSender {
 
   // Never blocks unless told to: false (and counted in dropped()) when the outgoing queue is
   // full, or after Flush.
-  bool Send(const world::Belief& belief, bool block = false);
+  bool Send(const messages::Belief& belief, bool block = false);
   // Closes the socket, waiting up to timeout_ms for queued messages to leave (call once, before
   // exiting).
   void Flush(int timeout_ms);

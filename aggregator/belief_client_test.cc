@@ -13,7 +13,7 @@ TEST(BeliefClient, SenderDeliversADecodableBelief) {
   zmq::socket_t pull(ctx, zmq::socket_type::pull);
   pull.bind("tcp://127.0.0.1:27901");
   BeliefSender sender("tcp://127.0.0.1:27901");
-  world::Belief b;
+  messages::Belief b;
   b.robot = "r7";
   b.has_pose = true;
   b.x = 1.5;

@@ -8,8 +8,8 @@
 #include <CLI/CLI.hpp>
 
 #include "aggregator/belief_client.h"
-#include "core/util/error.h"
-#include "core/world/belief_files.h"
+#include "core/util/config_error.h"
+#include "core/messages/belief_files.h"
 
 int main(int argc, char** argv) {
   using namespace birdseye;
@@ -31,8 +31,8 @@ int main(int argc, char** argv) {
       throw util::ConfigError("birdseye-belief", "", "give --trajectory, --objects or both");
     }
     const auto poses = trajectory.empty() ? std::vector<geometry::Pose2>{} : geometry::LoadTrajectory(trajectory);
-    const auto objects = observations.empty() ? std::vector<world::TimedObservation>{} : world::LoadObservations(observations);
-    auto beliefs = world::BeliefsFromFiles(robot, poses, objects);
+    const auto objects = observations.empty() ? std::vector<messages::TimedObservation>{} : messages::LoadObservations(observations);
+    auto beliefs = messages::BeliefsFromFiles(robot, poses, objects);
     if (beliefs.empty()) throw util::ConfigError(trajectory.empty() ? observations : trajectory, "", "no beliefs in the file");
     aggregator::BeliefSender sender(endpoint);
     const auto start = std::chrono::system_clock::now();

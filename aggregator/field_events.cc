@@ -21,8 +21,8 @@ std::pair<int, int> FieldEvents::CellOf(const Eigen::Vector2d& p) const {
   return {static_cast<int>(std::floor(p.x() / cell_size_)), static_cast<int>(std::floor(p.y() / cell_size_))};
 }
 
-std::vector<world::Event> FieldEvents::Observe(const std::string& robot, int64_t t_ns, double x, double y) {
-  std::vector<world::Event> out;
+std::vector<messages::Event> FieldEvents::Observe(const std::string& robot, int64_t t_ns, double x, double y) {
+  std::vector<messages::Event> out;
   auto& me = robots_[robot];
   if (me.known && t_ns <= me.t_ns) return out;
   const Eigen::Vector2d p(x, y);

@@ -17,7 +17,7 @@
 #include <Eigen/Core>
 
 #include "core/field/field_layout.h"
-#include "core/world/world.h"
+#include "core/messages/messages.h"
 
 namespace birdseye::aggregator {
 
@@ -32,7 +32,7 @@ class FieldEvents {
   FieldEvents(const field::FieldLayout& layout, const FieldEventOptions& options = {});
   // A robot's fused position at t_ns (aggregator clock); poses of one robot in time order
   // (older ones are ignored). Returns the events it causes.
-  std::vector<world::Event> Observe(const std::string& robot, int64_t t_ns, double x, double y);
+  std::vector<messages::Event> Observe(const std::string& robot, int64_t t_ns, double x, double y);
 
   // Time robot has spent in region so far (closed visits plus an open one up to now_ns), s.
   double TimeInRegion(const std::string& robot, const std::string& region, int64_t now_ns) const;

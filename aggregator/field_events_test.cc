@@ -18,8 +18,8 @@ field::FieldLayout Layout() {
 
 constexpr int64_t kS = 1'000'000'000;
 
-std::vector<world::Event> Kinds(const std::vector<world::Event>& in, const std::string& kind) {
-  std::vector<world::Event> out;
+std::vector<messages::Event> Kinds(const std::vector<messages::Event>& in, const std::string& kind) {
+  std::vector<messages::Event> out;
   for (const auto& e : in) {
     if (e.kind == kind) out.push_back(e);
   }
@@ -30,7 +30,7 @@ TEST(FieldEvents, RegionEnterLeaveWithTheTimeSpent) {
   FieldEvents ev(Layout());
   // r1 drives along y = 1.5 at 0.5 m/s from x = 0, one pose every 0.1 s: enters at x = 1 (t = 2 s)
   // and leaves after x = 2 (t = 4.1 s, the first pose outside).
-  std::vector<world::Event> all;
+  std::vector<messages::Event> all;
   for (int k = 0; k <= 60; ++k) {
     auto e = ev.Observe("r1", k * kS / 10, 0.05 * k + 0.001, 1.5);
     all.insert(all.end(), e.begin(), e.end());

@@ -10,7 +10,7 @@
 #include "calib/zone_calib.h"
 #include "core/field/field_layout.h"
 #include "core/geometry/camera_io.h"
-#include "core/util/error.h"
+#include "core/util/config_error.h"
 #include "core/util/logging.h"
 
 namespace fs = std::filesystem;

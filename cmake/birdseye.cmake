@@ -7,9 +7,12 @@ function(birdseye_add_library name)
   target_link_libraries(${name} PUBLIC ${ARG_DEPS})
 endfunction()
 
-# birdseye_add_test(module/foo_test SOURCES foo_test.cc DEPS lib ...): a GoogleTest binary
-# registered with CTest under the name module/foo_test. Tests run from the repository root so
-# that ../shared/data/real/ resolves as the data README says.
+# birdseye_add_test(module/foo_test SOURCES foo_test.cc DEPS lib ... [LABELS unit|golden|e2e]): a
+# GoogleTest binary registered with CTest under the name module/foo_test. Tests run from the
+# repository root so that ../shared/data/real/ resolves as the data README says. Labels: `unit`
+# (the default: one module, no processes, seconds), `golden` (accuracy against exact synthetic
+# truth or the real data's reference files), `e2e` (the built programs run as processes);
+# `ctest -L unit` is the fast loop.
 function(birdseye_add_test name)
   if(NOT BIRDSEYE_BUILD_TESTS)
     return()
@@ -24,7 +27,8 @@ function(birdseye_add_test name)
   endif()
   set_tests_properties(${name} PROPERTIES TIMEOUT ${ARG_TIMEOUT}
     ENVIRONMENT "BIRDSEYE_BUILD_DIR=${PROJECT_BINARY_DIR}")
-  if(ARG_LABELS)
-    set_tests_properties(${name} PROPERTIES LABELS "${ARG_LABELS}")
+  if(NOT ARG_LABELS)
+    set(ARG_LABELS unit)
   endif()
+  set_tests_properties(${name} PROPERTIES LABELS "${ARG_LABELS}")
 endfunction()

@@ -33,6 +33,7 @@
 #include "eval/objects.h"
 #include "eval/selfloc.h"
 #include "sim/world.h"
+#include "core/util/clock.h"
 
 extern char** environ;
 
@@ -40,10 +41,6 @@ namespace birdseye::demo {
 namespace {
 
 namespace fs = std::filesystem;
-
-int64_t WallNs() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
-}
 
 pid_t Spawn(const std::vector<std::string>& args, const std::string& log) {
   std::vector<char*> argv;
@@ -187,7 +184,7 @@ int RunDemo(const DemoOptions& o) {
     std::fprintf(stderr, "birdseye-demo: error: cannot start %s\n", agg_bin.c_str());
     return 2;
   }
-  const int64_t start_ns = WallNs() + static_cast<int64_t>(lead_s * 1e9);
+  const int64_t start_ns = util::WallNs() + static_cast<int64_t>(lead_s * 1e9);
   const int frames = static_cast<int>(o.seconds * o.fps);
   std::vector<pid_t> nodes;
   for (const auto& cam : world.cameras) {
@@ -221,7 +218,7 @@ int RunDemo(const DemoOptions& o) {
   uint64_t handovers = 0, worlds = 0, duplicate_states = 0, lost_during_run = 0;
   std::map<std::string, uint64_t> crossings, region_visits;  // by robot, from the aggregator's events
   std::map<std::string, uint64_t> zone_frames;
-  world::WorldState last;
+  messages::WorldState last;
   const int64_t end_ns = start_ns + static_cast<int64_t>((o.seconds + 1.0) * 1e9);
   int64_t next_print = start_ns;
   const bool tty = isatty(1);
@@ -235,11 +232,11 @@ int RunDemo(const DemoOptions& o) {
   int64_t next_belief = start_ns;
   int phantoms = 0;
   const double kBeliefDx = 0.03, kBeliefDy = -0.02;
-  while (WallNs() < end_ns) {
-    if (const int64_t now = WallNs(); now >= next_belief && now < start_ns + static_cast<int64_t>(o.seconds * 1e9)) {
+  while (util::WallNs() < end_ns) {
+    if (const int64_t now = util::WallNs(); now >= next_belief && now < start_ns + static_cast<int64_t>(o.seconds * 1e9)) {
       next_belief = now + 50'000'000;  // 20 Hz
       const auto truth = sim::WorldRobotsAt(world, (now - start_ns) * 1e-9);
-      world::Belief b;
+      messages::Belief b;
       b.robot = truth.at(0).name;
       b.t_ns = now;
       b.has_pose = true;
@@ -266,7 +263,7 @@ int RunDemo(const DemoOptions& o) {
         if (const auto w = wire::DecodeWorldState(body.to_string(), &why)) {
           const auto truth = sim::WorldRobotsAt(world, (w->t_ns - start_ns) * 1e-9);
           for (const auto& tr : w->tracks) {
-            if (tr.state != world::TrackState::kConfirmed || w->t_ns < start_ns) continue;
+            if (tr.state != messages::TrackState::kConfirmed || w->t_ns < start_ns) continue;
             for (const auto& r : truth) {
               if (r.name != tr.robot) continue;
               scores[tr.robot].errors_mm.push_back(1000 * std::hypot(tr.x - r.x, tr.y - r.y));
@@ -294,11 +291,11 @@ int RunDemo(const DemoOptions& o) {
         }
       }
     }
-    const int64_t now = WallNs();
+    const int64_t now = util::WallNs();
     if (now >= next_print) {
       next_print = now + (tty ? 1'000'000'000 : 5'000'000'000);  // a log file gets a line every 5 s
       int confirmed = 0, fresh = 0;
-      for (const auto& tr : last.tracks) confirmed += tr.state == world::TrackState::kConfirmed;
+      for (const auto& tr : last.tracks) confirmed += tr.state == messages::TrackState::kConfirmed;
       for (const auto& z : last.zones) fresh += !z.stale;
       std::vector<double> all;
       for (const auto& [n, s] : scores) all.insert(all.end(), s.errors_mm.begin(), s.errors_mm.end());

@@ -9,9 +9,9 @@
 #include <CLI/CLI.hpp>
 
 #include "core/field/field_layout.h"
-#include "core/util/error.h"
-#include "core/util/lists.h"
-#include "core/world/belief_files.h"
+#include "core/util/config_error.h"
+#include "core/util/number_lists.h"
+#include "core/messages/belief_files.h"
 #include "core/report/figures.h"
 #include "eval/inputs.h"
 #include "eval/lanes.h"
@@ -91,8 +91,8 @@ int Selfloc(const std::vector<std::string>& pairs, const std::string& log, const
   for (const auto& p : objects) {
     const auto [name, file] = NameValue("--objects", p, "NAME=OBJECTS.csv");
     // Beliefs from files: every belief pose is an instant the robot reported (possibly nothing).
-    const auto obs = world::LoadObservations(file);
-    const auto merged = world::BeliefsFromFiles(name, belief.count(name) ? belief[name] : std::vector<Pose2>{}, obs);
+    const auto obs = messages::LoadObservations(file);
+    const auto merged = messages::BeliefsFromFiles(name, belief.count(name) ? belief[name] : std::vector<Pose2>{}, obs);
     auto& v = object_beliefs[name];
     v.clear();
     for (const auto& b : merged) v.push_back({b.t_ns * 1e-9, b.objects});

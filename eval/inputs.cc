@@ -7,7 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/record/log_reader.h"
-#include "core/util/error.h"
+#include "core/util/config_error.h"
 #include "core/wire/wire.h"
 
 namespace birdseye::eval {
@@ -30,7 +30,7 @@ Recording LoadRecording(const std::string& path) {
   const bool has_track = std::any_of(messages.begin(), messages.end(), [](const auto& m) { return m.topic == wire::kTopicTrack; });
   r.truth_topic = has_track ? wire::kTopicTrack : wire::kTopicWorld;
   std::string why;
-  std::vector<world::Belief> beliefs;
+  std::vector<messages::Belief> beliefs;
   for (const auto& m : messages) {
     if (m.topic == r.truth_topic) {
       const auto w = wire::DecodeWorldState(m.data, &why);
@@ -39,7 +39,7 @@ Recording LoadRecording(const std::string& path) {
         continue;
       }
       for (const auto& t : w->tracks) {
-        if (t.state == world::TrackState::kLost || t.state == world::TrackState::kTentative) continue;
+        if (t.state == messages::TrackState::kLost || t.state == messages::TrackState::kTentative) continue;
         r.truth[t.robot].push_back({Seconds(w->t_ns), t.x, t.y, t.yaw, true, t.vx, t.vy, t.yaw_rate});
       }
     } else if (m.topic == wire::kTopicBelief) {

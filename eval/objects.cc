@@ -33,7 +33,7 @@ ObjectResult EvaluateObjects(const std::string& robot, const std::vector<ObjectB
     }
     if (!any_truth && !me) continue;  // outside the recording: nothing to compare with
     // A believed object naming a robot birdseye did not see at that instant cannot be judged.
-    std::vector<world::ObservedObject> objects;
+    std::vector<messages::ObservedObject> objects;
     for (const auto& obj : b.objects) {
       const auto named = truth.find(obj.label);
       if (named != truth.end() && obj.label != robot && !Interpolate(named->second, b.t, o.max_gap_s)) {

@@ -11,14 +11,14 @@
 #include <string>
 #include <vector>
 
-#include "core/world/world.h"
+#include "core/messages/messages.h"
 #include "eval/selfloc.h"
 
 namespace birdseye::eval {
 
 struct ObjectBelief {
   double t = 0;  // s, same clock as the truth
-  std::vector<world::ObservedObject> objects;
+  std::vector<messages::ObservedObject> objects;
 };
 
 struct ObjectOptions {

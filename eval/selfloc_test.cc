@@ -6,7 +6,7 @@
 
 #include <gtest/gtest.h>
 
-#include "core/util/error.h"
+#include "core/util/config_error.h"
 
 namespace birdseye::eval {
 namespace {

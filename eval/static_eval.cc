@@ -7,7 +7,7 @@
 #include <set>
 #include <sstream>
 
-#include "core/util/error.h"
+#include "core/util/config_error.h"
 #include "core/report/figures.h"
 
 namespace birdseye::eval {

@@ -37,7 +37,7 @@ std::vector<PoseSample> ReadPoses(const std::vector<std::string>& segments, uint
         continue;
       }
       if (!b->has_pose) continue;
-      world::Track t;
+      messages::Track t;
       t.robot = b->robot;
       t.x = b->x;
       t.y = b->y;
@@ -51,7 +51,7 @@ std::vector<PoseSample> ReadPoses(const std::vector<std::string>& segments, uint
       continue;
     }
     for (const auto& t : w->tracks) {
-      if (t.state == world::TrackState::kConfirmed || t.state == world::TrackState::kCoasting) out.push_back({w->t_ns, t.robot, t});
+      if (t.state == messages::TrackState::kConfirmed || t.state == messages::TrackState::kCoasting) out.push_back({w->t_ns, t.robot, t});
     }
   }
   std::stable_sort(out.begin(), out.end(), [](const PoseSample& a, const PoseSample& b) { return a.t_ns < b.t_ns; });
@@ -98,7 +98,7 @@ bool Export(const std::vector<PoseSample>& samples, const std::string& format, c
     } else {
       f << s.t_ns * 1e-9 << "," << t.robot << "," << t.x << "," << t.y << "," << t.yaw << "," << t.vx << "," << t.vy << ","
         << t.yaw_rate << "," << t.cov_xy(0, 0) << "," << t.cov_xy(0, 1) << "," << t.cov_xy(1, 1) << "," << t.yaw_var << ","
-        << world::ToString(t.state) << "\n";
+        << messages::ToString(t.state) << "\n";
     }
     ++written;
   }
@@ -181,7 +181,7 @@ int Replay(const std::string& path, double speed, const std::string& endpoint) {
 namespace {
 int Events(const std::vector<std::string>& segments, const std::vector<std::string>& kinds, const std::string& csv_out) {
   std::string why;
-  std::vector<world::Event> events;
+  std::vector<messages::Event> events;
   uint64_t bad = 0;
   for (const auto& m : record::ReadTopics(segments, {wire::kTopicEvent})) {
     const auto e = wire::DecodeEvent(m.data, &why);

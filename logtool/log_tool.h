@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "core/world/world.h"
+#include "core/messages/messages.h"
 
 namespace birdseye::logtool {
 
@@ -23,7 +23,7 @@ std::vector<std::string> Segments(const std::string& path);
 struct PoseSample {
   int64_t t_ns;
   std::string robot;
-  world::Track track;
+  messages::Track track;
 };
 
 // Robot poses in time order from source "world" (confirmed and coasting tracks of every

@@ -27,15 +27,15 @@ std::string MakeRecording() {
   const auto s = wire::SchemaFor("WorldState");
   const int ch = r.AddChannel(wire::kTopicWorld, s->name, s->encoding, s->data);
   for (int64_t i = 0; i < 20; ++i) {
-    world::WorldState w;
+    messages::WorldState w;
     w.t_ns = 1'000'000'000'000 + i * 100'000'000;
     for (int k = 0; k < 2; ++k) {
-      world::Track t;
+      messages::Track t;
       t.robot = k ? "r2" : "r1";
       t.x = 0.1 * i + k;
       t.y = 2.0 - 0.05 * i;
       t.yaw = 0.1 * i - k;
-      t.state = i == 0 ? world::TrackState::kTentative : world::TrackState::kConfirmed;
+      t.state = i == 0 ? messages::TrackState::kTentative : messages::TrackState::kConfirmed;
       w.tracks.push_back(t);
     }
     r.Write(ch, w.t_ns, w.t_ns, wire::Encode(w));

@@ -1,5 +1,5 @@
 birdseye_add_library(birdseye_node
-  SOURCES source.cc latest_frame.cc jsonl_writer.cc aggregator_link.cc node_run.cc
+  SOURCES source.cc latest_frame.cc frame_message.cc jsonl_writer.cc aggregator_link.cc node_run.cc
   DEPS birdseye_pipeline birdseye_wire cppzmq birdseye_sim opencv_videoio opencv_imgcodecs nlohmann_json::nlohmann_json)
 add_executable(birdseye-node main.cc)
 target_link_libraries(birdseye-node PRIVATE birdseye_node CLI11::CLI11)

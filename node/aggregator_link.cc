@@ -4,8 +4,9 @@
 
 #include <zmq.hpp>
 
-#include "core/util/error.h"
+#include "core/util/config_error.h"
 #include "core/wire/wire.h"
+#include "core/util/clock.h"
 
 namespace birdseye::node {
 
@@ -41,28 +42,22 @@ AggregatorLink::~AggregatorLink() {
   if (clock_thread_.joinable()) clock_thread_.join();
 }
 
-namespace {
-int64_t NowNs() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
-}
-}  // namespace
-
 void AggregatorLink::ClockLoop() {
   std::deque<std::pair<int64_t, int64_t>> samples;  // (rtt ns, offset ns), newest last
   uint64_t id = 0;
   while (!stop_) {
-    const int64_t t1 = NowNs();
+    const int64_t t1 = util::WallNs();
     wire::Ping p{options_.node_id, ++id, t1, 0, 0};
     try {
       (void)impl_->clock.send(zmq::buffer(wire::Encode(p)), zmq::send_flags::dontwait);
       zmq::pollitem_t item{impl_->clock.handle(), 0, ZMQ_POLLIN, 0};
       const int64_t deadline = t1 + static_cast<int64_t>(options_.ping_period_s * 1e9);
-      while (!stop_ && NowNs() < deadline) {
+      while (!stop_ && util::WallNs() < deadline) {
         zmq::poll(&item, 1, std::chrono::milliseconds(50));
         if (!(item.revents & ZMQ_POLLIN)) continue;
         zmq::message_t reply;
         if (!impl_->clock.recv(reply, zmq::recv_flags::dontwait)) continue;
-        const int64_t t4 = NowNs();
+        const int64_t t4 = util::WallNs();
         std::string why;
         const auto r = wire::DecodePing(reply.to_string(), &why);
         if (!r || r->id != id) continue;  // late or foreign replies are ignored
@@ -90,9 +85,9 @@ void AggregatorLink::Enqueue(const char* topic, std::string payload) {
   queue_.emplace_back(topic, std::move(payload));
 }
 
-void AggregatorLink::SendFrame(const world::ZoneFrame& frame) { Enqueue(wire::kTopicFrame, wire::Encode(frame)); }
+void AggregatorLink::SendFrame(const messages::ZoneFrame& frame) { Enqueue(wire::kTopicFrame, wire::Encode(frame)); }
 
-void AggregatorLink::SendStatus(const world::NodeStatus& status) { Enqueue(wire::kTopicStatus, wire::Encode(status)); }
+void AggregatorLink::SendStatus(const messages::NodeStatus& status) { Enqueue(wire::kTopicStatus, wire::Encode(status)); }
 
 void AggregatorLink::Poll(int64_t now_ns) {
   while (!queue_.empty()) {

@@ -10,7 +10,7 @@
 #include <string>
 #include <thread>
 
-#include "core/world/world.h"
+#include "core/messages/messages.h"
 
 namespace birdseye::node {
 
@@ -30,8 +30,8 @@ class AggregatorLink {
   explicit AggregatorLink(const LinkOptions& options);
   ~AggregatorLink();
 
-  void SendFrame(const world::ZoneFrame& frame);
-  void SendStatus(const world::NodeStatus& status);
+  void SendFrame(const messages::ZoneFrame& frame);
+  void SendStatus(const messages::NodeStatus& status);
   // Moves queued messages to the socket. now_ns: the node's wall clock.
   void Poll(int64_t now_ns);
 

@@ -1,6 +1,6 @@
 #include "node/jsonl_writer.h"
 
-#include "core/util/error.h"
+#include "core/util/config_error.h"
 
 namespace birdseye::node {
 

@@ -5,15 +5,17 @@
 #include <memory>
 
 #include "core/field/field_layout.h"
-#include "core/util/error.h"
+#include "core/util/config_error.h"
 #include "core/util/logging.h"
 #include "core/vision/zone.h"
 #include "node/aggregator_link.h"
+#include "node/frame_message.h"
 #include "node/jsonl_writer.h"
 
 #include <zmq.hpp>
 
 #include "core/wire/wire.h"
+#include "core/util/clock.h"
 
 #include <cmath>
 #include <fstream>
@@ -21,10 +23,6 @@
 
 namespace birdseye::node {
 namespace {
-
-int64_t WallNs() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
-}
 
 // CPU temperature in degrees Celsius where the platform exposes it (a Pi does), else NaN.
 double CpuTemperature() {
@@ -104,14 +102,14 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
   auto last_log = start;
   const std::string node_id = o.node_id.empty() ? zone.name : o.node_id;
   // Status figures over the last interval.
-  int64_t status_due_ns = 0, interval_start_ns = WallNs();
+  int64_t status_due_ns = 0, interval_start_ns = util::WallNs();
   uint64_t interval_frames = 0;
   double interval_latency_ms = 0, interval_detect_ms = 0, interval_map_ms = 0;
   int64_t pace_wall0 = 0, pace_frame0 = 0;
   bool ended = false;
   auto send_status = [&](int64_t now) {
     if (!link) return;
-    world::NodeStatus st;
+    messages::NodeStatus st;
     st.node_id = node_id;
     st.t_sent_ns = now;
     const double dt = (now - interval_start_ns) * 1e-9;
@@ -126,7 +124,7 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
     st.dropped_messages = link->dropped();
     st.cpu_temperature_c = CpuTemperature();
     st.load_1m = LoadAverage();
-    st.camera_state = ended ? world::CameraState::kEnded : interval_frames ? world::CameraState::kOk : world::CameraState::kNoFrames;
+    st.camera_state = ended ? messages::CameraState::kEnded : interval_frames ? messages::CameraState::kOk : messages::CameraState::kNoFrames;
     st.calibration_id = zone.calibration_id;
     st.calibration_residual_px = zone.residual_px;
     st.clock_offset_ns = link->clock_known() ? link->clock_offset_ns() : 0;
@@ -147,13 +145,13 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
     if (o.realtime && !source->live()) {
       // Pace at the frame times and stamp them on the wall clock, as a live camera would.
       if (pace_wall0 == 0) {
-        pace_wall0 = WallNs();
+        pace_wall0 = util::WallNs();
         pace_frame0 = next.frame.t_capture_ns;
       }
       const int64_t due = pace_wall0 + (next.frame.t_capture_ns - pace_frame0);
-      while (WallNs() < due) {
-        if (link) link->Poll(WallNs());
-        std::this_thread::sleep_for(std::chrono::microseconds(std::min<int64_t>(2000, std::max<int64_t>(1, (due - WallNs()) / 1000))));
+      while (util::WallNs() < due) {
+        if (link) link->Poll(util::WallNs());
+        std::this_thread::sleep_for(std::chrono::microseconds(std::min<int64_t>(2000, std::max<int64_t>(1, (due - util::WallNs()) / 1000))));
       }
       next.frame.t_capture_ns = due;
     }
@@ -173,9 +171,9 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
       continue;
     }
     if (writer) writer->Write(FrameToJson(result, summary.frames));
-    const int64_t now_ns = WallNs();
+    const int64_t now_ns = util::WallNs();
     if (link || pub) {
-      world::ZoneFrame f = world::FromPipeline(result, node_id, zone.camera.width, zone.camera.height);
+      messages::ZoneFrame f = FrameMessage(result, node_id, zone.camera.width, zone.camera.height);
       f.t_sent_ns = now_ns;
       if (link) {
         link->SendFrame(f);
@@ -209,12 +207,12 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
   ended = true;
   if (link) {
     // Give the queue a moment to drain to a present aggregator, never long.
-    send_status(WallNs());
-    const int64_t until = WallNs() + 1'000'000'000;
+    send_status(util::WallNs());
+    const int64_t until = util::WallNs() + 1'000'000'000;
     do {
-      link->Poll(WallNs());
+      link->Poll(util::WallNs());
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    } while (WallNs() < until && link->sent() + link->dropped() < summary.frames + 1);
+    } while (util::WallNs() < until && link->sent() + link->dropped() < summary.frames + 1);
     summary.link_dropped = link->dropped();
   }
   summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -13,11 +13,12 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
-#include "core/util/error.h"
+#include "core/util/config_error.h"
 #include "core/util/logging.h"
 #include "node/latest_frame.h"
 #include "sim/scene.h"
 #include "sim/world.h"
+#include "core/util/clock.h"
 
 #include <fstream>
 #include <functional>
@@ -27,11 +28,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using util::ConfigError;
-
-int64_t WallNs() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
 
 cv::Mat ToGray(const cv::Mat& m) {
   if (m.empty() || m.type() == CV_8UC1) return m;
@@ -193,7 +189,7 @@ class LiveSource : public FrameSource {
       }
       failures = 0;
       pipeline::Frame f;
-      f.t_capture_ns = WallNs();
+      f.t_capture_ns = util::WallNs();
       f.gray = ToGray(m);
       f.seq = seq++;
       f.source = name_;
@@ -225,9 +221,9 @@ class SimSource : public FrameSource {
     const double period = 1.0 / scene_.options.fps;
     double t = seq_ * period;
     if (live_) {
-      if (start_ns_ == 0) start_ns_ = WallNs();
+      if (start_ns_ == 0) start_ns_ = util::WallNs();
       // The next frame slot not yet past; slots missed while rendering are dropped.
-      const double now = (WallNs() - start_ns_) * 1e-9;  // negative before the start
+      const double now = (util::WallNs() - start_ns_) * 1e-9;  // negative before the start
       const double next = std::max(0.0, std::ceil(now / period - 1e-9));
       uint64_t slot = static_cast<uint64_t>(next);
       if (slot < seq_) slot = seq_;
@@ -236,7 +232,7 @@ class SimSource : public FrameSource {
       if (frames_ >= 0 && static_cast<int>(seq_) >= frames_) return r;
       t = seq_ * period;
       const int64_t due = start_ns_ + static_cast<int64_t>(t * 1e9);
-      const int64_t wait = due - WallNs();
+      const int64_t wait = due - util::WallNs();
       if (wait > 0) std::this_thread::sleep_for(std::chrono::nanoseconds(wait));
     }
     r.status = SourceResult::Status::kFrame;

@@ -7,7 +7,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
-#include "core/util/error.h"
+#include "core/util/config_error.h"
 #include "node/latest_frame.h"
 
 namespace birdseye::node {

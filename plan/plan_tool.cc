@@ -6,7 +6,7 @@
 #include <CLI/CLI.hpp>
 
 #include "core/geometry/camera_io.h"
-#include "core/util/error.h"
+#include "core/util/config_error.h"
 #include "plan/planner.h"
 
 namespace birdseye::plan {

@@ -7,7 +7,7 @@
 #include <sstream>
 
 #include "core/report/figures.h"
-#include "core/util/error.h"
+#include "core/util/config_error.h"
 
 namespace birdseye::plan {
 

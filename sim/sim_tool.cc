@@ -15,8 +15,8 @@
 
 #include "core/geometry/camera_io.h"
 #include "core/report/figures.h"
-#include "core/util/error.h"
-#include "core/util/lists.h"
+#include "core/util/config_error.h"
+#include "core/util/number_lists.h"
 #include "core/util/logging.h"
 #include "core/vision/zone.h"
 #include "sim/scene.h"

@@ -7,7 +7,7 @@
 #include <Eigen/Geometry>
 #include <yaml-cpp/yaml.h>
 
-#include "core/util/error.h"
+#include "core/util/yaml_fields.h"
 
 namespace birdseye::sim {
 

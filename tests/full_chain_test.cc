@@ -6,7 +6,7 @@
 
 #include "calib/intrinsics.h"
 #include "calib/zone_calib.h"
-#include "tests/test_util.h"
+#include "tests/scene_scoring.h"
 
 namespace birdseye {
 namespace {

@@ -20,6 +20,7 @@
 
 #include "core/wire/wire.h"
 #include "sim/world.h"
+#include "core/util/clock.h"
 
 extern char** environ;
 
@@ -31,10 +32,6 @@ using nlohmann::json;
 std::string Bin(const std::string& sub, const std::string& name) {
   const char* dir = std::getenv("BIRDSEYE_BUILD_DIR");
   return (fs::path(dir ? dir : "build") / sub / name).string();
-}
-
-int64_t Now() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
 }
 
 pid_t Spawn(const std::vector<std::string>& args, const std::string& log) {
@@ -88,17 +85,17 @@ class Loopback : public testing::Test {
                  D(zone + "/fault_node.log"));
   }
   // World states received on base+1 for `seconds`.
-  static std::vector<birdseye::world::WorldState> Watch(int base, double seconds) {
+  static std::vector<birdseye::messages::WorldState> Watch(int base, double seconds) {
     zmq::context_t ctx;
     zmq::socket_t sub(ctx, zmq::socket_type::sub);
     sub.set(zmq::sockopt::linger, 0);
     sub.set(zmq::sockopt::subscribe, birdseye::wire::kTopicWorld);
     sub.set(zmq::sockopt::rcvtimeo, 100);
     sub.connect("tcp://127.0.0.1:" + std::to_string(base + 1));
-    std::vector<birdseye::world::WorldState> out;
-    const int64_t end = Now() + static_cast<int64_t>(seconds * 1e9);
+    std::vector<birdseye::messages::WorldState> out;
+    const int64_t end = birdseye::util::WallNs() + static_cast<int64_t>(seconds * 1e9);
     std::string why;
-    while (Now() < end) {
+    while (birdseye::util::WallNs() < end) {
       zmq::message_t topic, body;
       if (!sub.recv(topic) || !topic.more() || !sub.recv(body)) continue;
       if (auto w = birdseye::wire::DecodeWorldState(body.to_string(), &why)) out.push_back(*w);
@@ -173,7 +170,7 @@ TEST_F(Loopback, ReplayRepublishesTheRecordedWorldOnTheSameTopics) {
 TEST_F(Loopback, NodesReconnectWhenTheAggregatorRestarts) {
   ASSERT_EQ(demo_status_, 0);
   const int base = 27600;
-  const int64_t start = Now() + 3'000'000'000;
+  const int64_t start = birdseye::util::WallNs() + 3'000'000'000;
   const pid_t node = Node(base, "zone1", start, 110);  // 11 s of frames
   pid_t agg = Aggregator(base, "", 5);
   const auto before = Watch(base, 4.5);
@@ -182,7 +179,7 @@ TEST_F(Loopback, NodesReconnectWhenTheAggregatorRestarts) {
   const auto after = Watch(base, 4.5);
   Wait(agg);
   EXPECT_EQ(Wait(node), 0) << "the node kept running";
-  auto frames_seen = [](const std::vector<birdseye::world::WorldState>& states) {
+  auto frames_seen = [](const std::vector<birdseye::messages::WorldState>& states) {
     uint64_t frames = 0;
     for (const auto& w : states) {
       for (const auto& z : w.zones) frames = std::max(frames, z.frames);
@@ -196,12 +193,12 @@ TEST_F(Loopback, NodesReconnectWhenTheAggregatorRestarts) {
 TEST_F(Loopback, AKilledNodesZoneGoesStaleWithinTwoSecondsOthersUnaffected) {
   ASSERT_EQ(demo_status_, 0);
   const int base = 27650;
-  const int64_t start = Now() + 3'000'000'000;
+  const int64_t start = birdseye::util::WallNs() + 3'000'000'000;
   const pid_t agg = Aggregator(base, "", 14);
   const pid_t n1 = Node(base, "zone1", start, 100), n2 = Node(base, "zone2", start, 100);
   std::this_thread::sleep_for(std::chrono::seconds(6));
   kill(n2, SIGKILL);
-  const int64_t killed = Now();
+  const int64_t killed = birdseye::util::WallNs();
   Wait(n2);
   const auto states = Watch(base, 3.0);
   int64_t stale_at = 0;
@@ -227,12 +224,12 @@ TEST_F(Loopback, SigkilledAggregatorLeavesAReadableLogLosingUnderOneSecond) {
   const int base = 27700;
   const std::string rec = D("killed_log");
   fs::remove_all(rec);
-  const int64_t start = Now() + 2'500'000'000;
+  const int64_t start = birdseye::util::WallNs() + 2'500'000'000;
   const pid_t agg = Aggregator(base, rec, 30);
   const pid_t node = Node(base, "zone1", start, 80);
   std::this_thread::sleep_for(std::chrono::seconds(7));
   kill(agg, SIGKILL);
-  const int64_t killed = Now();
+  const int64_t killed = birdseye::util::WallNs();
   Wait(agg);
   kill(node, SIGTERM);
   Wait(node);
@@ -263,7 +260,7 @@ TEST_F(Loopback, GarbageAndTruncatedMessagesAreCountedNotFatal) {
     zmq::socket_t push(ctx, zmq::socket_type::push);
     push.set(zmq::sockopt::linger, 1000);
     push.connect("tcp://127.0.0.1:" + std::to_string(base));
-    birdseye::world::ZoneFrame f;
+    birdseye::messages::ZoneFrame f;
     f.node_id = "zoneX";
     f.detections.resize(3);
     const std::string good = birdseye::wire::Encode(f);
@@ -303,7 +300,7 @@ TEST_F(Loopback, BeliefsAreLoggedBesideTheTruthAndEvaluated) {
   const std::string rec = D("belief_log"), out = D("belief_eval");
   fs::remove_all(rec);
   fs::remove_all(out);
-  const int64_t start = Now() + 2'000'000'000;
+  const int64_t start = birdseye::util::WallNs() + 2'000'000'000;
   const int frames = 40;  // 4 s at 10 fps
   const pid_t agg = Aggregator(base, rec, 9);
   const pid_t n1 = Node(base, "zone1", start, frames), n2 = Node(base, "zone2", start, frames);

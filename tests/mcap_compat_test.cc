@@ -58,8 +58,8 @@ TEST_F(McapCompat, ClosedAndCrashedSegmentsAreReadableByTheReferenceReader) {
   const int world = AddWireChannel(&r, wire::kTopicWorld, "WorldState");
   const int pose = AddWireChannel(&r, "/robots/r1/pose", "PoseInFrame");
   const int scene = AddWireChannel(&r, "/map", "SceneUpdate");
-  world::WorldState w;
-  world::Track t;
+  messages::WorldState w;
+  messages::Track t;
   t.robot = "r1";
   field::FieldLayout layout;
   layout.width = 3;

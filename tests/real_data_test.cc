@@ -14,22 +14,13 @@
 #include "core/field/field_layout.h"
 #include "core/vision/registration.h"
 #include "core/vision/tag_detector.h"
-#include "tests/test_util.h"
+#include "tests/real_data.h"
+#include "tests/scene_scoring.h"
 
 namespace birdseye {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string DataDir(const std::string& sub) {
-  const std::string root = testing_util::RealDataDir();
-  if (root.empty() || !fs::is_directory(root + "/" + sub)) return "";
-  return root + "/" + sub;
-}
-
-#define REQUIRE_DATA(var, sub)                                      \
-  const std::string var = DataDir(sub);                             \
-  if (var.empty()) GTEST_SKIP() << "../shared/data/real/" sub " is absent"
 
 // "id, (x y), (x y), (x y), (x y)" lines, in libapriltag's pixel convention.
 struct GoldenTag {
@@ -59,7 +50,7 @@ Eigen::Vector2d ToOpenCv(const Eigen::Vector2d& p) {
 }
 
 TEST(VispPhoto, CornersWithinATenthOfAPixelAndPosesWithinOneMillimetre) {
-  REQUIRE_DATA(dir, "visp-apriltag");
+  BE_REQUIRE_REAL_DATA(dir, "visp-apriltag");
   const cv::Mat gray = cv::imread(dir + "/AprilTag.png", cv::IMREAD_GRAYSCALE);
   ASSERT_FALSE(gray.empty());
   vision::TagDetectorOptions options;  // decimate 1, as the reference
@@ -114,7 +105,7 @@ TEST(VispPhoto, CornersWithinATenthOfAPixelAndPosesWithinOneMillimetre) {
 }
 
 TEST(SwarmathonPhotos, AllFortySevenSmallTagsAtDecimateOne) {
-  REQUIRE_DATA(dir, "apriltag-swarmathon");
+  BE_REQUIRE_REAL_DATA(dir, "apriltag-swarmathon");
   vision::TagDetectorOptions options;
   options.decimate = 1;
   options.refine_edges = false;
@@ -170,7 +161,7 @@ std::vector<calib::ViewCorners> DetectViews(const std::string& dir, const calib:
 }
 
 TEST(LifecamChessboard, FocalLengthsWithinOnePercentOfTheReference) {
-  REQUIRE_DATA(dir, "lifecam-chessboard-480");
+  BE_REQUIRE_REAL_DATA(dir, "lifecam-chessboard-480");
   calib::BoardOptions board;
   board.cols = 10;
   board.rows = 10;
@@ -189,7 +180,7 @@ TEST(LifecamChessboard, FocalLengthsWithinOnePercentOfTheReference) {
 }
 
 TEST(OpencvCharuco, FocalLengthsWithinTwoPercentOfThePublishedResult) {
-  REQUIRE_DATA(dir, "opencv-charuco");
+  BE_REQUIRE_REAL_DATA(dir, "opencv-charuco");
   calib::BoardOptions board;
   board.kind = calib::BoardOptions::Kind::kCharuco;
   board.cols = 5;
@@ -211,7 +202,7 @@ TEST(OpencvCharuco, FocalLengthsWithinTwoPercentOfThePublishedResult) {
 
 // FRC 2024: camera pose from wall tags with surveyed 3D poses.
 TEST(Frc2024Field, CameraPoseFromWallTagsMatchesTheFolderNotes) {
-  REQUIRE_DATA(dir, "frc-2024-field");
+  BE_REQUIRE_REAL_DATA(dir, "frc-2024-field");
   using nlohmann::json;
   const json intr = json::parse(std::ifstream(dir + "/lifecam_1280.json"));
   geometry::CameraModel cam;

@@ -4,7 +4,7 @@
 
 #include "core/vision/corner_refiner.h"
 #include "core/vision/tag_detector.h"
-#include "tests/test_util.h"
+#include "tests/scene_scoring.h"
 
 namespace birdseye {
 namespace {

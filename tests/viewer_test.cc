@@ -50,10 +50,10 @@ class ViewerScreenshot : public testing::Test {
     const auto s = wire::SchemaFor("WorldState");
     const int ch = r.AddChannel(wire::kTopicWorld, s->name, s->encoding, s->data);
     for (int64_t k = 0; k < 60; ++k) {
-      world::WorldState w;
+      messages::WorldState w;
       w.t_ns = 5'000'000'000 + k * 33'333'333;
       for (int i = 0; i < 3; ++i) {
-        world::Track t;
+        messages::Track t;
         t.robot = kRobots[i].name;
         t.tag = 100 + i;
         // Robots creep towards their final place so trails exist; at 1.0 s they are there.
@@ -63,7 +63,7 @@ class ViewerScreenshot : public testing::Test {
         t.yaw = kRobots[i].yaw;
         t.cov_xy = Eigen::Matrix2d::Identity() * 1e-8;
         t.yaw_var = 1e-6;
-        t.state = world::TrackState::kConfirmed;
+        t.state = messages::TrackState::kConfirmed;
         w.tracks.push_back(t);
       }
       r.Write(ch, w.t_ns, w.t_ns, wire::Encode(w));
@@ -71,7 +71,7 @@ class ViewerScreenshot : public testing::Test {
     // r1 believes itself 0.4 m right of where it is and sees a ball at (2.0, 0.5), at 1.0 s.
     const auto bs = wire::SchemaFor("Belief");
     const int bch = r.AddChannel(wire::kTopicBelief, bs->name, bs->encoding, bs->data);
-    world::Belief b;
+    messages::Belief b;
     b.robot = "r1";
     b.t_ns = 5'000'000'000 + 30 * 33'333'333;
     b.has_pose = true;

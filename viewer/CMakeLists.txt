@@ -1,6 +1,6 @@
 # The viewer: model and map transform are plain code (unit tested); drawing and the app use Dear
 # ImGui with its GLFW and OpenGL 3 backends, which Debian ships as source with libimgui-dev.
-birdseye_add_library(birdseye_viewer_model SOURCES map_view.cc model.cc DEPS birdseye_vision birdseye_world)
+birdseye_add_library(birdseye_viewer_model SOURCES map_view.cc model.cc DEPS birdseye_vision birdseye_messages)
 birdseye_add_test(viewer/model_test SOURCES model_test.cc DEPS birdseye_viewer_model)
 
 set(IMGUI_BACKENDS /usr/share/doc/libimgui-dev/examples/backends)

@@ -16,7 +16,7 @@
 #include <zmq.hpp>
 
 #include "core/record/log_reader.h"
-#include "core/util/error.h"
+#include "core/util/config_error.h"
 #include "core/wire/wire.h"
 #include "viewer/draw.h"
 #include "viewer/model.h"
@@ -38,9 +38,9 @@ bool ViewerOptions::Check(std::string* why) const {
 namespace {
 
 struct Recording {
-  std::vector<world::WorldState> states;  // time order
-  std::vector<world::Event> events;
-  std::vector<world::Belief> beliefs;     // time order
+  std::vector<messages::WorldState> states;  // time order
+  std::vector<messages::Event> events;
+  std::vector<messages::Belief> beliefs;     // time order
 };
 
 Recording LoadRecording(const std::string& path, std::string* why) {
@@ -228,11 +228,11 @@ int RunViewer(const ViewerOptions& o) {
     last = now;
     if (o.synthetic_robots > 0) {
       const double t = std::chrono::duration<double>(now - start).count();
-      world::WorldState w;
+      messages::WorldState w;
       w.t_ns = static_cast<int64_t>(t * 1e9);
       const auto& layout = model->layout();
       for (int i = 0; i < o.synthetic_robots; ++i) {
-        world::Track tr;
+        messages::Track tr;
         tr.robot = layout.robots[i].name;
         tr.tag = layout.robots[i].tag;
         const double cx = layout.width * (0.15 + 0.7 * ((i * 37) % 100) / 100.0), cy = layout.length * (0.15 + 0.7 * ((i * 61) % 100) / 100.0);
@@ -243,7 +243,7 @@ int RunViewer(const ViewerOptions& o) {
         tr.vx = -0.5 * r * std::sin(a0);
         tr.vy = 0.5 * r * std::cos(a0);
         tr.cov_xy = Eigen::Matrix2d::Identity() * 1e-6;
-        tr.state = world::TrackState::kConfirmed;
+        tr.state = messages::TrackState::kConfirmed;
         w.tracks.push_back(tr);
       }
       for (int z = 0; z < o.synthetic_zones; ++z) w.zones.push_back({"zone" + std::to_string(z + 1), z == 1, 30, w.t_ns, 0, "", 0});
@@ -260,10 +260,10 @@ int RunViewer(const ViewerOptions& o) {
         } else if (t == wire::kTopicFrame) {
           // Straight from one node: each detection is shown as it is, no fusion.
           if (auto f = wire::DecodeZoneFrame(body.to_string(), &err)) {
-            world::WorldState w;
+            messages::WorldState w;
             w.t_ns = f->t_capture_ns;
             for (const auto& d : f->detections) {
-              world::Track tr;
+              messages::Track tr;
               tr.robot = d.robot;
               tr.tag = d.tag;
               tr.x = d.x;
@@ -271,7 +271,7 @@ int RunViewer(const ViewerOptions& o) {
               tr.yaw = d.yaw;
               tr.cov_xy = d.cov_xy;
               tr.yaw_var = d.yaw_var;
-              tr.state = world::TrackState::kConfirmed;
+              tr.state = messages::TrackState::kConfirmed;
               tr.last_seen_ns = f->t_capture_ns;
               tr.zones = {f->node_id};
               w.tracks.push_back(tr);
@@ -334,7 +334,7 @@ int RunViewer(const ViewerOptions& o) {
       if (std::hypot(io.MousePos.x - s.x(), io.MousePos.y - s.y()) < 12 && !io.WantCaptureMouse) {
         ImGui::BeginTooltip();
         ImGui::Text("%s (tag %d)\nx %.3f m  y %.3f m  yaw %.1f deg\nspeed %.2f m/s  state %s\nsigma %.1f mm", t.robot.c_str(), t.tag,
-                    t.x, t.y, t.yaw * 180 / M_PI, std::hypot(t.vx, t.vy), world::ToString(t.state).c_str(),
+                    t.x, t.y, t.yaw * 180 / M_PI, std::hypot(t.vx, t.vy), messages::ToString(t.state).c_str(),
                     1000 * std::sqrt(std::max(0.0, t.cov_xy.trace() / 2)));
         ImGui::EndTooltip();
       }

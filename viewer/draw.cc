@@ -136,7 +136,7 @@ void DrawMap(ImDrawList* dl, const Model& model, const MapView& view, const Draw
       }
     }
     ImU32 color = RobotColor(index);
-    if (t.state == world::TrackState::kLost) color = IM_COL32(110, 110, 110, 255);
+    if (t.state == messages::TrackState::kLost) color = IM_COL32(110, 110, 110, 255);
     const ImVec2 c = P(view, t.x, t.y);
     const float r = std::max(7.0f, static_cast<float>((robot && robot->radius > 0 ? robot->radius : 0.08) * view.px_per_m));
     // Uncertainty ellipse from the 2x2 covariance.
@@ -215,7 +215,7 @@ void DrawPanels(const Model& model, const DrawOptions& o, std::string* follow, b
       for (const auto& z : t.zones) zones += (zones.empty() ? "" : ",") + z;
       ImGui::TextUnformatted(zones.c_str());
       ImGui::TableNextColumn();
-      ImGui::TextUnformatted(world::ToString(t.state).c_str());
+      ImGui::TextUnformatted(messages::ToString(t.state).c_str());
     }
     ImGui::EndTable();
   }

@@ -45,10 +45,10 @@ Model::Model(field::FieldLayout layout, double trail_seconds) : layout_(std::mov
 
 void Model::AddZone(const vision::Zone& zone) { footprints_[zone.name] = ZoneFootprint(zone); }
 
-void Model::Feed(const world::WorldState& s) {
+void Model::Feed(const messages::WorldState& s) {
   state_ = s;
   for (const auto& t : s.tracks) {
-    if (t.state == world::TrackState::kLost) continue;
+    if (t.state == messages::TrackState::kLost) continue;
     auto& trail = trails_[t.robot];
     trail.push_back({s.t_ns, t.x, t.y});
     while (!trail.empty() && (s.t_ns - trail.front().t_ns) * 1e-9 > trail_seconds_) trail.pop_front();
@@ -70,18 +70,18 @@ void Model::Feed(const world::WorldState& s) {
   }
 }
 
-void Model::AddEvent(const world::Event& e) {
+void Model::AddEvent(const messages::Event& e) {
   events_.push_back(e);
   while (events_.size() > 50) events_.pop_front();
 }
 
-void Model::AddBelief(const world::Belief& b) {
+void Model::AddBelief(const messages::Belief& b) {
   auto [it, fresh] = beliefs_.try_emplace(b.robot, b);
   if (!fresh && b.Time() >= it->second.Time()) it->second = b;
 }
 
-std::vector<world::Belief> Model::CurrentBeliefs(double max_age_s) const {
-  std::vector<world::Belief> out;
+std::vector<messages::Belief> Model::CurrentBeliefs(double max_age_s) const {
+  std::vector<messages::Belief> out;
   for (const auto& [_, b] : beliefs_) {
     const double age = (state_.t_ns - b.Time()) * 1e-9;
     if (age <= max_age_s && age >= -max_age_s) out.push_back(b);

@@ -11,7 +11,7 @@
 
 #include "core/field/field_layout.h"
 #include "core/vision/zone.h"
-#include "core/world/world.h"
+#include "core/messages/messages.h"
 
 namespace birdseye::viewer {
 
@@ -33,23 +33,23 @@ class Model {
   void AddZone(const vision::Zone& zone);
   // A new world state (live or replayed): replaces the current one, extends trails, and keeps
   // per-robot figures (distance driven, average speed).
-  void Feed(const world::WorldState& state);
-  void AddEvent(const world::Event& e);
+  void Feed(const messages::WorldState& state);
+  void AddEvent(const messages::Event& e);
   // A robot's own estimate (birdseye/belief): the newest per robot is kept; an older one is
   // ignored.
-  void AddBelief(const world::Belief& b);
+  void AddBelief(const messages::Belief& b);
   // Beliefs no older than max_age_s at the current state's time (shown beside the truth).
-  std::vector<world::Belief> CurrentBeliefs(double max_age_s = 0.5) const;
-  void AddStatus(const world::NodeStatus& s) { statuses_[s.node_id] = s; }
-  const std::map<std::string, world::NodeStatus>& statuses() const { return statuses_; }
+  std::vector<messages::Belief> CurrentBeliefs(double max_age_s = 0.5) const;
+  void AddStatus(const messages::NodeStatus& s) { statuses_[s.node_id] = s; }
+  const std::map<std::string, messages::NodeStatus>& statuses() const { return statuses_; }
   // Forgets state and trails (before replaying from another time).
   void Reset();
 
   const field::FieldLayout& layout() const { return layout_; }
-  const world::WorldState& state() const { return state_; }
+  const messages::WorldState& state() const { return state_; }
   const std::map<std::string, std::deque<TrailPoint>>& trails() const { return trails_; }
   const std::map<std::string, std::vector<Eigen::Vector2d>>& footprints() const { return footprints_; }
-  const std::deque<world::Event>& events() const { return events_; }
+  const std::deque<messages::Event>& events() const { return events_; }
   double distance_m(const std::string& robot) const;
   double average_speed(const std::string& robot) const;  // m/s over the time seen
   // Fraction of the time seen that the robot was inside some lane of the field (0..1).
@@ -58,12 +58,12 @@ class Model {
  private:
   field::FieldLayout layout_;
   double trail_seconds_;
-  world::WorldState state_;
+  messages::WorldState state_;
   std::map<std::string, std::deque<TrailPoint>> trails_;
   std::map<std::string, std::vector<Eigen::Vector2d>> footprints_;
-  std::deque<world::Event> events_;
-  std::map<std::string, world::NodeStatus> statuses_;
-  std::map<std::string, world::Belief> beliefs_;
+  std::deque<messages::Event> events_;
+  std::map<std::string, messages::NodeStatus> statuses_;
+  std::map<std::string, messages::Belief> beliefs_;
   struct Figures {
     double distance = 0;
     int64_t first_ns = 0, last_ns = 0;

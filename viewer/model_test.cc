@@ -62,12 +62,12 @@ TEST(Model, TrailsAreBoundedAndFiguresAccumulate) {
   f.robots.push_back({"r1", 100, 0.1, 0.1, 0, 0.09});
   Model m(f, 1.0);
   for (int i = 0; i <= 30; ++i) {
-    world::WorldState w;
+    messages::WorldState w;
     w.t_ns = i * 100'000'000ll;
-    world::Track t;
+    messages::Track t;
     t.robot = "r1";
     t.x = 0.05 * i;
-    t.state = world::TrackState::kConfirmed;
+    t.state = messages::TrackState::kConfirmed;
     w.tracks = {t};
     m.Feed(w);
   }
@@ -86,13 +86,13 @@ TEST(Model, TimeInLaneCountsOnlyTheTimeInsideTheLaneWidth) {
   Model m(f, 10);
   // 2 s at 10 Hz: the first second on the lane centre, the second 0.5 m beside it.
   for (int i = 0; i <= 20; ++i) {
-    world::WorldState w;
+    messages::WorldState w;
     w.t_ns = i * 100'000'000ll;
-    world::Track t;
+    messages::Track t;
     t.robot = "r1";
     t.x = 0.1 * i;
     t.y = i <= 10 ? 1.0 : 1.5;
-    t.state = world::TrackState::kConfirmed;
+    t.state = messages::TrackState::kConfirmed;
     w.tracks = {t};
     m.Feed(w);
   }
@@ -111,16 +111,16 @@ TEST(Model, TheNewestBeliefPerRobotIsShownWhileFresh) {
   field::FieldLayout f;
   f.robots.push_back({"r1", 100, 0.1, 0.1, 0, 0.1});
   Model m(f);
-  world::WorldState w;
+  messages::WorldState w;
   w.t_ns = 10'000'000'000;
   m.Feed(w);
-  world::Belief b;
+  messages::Belief b;
   b.robot = "r1";
   b.has_pose = true;
   b.t_ns = 9'800'000'000;
   b.x = 1;
   m.AddBelief(b);
-  world::Belief older = b;
+  messages::Belief older = b;
   older.t_ns = 9'700'000'000;
   older.x = 2;
   m.AddBelief(older);  // arrives late: ignored

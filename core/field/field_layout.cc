@@ -9,7 +9,7 @@
 #include <Eigen/Geometry>
 #include <yaml-cpp/yaml.h>
 
-#include "core/util/error.h"
+#include "core/util/yaml_fields.h"
 
 namespace birdseye::field {
 

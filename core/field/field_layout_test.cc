@@ -4,7 +4,7 @@
 
 #include <gtest/gtest.h>
 
-#include "core/util/error.h"
+#include "core/util/config_error.h"
 
 namespace birdseye::field {
 namespace {

@@ -7,7 +7,7 @@
 #include <opencv2/core/persistence.hpp>
 #include <yaml-cpp/yaml.h>
 
-#include "core/util/error.h"
+#include "core/util/yaml_fields.h"
 
 namespace birdseye::geometry {
 namespace {

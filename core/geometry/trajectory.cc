@@ -6,7 +6,7 @@
 #include <sstream>
 
 #include "core/geometry/pose.h"
-#include "core/util/error.h"
+#include "core/util/config_error.h"
 
 namespace birdseye::geometry {
 

@@ -6,7 +6,7 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include "core/util/error.h"
+#include "core/util/yaml_fields.h"
 
 namespace birdseye::vision {
 

@@ -5,7 +5,7 @@
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
 
-#include "core/util/error.h"
+#include "core/util/config_error.h"
 
 namespace birdseye::vision {
 namespace {

@@ -47,28 +47,28 @@ bool GetCov(const google::protobuf::RepeatedField<double>& in, Eigen::Matrix2d* 
   return true;
 }
 
-pb::TrackState ToProto(world::TrackState s) {
+pb::TrackState ToProto(messages::TrackState s) {
   switch (s) {
-    case world::TrackState::kTentative: return pb::TRACK_STATE_TENTATIVE;
-    case world::TrackState::kConfirmed: return pb::TRACK_STATE_CONFIRMED;
-    case world::TrackState::kCoasting: return pb::TRACK_STATE_COASTING;
-    case world::TrackState::kLost: return pb::TRACK_STATE_LOST;
+    case messages::TrackState::kTentative: return pb::TRACK_STATE_TENTATIVE;
+    case messages::TrackState::kConfirmed: return pb::TRACK_STATE_CONFIRMED;
+    case messages::TrackState::kCoasting: return pb::TRACK_STATE_COASTING;
+    case messages::TrackState::kLost: return pb::TRACK_STATE_LOST;
   }
   return pb::TRACK_STATE_UNSPECIFIED;
 }
 
-world::TrackState FromProto(pb::TrackState s) {
+messages::TrackState FromProto(pb::TrackState s) {
   switch (s) {
-    case pb::TRACK_STATE_CONFIRMED: return world::TrackState::kConfirmed;
-    case pb::TRACK_STATE_COASTING: return world::TrackState::kCoasting;
-    case pb::TRACK_STATE_LOST: return world::TrackState::kLost;
-    default: return world::TrackState::kTentative;
+    case pb::TRACK_STATE_CONFIRMED: return messages::TrackState::kConfirmed;
+    case pb::TRACK_STATE_COASTING: return messages::TrackState::kCoasting;
+    case pb::TRACK_STATE_LOST: return messages::TrackState::kLost;
+    default: return messages::TrackState::kTentative;
   }
 }
 
 }  // namespace
 
-std::string Encode(const world::ZoneFrame& m) {
+std::string Encode(const messages::ZoneFrame& m) {
   pb::ZoneFrame p;
   p.set_schema_version(pb::SCHEMA_VERSION_1);
   p.set_node_id(m.node_id);
@@ -100,14 +100,14 @@ std::string Encode(const world::ZoneFrame& m) {
   return p.SerializeAsString();
 }
 
-std::optional<world::ZoneFrame> DecodeZoneFrame(const std::string& bytes, std::string* why) {
+std::optional<messages::ZoneFrame> DecodeZoneFrame(const std::string& bytes, std::string* why) {
   const auto p = Parse<pb::ZoneFrame>(bytes, why);
   if (!p) return std::nullopt;
   if (p->node_id().empty()) {
     if (why) *why = "zone frame without node_id";
     return std::nullopt;
   }
-  world::ZoneFrame m;
+  messages::ZoneFrame m;
   m.node_id = p->node_id();
   m.seq = p->seq();
   m.t_capture_ns = p->t_capture_ns();
@@ -118,7 +118,7 @@ std::optional<world::ZoneFrame> DecodeZoneFrame(const std::string& bytes, std::s
   m.map_ms = p->map_ms();
   m.known_tags.assign(p->known_tags().begin(), p->known_tags().end());
   for (const auto& q : p->detections()) {
-    world::Detection d;
+    messages::Detection d;
     d.tag = q.tag_id();
     d.robot = q.robot();
     if (q.corners_px_size() != 0 && q.corners_px_size() != 8) {
@@ -146,7 +146,7 @@ std::optional<world::ZoneFrame> DecodeZoneFrame(const std::string& bytes, std::s
   return m;
 }
 
-std::string Encode(const world::NodeStatus& m) {
+std::string Encode(const messages::NodeStatus& m) {
   pb::NodeStatus p;
   p.set_schema_version(pb::SCHEMA_VERSION_1);
   p.set_node_id(m.node_id);
@@ -168,10 +168,10 @@ std::string Encode(const world::NodeStatus& m) {
   return p.SerializeAsString();
 }
 
-std::optional<world::NodeStatus> DecodeNodeStatus(const std::string& bytes, std::string* why) {
+std::optional<messages::NodeStatus> DecodeNodeStatus(const std::string& bytes, std::string* why) {
   const auto p = Parse<pb::NodeStatus>(bytes, why);
   if (!p) return std::nullopt;
-  world::NodeStatus m;
+  messages::NodeStatus m;
   m.node_id = p->node_id();
   m.t_sent_ns = p->t_sent_ns();
   m.fps = p->fps();
@@ -184,7 +184,7 @@ std::optional<world::NodeStatus> DecodeNodeStatus(const std::string& bytes, std:
   m.cpu_temperature_c = p->cpu_temperature_c();
   m.load_1m = p->load_1m();
   const int state = p->camera_state();
-  m.camera_state = state >= 0 && state <= 3 ? static_cast<world::CameraState>(state) : world::CameraState::kUnknown;
+  m.camera_state = state >= 0 && state <= 3 ? static_cast<messages::CameraState>(state) : messages::CameraState::kUnknown;
   m.calibration_id = p->calibration_id();
   m.calibration_residual_px = p->calibration_residual_px();
   m.clock_offset_ns = p->clock_offset_ns();
@@ -192,7 +192,7 @@ std::optional<world::NodeStatus> DecodeNodeStatus(const std::string& bytes, std:
   return m;
 }
 
-std::string Encode(const world::WorldState& m) {
+std::string Encode(const messages::WorldState& m) {
   pb::WorldState p;
   p.set_schema_version(pb::SCHEMA_VERSION_1);
   p.set_t_ns(m.t_ns);
@@ -228,14 +228,14 @@ std::string Encode(const world::WorldState& m) {
   return p.SerializeAsString();
 }
 
-std::optional<world::WorldState> DecodeWorldState(const std::string& bytes, std::string* why) {
+std::optional<messages::WorldState> DecodeWorldState(const std::string& bytes, std::string* why) {
   const auto p = Parse<pb::WorldState>(bytes, why);
   if (!p) return std::nullopt;
-  world::WorldState m;
+  messages::WorldState m;
   m.t_ns = p->t_ns();
   m.seq = p->seq();
   for (const auto& q : p->tracks()) {
-    world::Track t;
+    messages::Track t;
     t.robot = q.robot();
     t.tag = q.tag_id();
     t.x = q.x();
@@ -261,7 +261,7 @@ std::optional<world::WorldState> DecodeWorldState(const std::string& bytes, std:
   return m;
 }
 
-std::string Encode(const world::Event& m) {
+std::string Encode(const messages::Event& m) {
   pb::Event p;
   p.set_schema_version(pb::SCHEMA_VERSION_1);
   p.set_t_ns(m.t_ns);
@@ -273,13 +273,13 @@ std::string Encode(const world::Event& m) {
   return p.SerializeAsString();
 }
 
-std::optional<world::Event> DecodeEvent(const std::string& bytes, std::string* why) {
+std::optional<messages::Event> DecodeEvent(const std::string& bytes, std::string* why) {
   const auto p = Parse<pb::Event>(bytes, why);
   if (!p) return std::nullopt;
-  return world::Event{p->t_ns(), p->kind(), p->subject(), p->detail(), p->other(), p->value()};
+  return messages::Event{p->t_ns(), p->kind(), p->subject(), p->detail(), p->other(), p->value()};
 }
 
-std::string Encode(const world::Belief& m) {
+std::string Encode(const messages::Belief& m) {
   pb::Belief p;
   p.set_schema_version(pb::SCHEMA_VERSION_1);
   p.set_robot(m.robot);
@@ -298,15 +298,15 @@ std::string Encode(const world::Belief& m) {
   return p.SerializeAsString();
 }
 
-std::optional<world::Belief> DecodeBelief(const std::string& bytes, std::string* why) {
+std::optional<messages::Belief> DecodeBelief(const std::string& bytes, std::string* why) {
   const auto p = Parse<pb::Belief>(bytes, why);
   if (!p) return std::nullopt;
-  auto fail = [&](const std::string& s) -> std::optional<world::Belief> {
+  auto fail = [&](const std::string& s) -> std::optional<messages::Belief> {
     if (why) *why = s;
     return std::nullopt;
   };
   if (p->robot().empty()) return fail("belief without a robot name");
-  world::Belief m;
+  messages::Belief m;
   m.robot = p->robot();
   m.t_ns = p->t_ns();
   m.t_received_ns = p->t_received_ns();
@@ -354,7 +354,7 @@ void SetYaw(double yaw, foxglove::Quaternion* q) {
 }
 }  // namespace
 
-std::string EncodePoseInFrame(const world::Track& t, int64_t t_ns) {
+std::string EncodePoseInFrame(const messages::Track& t, int64_t t_ns) {
   foxglove::PoseInFrame p;
   SetTime(t_ns, p.mutable_timestamp());
   p.set_frame_id("polygon");
@@ -364,7 +364,7 @@ std::string EncodePoseInFrame(const world::Track& t, int64_t t_ns) {
   return p.SerializeAsString();
 }
 
-std::string EncodeFrameTransform(const world::Track& t, int64_t t_ns) {
+std::string EncodeFrameTransform(const messages::Track& t, int64_t t_ns) {
   foxglove::FrameTransform p;
   SetTime(t_ns, p.mutable_timestamp());
   p.set_parent_frame_id("polygon");
@@ -375,7 +375,7 @@ std::string EncodeFrameTransform(const world::Track& t, int64_t t_ns) {
   return p.SerializeAsString();
 }
 
-std::string EncodeSceneUpdate(const field::FieldLayout& layout, const world::WorldState& state) {
+std::string EncodeSceneUpdate(const field::FieldLayout& layout, const messages::WorldState& state) {
   foxglove::SceneUpdate u;
   auto* map = u.add_entities();
   SetTime(state.t_ns, map->mutable_timestamp());

@@ -7,7 +7,7 @@
 #include <string>
 
 #include "core/field/field_layout.h"
-#include "core/world/world.h"
+#include "core/messages/messages.h"
 
 namespace birdseye::wire {
 
@@ -25,18 +25,18 @@ inline constexpr const char* kTopicTrack = "birdseye/track";
 // Robots' own estimates, pushed to the aggregator's ingest endpoint and logged under this topic.
 inline constexpr const char* kTopicBelief = "birdseye/belief";
 
-std::string Encode(const world::ZoneFrame& m);
-std::string Encode(const world::NodeStatus& m);
-std::string Encode(const world::WorldState& m);
-std::string Encode(const world::Event& m);
-std::string Encode(const world::Belief& m);
+std::string Encode(const messages::ZoneFrame& m);
+std::string Encode(const messages::NodeStatus& m);
+std::string Encode(const messages::WorldState& m);
+std::string Encode(const messages::Event& m);
+std::string Encode(const messages::Belief& m);
 
-std::optional<world::ZoneFrame> DecodeZoneFrame(const std::string& bytes, std::string* why);
-std::optional<world::NodeStatus> DecodeNodeStatus(const std::string& bytes, std::string* why);
-std::optional<world::WorldState> DecodeWorldState(const std::string& bytes, std::string* why);
-std::optional<world::Event> DecodeEvent(const std::string& bytes, std::string* why);
+std::optional<messages::ZoneFrame> DecodeZoneFrame(const std::string& bytes, std::string* why);
+std::optional<messages::NodeStatus> DecodeNodeStatus(const std::string& bytes, std::string* why);
+std::optional<messages::WorldState> DecodeWorldState(const std::string& bytes, std::string* why);
+std::optional<messages::Event> DecodeEvent(const std::string& bytes, std::string* why);
 // Also rejects a belief without a robot name and non-finite coordinates.
-std::optional<world::Belief> DecodeBelief(const std::string& bytes, std::string* why);
+std::optional<messages::Belief> DecodeBelief(const std::string& bytes, std::string* why);
 
 // Clock ping (see proto Ping): times in ns of the named clock.
 struct Ping {
@@ -49,9 +49,9 @@ std::optional<Ping> DecodePing(const std::string& bytes, std::string* why);
 
 // Foxglove well-known messages for logs: a robot's pose, its transform from "polygon", and the
 // map (floor tags as flat squares, robots as labelled cylinders).
-std::string EncodePoseInFrame(const world::Track& track, int64_t t_ns);
-std::string EncodeFrameTransform(const world::Track& track, int64_t t_ns);
-std::string EncodeSceneUpdate(const field::FieldLayout& layout, const world::WorldState& state);
+std::string EncodePoseInFrame(const messages::Track& track, int64_t t_ns);
+std::string EncodeFrameTransform(const messages::Track& track, int64_t t_ns);
+std::string EncodeSceneUpdate(const field::FieldLayout& layout, const messages::WorldState& state);
 
 // The schema of a message type for MCAP: its full name and a serialized
 // google.protobuf.FileDescriptorSet holding its file and every dependency.

@@ -7,8 +7,8 @@
 namespace birdseye::wire {
 namespace {
 
-world::ZoneFrame SampleFrame() {
-  world::ZoneFrame f;
+messages::ZoneFrame SampleFrame() {
+  messages::ZoneFrame f;
   f.node_id = "zone3";
   f.seq = 42;
   f.t_capture_ns = 1'700'000'000'123'456'789;
@@ -18,7 +18,7 @@ world::ZoneFrame SampleFrame() {
   f.known_tags = {0, 3, 7};
   f.detect_ms = 12.5;
   f.map_ms = 0.25;
-  world::Detection d;
+  messages::Detection d;
   d.tag = 101;
   d.robot = "r2";
   for (int k = 0; k < 4; ++k) d.corners_px[k] = Eigen::Vector2d(100.25 + k, 200.5 - k);
@@ -57,13 +57,13 @@ TEST(Wire, ZoneFrameRoundTrip) {
 }
 
 TEST(Wire, NodeStatusWorldStateEventPingRoundTrip) {
-  world::NodeStatus s;
+  messages::NodeStatus s;
   s.node_id = "zone1";
   s.fps = 29.9;
   s.frames = 1000;
   s.dropped_frames = 3;
   s.cpu_temperature_c = 61.5;
-  s.camera_state = world::CameraState::kOk;
+  s.camera_state = messages::CameraState::kOk;
   s.calibration_id = "abc";
   s.clock_offset_ns = -1234567;
   std::string why;
@@ -72,26 +72,26 @@ TEST(Wire, NodeStatusWorldStateEventPingRoundTrip) {
   EXPECT_EQ(s2->node_id, "zone1");
   EXPECT_EQ(s2->fps, 29.9);
   EXPECT_EQ(s2->dropped_frames, 3u);
-  EXPECT_EQ(s2->camera_state, world::CameraState::kOk);
+  EXPECT_EQ(s2->camera_state, messages::CameraState::kOk);
   EXPECT_EQ(s2->clock_offset_ns, -1234567);
 
-  world::WorldState w;
+  messages::WorldState w;
   w.t_ns = 5'000'000'000;
   w.seq = 7;
-  world::Track t;
+  messages::Track t;
   t.robot = "r1";
   t.tag = 100;
   t.x = 1.5;
   t.vx = 0.9;
   t.cov_xy = Eigen::Matrix2d::Identity() * 1e-6;
-  t.state = world::TrackState::kCoasting;
+  t.state = messages::TrackState::kCoasting;
   t.zones = {"zone1", "zone2"};
   w.tracks = {t};
   w.zones = {{"zone1", true, 0.0, 4'000'000'000, 1000, "abc", 77, 12.5, 0.4}};
   const auto w2 = DecodeWorldState(Encode(w), &why);
   ASSERT_TRUE(w2) << why;
   ASSERT_EQ(w2->tracks.size(), 1u);
-  EXPECT_EQ(w2->tracks[0].state, world::TrackState::kCoasting);
+  EXPECT_EQ(w2->tracks[0].state, messages::TrackState::kCoasting);
   EXPECT_EQ(w2->tracks[0].zones, t.zones);
   EXPECT_EQ(w2->tracks[0].cov_xy, t.cov_xy);
   ASSERT_EQ(w2->zones.size(), 1u);
@@ -100,7 +100,7 @@ TEST(Wire, NodeStatusWorldStateEventPingRoundTrip) {
   EXPECT_EQ(w2->zones[0].capture_to_aggregator_ms, 12.5);
   EXPECT_EQ(w2->zones[0].transport_ms, 0.4);
 
-  const auto e = DecodeEvent(Encode(world::Event{9, "region_leave", "r1", "left parking after 2.5 s", "parking", 2.5}), &why);
+  const auto e = DecodeEvent(Encode(messages::Event{9, "region_leave", "r1", "left parking after 2.5 s", "parking", 2.5}), &why);
   ASSERT_TRUE(e) << why;
   EXPECT_EQ(e->kind, "region_leave");
   EXPECT_EQ(e->detail, "left parking after 2.5 s");
@@ -113,7 +113,7 @@ TEST(Wire, NodeStatusWorldStateEventPingRoundTrip) {
 }
 
 TEST(Wire, BeliefRoundTripAndRejections) {
-  world::Belief b;
+  messages::Belief b;
   b.robot = "r2";
   b.t_ns = 123456789;
   b.t_received_ns = 123456999;
@@ -138,11 +138,11 @@ TEST(Wire, BeliefRoundTripAndRejections) {
   b.t_ns = 0;
   EXPECT_EQ(DecodeBelief(Encode(b), &why)->Time(), 123456999);
 
-  world::Belief nameless = b;
+  messages::Belief nameless = b;
   nameless.robot.clear();
   EXPECT_FALSE(DecodeBelief(Encode(nameless), &why));
   EXPECT_NE(why.find("robot name"), std::string::npos);
-  world::Belief nan = b;
+  messages::Belief nan = b;
   nan.objects[0].x = std::nan("");
   EXPECT_FALSE(DecodeBelief(Encode(nan), &why));
   EXPECT_NE(why.find("'r1'"), std::string::npos);
@@ -158,7 +158,7 @@ TEST(Wire, GarbageTruncatedAndWrongVersionAreRejectedWithAReason) {
   // An empty message parses but has version 0.
   EXPECT_FALSE(DecodeWorldState("", &why));
   EXPECT_NE(why.find("schema version 0"), std::string::npos);
-  world::ZoneFrame nameless = SampleFrame();
+  messages::ZoneFrame nameless = SampleFrame();
   nameless.node_id.clear();
   EXPECT_FALSE(DecodeZoneFrame(Encode(nameless), &why));
   EXPECT_NE(why.find("node_id"), std::string::npos);
@@ -181,7 +181,7 @@ TEST(Wire, SchemasCarryTheirDependencies) {
 }
 
 TEST(Wire, FoxgloveMessagesEncode) {
-  world::Track t;
+  messages::Track t;
   t.robot = "r1";
   t.x = 1;
   t.y = 2;
@@ -192,7 +192,7 @@ TEST(Wire, FoxgloveMessagesEncode) {
   layout.width = 4;
   layout.length = 3;
   layout.floor_tags.push_back({0, 0.1, 0.2, 0.2, 0});
-  world::WorldState w;
+  messages::WorldState w;
   w.tracks = {t};
   EXPECT_GT(EncodeSceneUpdate(layout, w).size(), 50u);
 }

@@ -1,9 +1,9 @@
-#include "core/world/world.h"
+#include "node/frame_message.h"
 
-namespace birdseye::world {
+namespace birdseye::node {
 
-ZoneFrame FromPipeline(const pipeline::ZoneFrameResult& r, const std::string& node_id, uint32_t width, uint32_t height) {
-  ZoneFrame f;
+messages::ZoneFrame FrameMessage(const pipeline::ZoneFrameResult& r, const std::string& node_id, uint32_t width, uint32_t height) {
+  messages::ZoneFrame f;
   f.node_id = node_id;
   f.seq = r.seq;
   f.t_capture_ns = r.t_capture_ns;
@@ -13,7 +13,7 @@ ZoneFrame FromPipeline(const pipeline::ZoneFrameResult& r, const std::string& no
   f.detect_ms = r.detect_ms;
   f.map_ms = r.map_ms;
   for (const auto& d : r.robots) {
-    Detection o;
+    messages::Detection o;
     o.tag = d.tag;
     o.robot = d.robot;
     o.corners_px = d.corners.pixels;
@@ -30,14 +30,4 @@ ZoneFrame FromPipeline(const pipeline::ZoneFrameResult& r, const std::string& no
   return f;
 }
 
-std::string ToString(TrackState s) {
-  switch (s) {
-    case TrackState::kTentative: return "tentative";
-    case TrackState::kConfirmed: return "confirmed";
-    case TrackState::kCoasting: return "coasting";
-    case TrackState::kLost: return "lost";
-  }
-  return "unknown";
-}
-
-}  // namespace birdseye::world
+}  // namespace birdseye::node

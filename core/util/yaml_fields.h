@@ -1,24 +1,13 @@
 #pragma once
-// Start-up errors: bad configuration, calibration or input files. Thrown while loading, caught
-// in main, printed, and turned into a non-zero exit status. Never thrown per frame.
-#include <stdexcept>
+// Reading YAML configuration files with errors that name the file and the field: the loader and
+// the typed key readers every config file (field, zone, camera, scene) goes through.
 #include <string>
 
 #include <yaml-cpp/yaml.h>
 
+#include "core/util/config_error.h"
+
 namespace birdseye::util {
-
-// An error in a named file. what() reads "FILE: FIELD: MESSAGE" (FIELD omitted when empty).
-class ConfigError : public std::runtime_error {
- public:
-  ConfigError(const std::string& file, const std::string& field, const std::string& message);
-  const std::string& file() const { return file_; }
-  const std::string& field() const { return field_; }
-
- private:
-  std::string file_;
-  std::string field_;
-};
 
 // Loads a YAML file; throws ConfigError naming the file when it is missing or malformed (with
 // the parser's line and column).

@@ -1,11 +1,9 @@
-#include "core/util/error.h"
+#include "core/util/yaml_fields.h"
 
 #include <cstdio>
 #include <fstream>
 
 #include <gtest/gtest.h>
-
-#include "core/util/rate_limiter.h"
 
 namespace birdseye::util {
 namespace {
@@ -46,17 +44,6 @@ TEST(Require, NamesFieldPathOnWrongType) {
     EXPECT_EQ(std::string(e.what()).rfind("f.yaml: robots[2].height:", 0), 0u) << e.what();
   }
   EXPECT_DOUBLE_EQ(Optional<double>(node, "size", 0.5, "f.yaml", ""), 0.5);
-}
-
-TEST(RateLimiter, AllowsFirstThenOnePerInterval) {
-  RateLimiter limiter(100);
-  EXPECT_TRUE(limiter.Allow(0));
-  EXPECT_FALSE(limiter.Allow(50));
-  EXPECT_FALSE(limiter.Allow(99));
-  EXPECT_EQ(limiter.suppressed(), 2u);
-  EXPECT_TRUE(limiter.Allow(100));
-  EXPECT_EQ(limiter.count(), 4u);
-  EXPECT_EQ(limiter.suppressed(), 0u);
 }
 
 }  // namespace

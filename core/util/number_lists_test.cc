@@ -1,8 +1,8 @@
-#include "core/util/lists.h"
+#include "core/util/number_lists.h"
 
 #include <gtest/gtest.h>
 
-#include "core/util/error.h"
+#include "core/util/config_error.h"
 
 namespace birdseye::util {
 namespace {

@@ -1,4 +1,4 @@
-#include "tests/test_util.h"
+#include "tests/scene_scoring.h"
 
 #include <algorithm>
 #include <cmath>
@@ -49,13 +49,6 @@ ErrorStats MeasureScene(const sim::ZoneScene& scene, const vision::Zone& zone,
     stats.mean_yaw_deg = yaw_sum / errors.size();
   }
   return stats;
-}
-
-std::string RealDataDir() {
-  for (const char* p : {"../shared/data/real", "../../shared/data/real"}) {
-    if (std::filesystem::is_directory(p)) return std::filesystem::canonical(p).string();
-  }
-  return "";
 }
 
 }  // namespace birdseye::testing_util

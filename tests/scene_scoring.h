@@ -1,5 +1,6 @@
 #pragma once
-// Helpers shared by the golden and end-to-end tests.
+// Scoring the pipeline on simulated scenes against the simulator's truth, for the golden and
+// end-to-end tests.
 #include <string>
 #include <vector>
 
@@ -23,8 +24,5 @@ vision::Zone TrueZone(const sim::ZoneScene& scene);
 // each and compares with truth.
 ErrorStats MeasureScene(const sim::ZoneScene& scene, const vision::Zone& zone,
                         const pipeline::ZonePipelineOptions& options, int frames);
-
-// The repository's ../shared/data/real folder when present, else "".
-std::string RealDataDir();
 
 }  // namespace birdseye::testing_util

@@ -1,9 +1,9 @@
-#include "core/util/lists.h"
+#include "core/util/number_lists.h"
 
 #include <cmath>
 #include <sstream>
 
-#include "core/util/error.h"
+#include "core/util/config_error.h"
 
 namespace birdseye::util {
 

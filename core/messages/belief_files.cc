@@ -1,13 +1,13 @@
-#include "core/world/belief_files.h"
+#include "core/messages/belief_files.h"
 
 #include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
 
-#include "core/util/error.h"
+#include "core/util/config_error.h"
 
-namespace birdseye::world {
+namespace birdseye::messages {
 
 std::vector<TimedObservation> LoadObservations(const std::string& path) {
   std::ifstream in(path);
@@ -96,4 +96,4 @@ std::vector<Belief> BeliefsFromFiles(const std::string& robot, const std::vector
   return merged;
 }
 
-}  // namespace birdseye::world
+}  // namespace birdseye::messages

@@ -1,13 +1,13 @@
-#include "core/world/belief_files.h"
+#include "core/messages/belief_files.h"
 
 #include <filesystem>
 #include <fstream>
 
 #include <gtest/gtest.h>
 
-#include "core/util/error.h"
+#include "core/util/config_error.h"
 
-namespace birdseye::world {
+namespace birdseye::messages {
 namespace {
 
 std::string Write(const std::string& name, const std::string& text) {
@@ -44,4 +44,4 @@ TEST(BeliefFiles, MalformedObservationRowIsNamed) {
 }
 
 }  // namespace
-}  // namespace birdseye::world
+}  // namespace birdseye::messages

@@ -6,9 +6,9 @@
 #include <vector>
 
 #include "core/geometry/trajectory.h"
-#include "core/world/world.h"
+#include "core/messages/messages.h"
 
-namespace birdseye::world {
+namespace birdseye::messages {
 
 // An object a robot believed it saw at time t (s), from a CSV file "t,label,x,y" (optional
 // header; polygon frame, m).
@@ -25,4 +25,4 @@ std::vector<TimedObservation> LoadObservations(const std::string& path);
 std::vector<Belief> BeliefsFromFiles(const std::string& robot, const std::vector<geometry::Pose2>& poses,
                                      const std::vector<TimedObservation>& observations);
 
-}  // namespace birdseye::world
+}  // namespace birdseye::messages

@@ -1,17 +1,8 @@
-#include "core/util/error.h"
+#include "core/util/yaml_fields.h"
 
 #include <filesystem>
 
 namespace birdseye::util {
-namespace {
-std::string Compose(const std::string& file, const std::string& field, const std::string& msg) {
-  return file + ": " + (field.empty() ? "" : field + ": ") + msg;
-}
-}  // namespace
-
-ConfigError::ConfigError(const std::string& file, const std::string& field,
-                         const std::string& message)
-    : std::runtime_error(Compose(file, field, message)), file_(file), field_(field) {}
 
 YAML::Node LoadYamlFile(const std::string& path) {
   if (!std::filesystem::is_regular_file(path)) throw ConfigError(path, "", "file not found");

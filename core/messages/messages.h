@@ -9,9 +9,7 @@
 
 #include <Eigen/Core>
 
-#include "core/pipeline/zone_pipeline.h"
-
-namespace birdseye::world {
+namespace birdseye::messages {
 
 struct Detection {
   int tag = 0;
@@ -35,9 +33,6 @@ struct ZoneFrame {
   std::vector<int> known_tags;
   double detect_ms = 0, map_ms = 0;
 };
-
-// A pipeline result as the node sends it.
-ZoneFrame FromPipeline(const pipeline::ZoneFrameResult& r, const std::string& node_id, uint32_t width, uint32_t height);
 
 enum class CameraState { kUnknown, kOk, kNoFrames, kEnded };
 
@@ -118,4 +113,4 @@ struct Belief {
   int64_t Time() const { return t_ns != 0 ? t_ns : t_received_ns; }
 };
 
-}  // namespace birdseye::world
+}  // namespace birdseye::messages

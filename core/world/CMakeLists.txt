@@ -1,2 +1,0 @@
-birdseye_add_library(birdseye_world SOURCES world.cc belief_files.cc DEPS birdseye_pipeline birdseye_geometry)
-birdseye_add_test(world/belief_files_test SOURCES belief_files_test.cc DEPS birdseye_world)
