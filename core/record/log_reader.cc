@@ -32,6 +32,11 @@ std::vector<LogMessage> ReadTopics(const std::vector<std::string>& segments, con
     auto c = ReadMcap(segments[i]);
     ++st.segments;
     if (!c.complete) ++st.incomplete_segments;
+    st.damaged_chunks += c.damaged_chunks;
+    if (c.damaged_chunks) {
+      std::fprintf(stderr, "%s: %zu damaged chunk(s) skipped, first %s\n", segments[i].c_str(), c.damaged_chunks,
+                   c.damage.c_str());
+    }
     for (auto& m : c.messages) {
       const auto ch = c.channels.find(m.channel_id);
       if (ch == c.channels.end() || !topics.count(ch->second.topic)) continue;

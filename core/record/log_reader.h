@@ -20,6 +20,7 @@ struct LogMessage {
 struct LogReadStats {
   size_t segments = 0;
   size_t incomplete_segments = 0;  // ended early (the recorder was killed); read up to the break
+  size_t damaged_chunks = 0;       // chunks skipped (CRC mismatch, malformed inside), named on stderr
 };
 
 // Messages on the given topics from every segment, in log-time order (stable). Shows progress

@@ -313,12 +313,25 @@ bool HandleRecord(uint8_t op, Cursor body, McapContents* out, bool keep, uint64_
         return fail("malformed chunk");
       }
       if (!compression.empty()) return fail("compressed chunk ('" + compression + "') is not supported");
+      // A damaged chunk costs only its own messages: its length is known, so skip it whole
+      // (nothing of it is kept) and go on with the next record.
+      auto damaged = [&](const std::string& what) {
+        if (out->damaged_chunks++ == 0) out->damage = "chunk at byte " + std::to_string(at) + ": " + what;
+        return true;
+      };
       if (crc != 0) {
         const uint32_t actual = static_cast<uint32_t>(crc32(0L, reinterpret_cast<const Bytef*>(body.here()), static_cast<uInt>(len)));
-        if (actual != crc) return fail("chunk CRC mismatch");
+        if (actual != crc) return damaged("CRC mismatch; skipped");
       }
+      const size_t kept = out->messages.size();
       Cursor inner(body.here(), len);
-      return ReadRecords(&inner, out, keep, false, at);
+      if (!ReadRecords(&inner, out, keep, false, at)) {
+        out->messages.resize(kept);  // none of a damaged chunk's messages
+        const std::string what = out->error;
+        out->error.clear();
+        return damaged(what + "; skipped");
+      }
+      return true;
     }
     default:
       return true;  // indexes, statistics, attachments, metadata: not needed for a linear read

@@ -105,10 +105,14 @@ struct McapContents {
   std::vector<McapMessage> messages;
   bool complete = false;   // footer and trailing magic found
   std::string error;       // where and why reading stopped early ("" when complete)
+  size_t damaged_chunks = 0;  // chunks skipped for a CRC mismatch or a malformed inner record
+  std::string damage;         // the first of them: where and why ("" when none)
 };
 
-// Reads every record in file order; stops at the first truncated or malformed record and says
-// so in `error`, keeping what came before. Never throws. messages may be skipped (counted only)
+// Reads every record in file order; stops at the first truncated or malformed top-level record
+// and says so in `error`, keeping what came before. A chunk whose CRC does not match or whose
+// inner records are malformed is skipped whole (its framing is intact, so the chunks after it
+// are still read) and counted in damaged_chunks. Never throws. messages may be skipped (counted only)
 // when keep_messages is false.
 McapContents ReadMcap(const std::string& path, bool keep_messages = true);
 

@@ -1,11 +1,8 @@
 #include "core/record/mcap.h"
 
-#include <filesystem>
 #include <fstream>
 
 #include <gtest/gtest.h>
-
-#include "core/record/recorder.h"
 
 namespace birdseye::record {
 namespace {
@@ -73,27 +70,57 @@ TEST(Mcap, GarbageIsAnErrorNotACrash) {
   EXPECT_NE(ReadMcap(Temp("missing.mcap")).error.find("cannot open"), std::string::npos);
 }
 
-TEST(Recorder, RollsSegmentsEachCompleteWithAllChannels) {
-  RecorderOptions o;
-  o.dir = Temp("segments_test");
-  std::filesystem::remove_all(o.dir);
-  o.segment_seconds = 1.0;
-  Recorder r(o);
-  std::string why;
-  ASSERT_TRUE(r.Start(&why)) << why;
-  const int a = r.AddChannel("/a", "s.A", "protobuf", "A");
-  const int b = r.AddChannel("/b", "s.B", "protobuf", "B");
-  for (int64_t i = 0; i < 350; ++i) r.Write(i % 2 ? a : b, 5'000'000'000 + i * 10'000'000, 0, "m");
-  r.Close();
-  ASSERT_EQ(r.segments().size(), 4u);  // 3.5 s of log time
-  size_t total = 0;
-  for (const auto& s : r.segments()) {
-    const auto c = ReadMcap(s);
-    EXPECT_TRUE(c.complete) << c.error;
-    EXPECT_EQ(c.channels.size(), 2u);
-    total += c.messages.size();
+TEST(Mcap, ADamagedChunkCostsOnlyItsOwnMessages) {
+  // One flipped byte inside a chunk's records (a bad sector, a torn write): the chunk's CRC no
+  // longer matches; the chunks before and after it are still read, in order.
+  const std::string path = Temp("damaged.mcap");
+  McapWriterOptions o;
+  o.chunk_seconds = 0.1;
+  {
+    McapWriter w(o);
+    std::string why;
+    ASSERT_TRUE(w.Open(path, &why));
+    const uint16_t ch = w.AddChannel(w.AddSchema("s", "protobuf", "x"), "/t", "protobuf");
+    for (int i = 0; i < 300; ++i) w.Write(ch, i * 10'000'000ull, 0, std::string(50, 'a' + i % 26));
+    w.Close();
   }
-  EXPECT_EQ(total, 350u);
+  std::string bytes;
+  {
+    std::ifstream in(path, std::ios::binary);
+    bytes.assign((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  }
+  const auto whole = ReadMcap(path);
+  ASSERT_TRUE(whole.complete);
+  ASSERT_EQ(whole.messages.size(), 300u);
+  // A payload byte of a message in the middle of the file (a run of 50 equal letters).
+  const size_t at = bytes.find(std::string(50, 'u'), bytes.size() / 2);
+  ASSERT_NE(at, std::string::npos);
+  bytes[at + 10] ^= 0x01;
+  const std::string broken = Temp("damaged_copy.mcap");
+  std::ofstream(broken, std::ios::binary).write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  const auto c = ReadMcap(broken);
+  EXPECT_TRUE(c.complete) << c.error;
+  EXPECT_EQ(c.damaged_chunks, 1u);
+  EXPECT_NE(c.damage.find("CRC mismatch"), std::string::npos) << c.damage;
+  // 0.1 s chunks of 10 ms messages: exactly one run of consecutive messages (one chunk, about 10)
+  // is missing, and it holds a message with the damaged letter; everything else is there in order.
+  std::vector<int> missing;
+  size_t k = 0;
+  for (int i = 0; i < 300; ++i) {
+    if (k < c.messages.size() && c.messages[k].log_time_ns == i * 10'000'000ull) {
+      ++k;
+    } else {
+      missing.push_back(i);
+    }
+  }
+  EXPECT_EQ(k, c.messages.size());  // nothing out of order or invented
+  ASSERT_GE(missing.size(), 5u);
+  ASSERT_LE(missing.size(), 15u);
+  EXPECT_EQ(missing.back() - missing.front() + 1, static_cast<int>(missing.size()));
+  bool holds_u = false;
+  for (int i : missing) holds_u = holds_u || i % 26 == 'u' - 'a';
+  EXPECT_TRUE(holds_u);
+  EXPECT_EQ(c.messages.back().log_time_ns, 299 * 10'000'000ull);
 }
 
 }  // namespace

@@ -1,6 +1,11 @@
 #include "core/record/recorder.h"
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <chrono>
+#include <cstring>
 #include <ctime>
 #include <filesystem>
 
@@ -26,10 +31,25 @@ bool Recorder::OpenSegment(int64_t start_ns, std::string* why) {
   const std::time_t now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
   std::tm tm{};
   gmtime_r(&now, &tm);
-  char name[128];
-  std::snprintf(name, sizeof(name), "%s_%04d%02d%02d-%02d%02d%02d_%04d.mcap", options_.prefix.c_str(), tm.tm_year + 1900,
+  char stem[128];
+  std::snprintf(stem, sizeof(stem), "%s_%04d%02d%02d-%02d%02d%02d_%04d", options_.prefix.c_str(), tm.tm_year + 1900,
                 tm.tm_mon + 1, tm.tm_mday, tm.tm_hour, tm.tm_min, tm.tm_sec, index_++);
-  const std::string path = (std::filesystem::path(options_.dir) / name).string();
+  // Never truncate a recording: another aggregator (or a restart within the same second) may
+  // have taken the name, so the name is reserved with O_EXCL and a suffix _1, _2 ... added
+  // until one is free ("STEM.mcap" sorts before "STEM_1.mcap").
+  std::string path;
+  for (int n = 0;; ++n) {
+    path = (std::filesystem::path(options_.dir) / (std::string(stem) + (n ? "_" + std::to_string(n) : "") + ".mcap")).string();
+    const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL, 0644);
+    if (fd >= 0) {
+      ::close(fd);
+      break;
+    }
+    if (errno != EEXIST || n >= 999) {
+      if (why) *why = path + ": cannot create the segment: " + std::strerror(errno);
+      return false;
+    }
+  }
   writer_ = std::make_unique<McapWriter>(options_.mcap);
   if (!writer_->Open(path, why)) return false;
   segments_.push_back(path);

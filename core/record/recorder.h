@@ -1,5 +1,7 @@
 #pragma once
-// Rolling MCAP segments: everything goes to DIR/PREFIX_<start>_<NNNN>.mcap; a new segment starts
+// Rolling MCAP segments: everything goes to DIR/PREFIX_<start>_<NNNN>.mcap (<start> the UTC wall
+// time the segment was opened, YYYYMMDD-hhmmss; NNNN its index in this process; "_1", "_2" ...
+// appended when that name is taken, so an existing file is never overwritten); a new segment starts
 // every `segment_seconds` of log time, each a complete MCAP file with every schema and channel,
 // so a segment stands on its own. Only the segment being written can lack its summary after a
 // crash, and it is still readable chunk by chunk.
