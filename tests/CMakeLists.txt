@@ -13,7 +13,7 @@ birdseye_add_test(tests/loopback_test SOURCES loopback_test.cc
   DEPS birdseye_wire birdseye_sim cppzmq nlohmann_json::nlohmann_json LABELS e2e)
 add_dependencies(tests_loopback_test birdseye-demo birdseye-node birdseye-aggregator birdseye-log birdseye-belief birdseye-eval)
 set_tests_properties(tests/loopback_test PROPERTIES RUN_SERIAL TRUE)
-birdseye_add_test(tests/viewer_test SOURCES viewer_test.cc
+birdseye_add_test(tests/viewer_test SOURCES viewer_test.cc shell.cc
   DEPS birdseye_viewer birdseye_record birdseye_wire nlohmann_json::nlohmann_json opencv_imgcodecs LABELS e2e)
 add_dependencies(tests_viewer_test birdseye-viewer)
 birdseye_add_test(tests/eval_test SOURCES eval_test.cc shell.cc DEPS birdseye_util nlohmann_json::nlohmann_json LABELS e2e)

@@ -11,6 +11,7 @@
 
 #include "core/record/recorder.h"
 #include "core/wire/wire.h"
+#include "tests/shell.h"
 #include "viewer/draw.h"
 
 namespace birdseye {
@@ -85,24 +86,21 @@ class ViewerScreenshot : public testing::Test {
   // Runs the viewer headless; returns the image and the map transform it printed.
   static cv::Mat Shoot(const std::string& name, double time_s, nlohmann::json* transform) {
     const std::string png = (dir_ / name).string();
-    const std::string cmd = "xvfb-run -a -s '-screen 0 1024x768x24' " + Bin() + " --field " + (dir_ / "field.yaml").string() +
-                            " --replay " + (dir_ / "log").string() + " --time " + std::to_string(time_s) +
-                            " --no-panels --width 800 --height 600 --frames 3 --screenshot " + png + " 2>&1";
-    FILE* p = popen(cmd.c_str(), "r");
-    std::string out;
-    char buf[4096];
-    size_t n;
-    while ((n = fread(buf, 1, sizeof(buf), p)) > 0) out.append(buf, n);
-    const int status = pclose(p);
-    EXPECT_EQ(status, 0) << out;
-    const auto brace = out.rfind('{');
+    const auto run = testing_util::Shell("xvfb-run -a -s '-screen 0 1024x768x24' " + Viewer() + " --replay " + Log() +
+                                         " --time " + std::to_string(time_s) +
+                                         " --no-panels --width 800 --height 600 --frames 3 --screenshot " + png);
+    EXPECT_EQ(run.status, 0) << run.output;
+    const auto brace = run.output.rfind('{');
     if (brace == std::string::npos) {
-      ADD_FAILURE() << "no transform printed: " << out;
+      ADD_FAILURE() << "no transform printed: " << run.output;
       return {};
     }
-    *transform = nlohmann::json::parse(out.substr(brace));
+    *transform = nlohmann::json::parse(run.output.substr(brace));
     return cv::imread(png);
   }
+  // The viewer with the test's field.
+  static std::string Viewer() { return Bin() + " --field " + (dir_ / "field.yaml").string(); }
+  static std::string Log() { return (dir_ / "log").string(); }
   static fs::path dir_;
 };
 fs::path ViewerScreenshot::dir_;
@@ -164,6 +162,52 @@ TEST_F(ViewerScreenshot, SameTimestampGivesTheSameImage) {
   ASSERT_FALSE(other.empty());
   EXPECT_EQ(cv::norm(first, second, cv::NORM_INF), 0.0);
   EXPECT_GT(cv::norm(first, other, cv::NORM_L1), 1000.0) << "a different time must look different";
+}
+
+TEST_F(ViewerScreenshot, EffectiveOptionsAreEchoedOnceAtStartUp) {
+  if (std::system("command -v xvfb-run > /dev/null 2>&1") != 0) GTEST_SKIP() << "xvfb-run not installed";
+  const std::string png = (dir_ / "echo.png").string();
+  const auto run = testing_util::Shell("xvfb-run -a -s '-screen 0 1024x768x24' " + Viewer() + " --replay " + Log() +
+                                       " --time 0.5 --speed 2 --no-panels --width 640 --height 480 --frames 2 --screenshot " + png);
+  ASSERT_EQ(run.status, 0) << run.output;
+  const auto at = run.output.find("birdseye-viewer: field=");
+  ASSERT_NE(at, std::string::npos) << run.output;
+  EXPECT_EQ(run.output.find("birdseye-viewer: field=", at + 1), std::string::npos) << "echoed twice: " << run.output;
+  const std::string line = run.output.substr(at, run.output.find('\n', at) - at);
+  EXPECT_NE(line.find("feed=replay replay=" + Log() + " time=0.5s speed=2"), std::string::npos) << line;
+  EXPECT_NE(line.find("window=640x480"), std::string::npos) << line;
+  EXPECT_NE(line.find("panels=false"), std::string::npos) << line;
+  // --log-level warn keeps it quiet.
+  const auto quiet = testing_util::Shell("xvfb-run -a -s '-screen 0 1024x768x24' " + Viewer() + " --replay " + Log() +
+                                         " --no-panels --frames 1 --log-level warn --screenshot " + png);
+  ASSERT_EQ(quiet.status, 0) << quiet.output;
+  EXPECT_EQ(quiet.output.find("birdseye-viewer: field="), std::string::npos) << quiet.output;
+}
+
+// Bad options and inputs stop the viewer before it opens a window (no display needed): exit 2
+// and "birdseye-viewer: error: " naming the option or file and what was expected.
+TEST_F(ViewerScreenshot, BadOptionsExitTwoNamingTheOption) {
+  struct Case {
+    std::string args, expected;
+  };
+  const Case cases[] = {
+      {" --speed 0", "birdseye-viewer: error: --speed: expected 0.01..100"},
+      {" --width 50", "birdseye-viewer: error: --width: expected 200..16384 px, got 50"},
+      {" --log-level loud", "birdseye-viewer: error: --log-level: "},
+      {" --replay " + Log() + " --synthetic 3", "birdseye-viewer: error: --replay, --node, --synthetic: expected at most one"},
+      {" --replay " + Log() + " --time 9", "--time: expected 0..1.9"},
+      {" --replay " + (dir_ / "nothing").string(), (dir_ / "nothing").string() + ": --replay: no MCAP file there"},
+      {" --subscribe nonsense://x", "birdseye-viewer: error: nonsense://x: --subscribe: cannot connect"},
+  };
+  for (const auto& c : cases) {
+    const auto run = testing_util::Shell("env -u DISPLAY " + Viewer() + c.args);
+    EXPECT_EQ(run.status, 2) << c.args << ": " << run.output;
+    EXPECT_NE(run.output.find(c.expected), std::string::npos) << c.args << ": " << run.output;
+  }
+  const auto no_field = testing_util::Shell("env -u DISPLAY " + Viewer() + "/missing.yaml");
+  EXPECT_EQ(no_field.status, 2) << no_field.output;
+  EXPECT_NE(no_field.output.find("birdseye-viewer: error: " + (dir_ / "field.yaml").string() + "/missing.yaml"), std::string::npos)
+      << no_field.output;
 }
 
 }  // namespace

@@ -1,7 +1,14 @@
-# The viewer: model and map transform are plain code (unit tested); drawing and the app use Dear
-# ImGui with its GLFW and OpenGL 3 backends, which Debian ships as source with libimgui-dev.
+# The viewer: model, map transform, options and feeds are plain code (unit tested, no window);
+# drawing and the app use Dear ImGui with its GLFW and OpenGL 3 backends, which Debian ships as
+# source with libimgui-dev.
 birdseye_add_library(birdseye_viewer_model SOURCES map_view.cc model.cc DEPS birdseye_vision birdseye_messages)
 birdseye_add_test(viewer/model_test SOURCES model_test.cc DEPS birdseye_viewer_model)
+
+birdseye_add_library(birdseye_viewer_feed
+  SOURCES options.cc subscription.cc feed.cc aggregator_feed.cc node_feed.cc replay_feed.cc synthetic_feed.cc
+  DEPS birdseye_viewer_model birdseye_record birdseye_wire birdseye_util cppzmq)
+birdseye_add_test(viewer/options_test SOURCES options_test.cc DEPS birdseye_viewer_feed)
+birdseye_add_test(viewer/feed_test SOURCES feed_test.cc DEPS birdseye_viewer_feed)
 
 set(IMGUI_BACKENDS /usr/share/doc/libimgui-dev/examples/backends)
 find_package(glfw3 REQUIRED)
@@ -18,6 +25,6 @@ target_link_libraries(birdseye_imgui_backends PUBLIC ${IMGUI_LIB} ${STB_LIB} glf
 target_compile_options(birdseye_imgui_backends PRIVATE -w)
 
 birdseye_add_library(birdseye_viewer SOURCES draw.cc app.cc
-  DEPS birdseye_viewer_model birdseye_imgui_backends birdseye_record birdseye_wire cppzmq opencv_imgcodecs opencv_imgproc)
+  DEPS birdseye_viewer_feed birdseye_imgui_backends opencv_imgcodecs opencv_imgproc)
 add_executable(birdseye-viewer main.cc)
 target_link_libraries(birdseye-viewer PRIVATE birdseye_viewer CLI11::CLI11)

@@ -1,4 +1,6 @@
 // birdseye-viewer: the map viewer and classroom dashboard (see app.h).
+#include <cstdio>
+#include <exception>
 #include <sstream>
 
 #include <CLI/CLI.hpp>
@@ -6,9 +8,11 @@
 #include "core/util/logging.h"
 #include "viewer/app.h"
 
-int main(int argc, char** argv) {
+namespace {
+
+int Main(int argc, char** argv) {
   birdseye::viewer::ViewerOptions o;
-  std::string highlight;
+  std::string highlight, log_level = "info";
   CLI::App app{"birdseye-viewer: live map, replay and classroom dashboard"};
   app.add_option("--field", o.field_path, "field layout YAML")->required();
   app.add_option("--zone", o.zone_paths, "zone file (repeat) to draw its footprint");
@@ -30,11 +34,30 @@ int main(int argc, char** argv) {
   app.add_option("--synthetic", o.synthetic_robots, "draw N made-up robots driving circles (benchmark, docs)");
   app.add_option("--synthetic-zones", o.synthetic_zones, "zones of the made-up site")->capture_default_str();
   app.add_option("--bench", o.bench_seconds, "run this many seconds, print the frame rate, exit");
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   std::stringstream s(highlight);
   for (std::string name; std::getline(s, name, ',');) {
     if (!name.empty()) o.highlight.insert(name);
   }
-  birdseye::util::InitLogging("warn");
+  try {
+    birdseye::util::InitLogging(log_level);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "birdseye-viewer: error: --log-level: %s\n", e.what());
+    return 2;
+  }
   return birdseye::viewer::RunViewer(o);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return Main(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "birdseye-viewer: error: %s\n", e.what());
+  } catch (...) {
+    std::fprintf(stderr, "birdseye-viewer: error: unknown exception\n");
+  }
+  return 2;
 }

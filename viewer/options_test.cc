@@ -1,0 +1,95 @@
+#include "viewer/options.h"
+
+#include <gtest/gtest.h>
+
+namespace birdseye::viewer {
+namespace {
+
+ViewerOptions Valid() {
+  ViewerOptions o;
+  o.field_path = "field.yaml";
+  return o;
+}
+
+// Check must fail and name the option as the user types it.
+void ExpectRejected(const ViewerOptions& o, const std::string& option) {
+  std::string why;
+  EXPECT_FALSE(o.Check(&why)) << option;
+  EXPECT_NE(why.find(option), std::string::npos) << why;
+}
+
+TEST(ViewerOptions, DefaultsWithAFieldPass) {
+  std::string why;
+  EXPECT_TRUE(Valid().Check(&why)) << why;
+}
+
+TEST(ViewerOptions, EachOutOfRangeOptionIsNamedWithItsRange) {
+  ViewerOptions o = Valid();
+  o.field_path.clear();
+  ExpectRejected(o, "--field");
+  o = Valid();
+  o.width = 199;
+  ExpectRejected(o, "--width");
+  o = Valid();
+  o.height = 149;
+  ExpectRejected(o, "--height");
+  o = Valid();
+  o.speed = 0;
+  ExpectRejected(o, "--speed");
+  o = Valid();
+  o.replay_start_s = -1;
+  ExpectRejected(o, "--time");
+  o = Valid();
+  o.trail_seconds = -0.5;
+  ExpectRejected(o, "--trail");
+  o = Valid();
+  o.frames = 0;
+  ExpectRejected(o, "--frames");
+  o = Valid();
+  o.synthetic_robots = -1;
+  ExpectRejected(o, "--synthetic");
+  o = Valid();
+  o.synthetic_zones = 0;
+  ExpectRejected(o, "--synthetic-zones");
+  o = Valid();
+  o.bench_seconds = -1;
+  ExpectRejected(o, "--bench");
+  // The range itself is in the message.
+  o = Valid();
+  o.width = 100;
+  std::string why;
+  o.Check(&why);
+  EXPECT_NE(why.find("200..16384"), std::string::npos) << why;
+  EXPECT_NE(why.find("got 100"), std::string::npos) << why;
+}
+
+TEST(ViewerOptions, FeedsAreAlternatives) {
+  ViewerOptions o = Valid();
+  o.replay = "log";
+  o.synthetic_robots = 3;
+  ExpectRejected(o, "--replay, --node, --synthetic");
+  o.synthetic_robots = 0;
+  o.node = "tcp://127.0.0.1:5560";
+  ExpectRejected(o, "--replay, --node, --synthetic");
+  o.replay.clear();
+  std::string why;
+  EXPECT_TRUE(o.Check(&why)) << why;
+}
+
+TEST(ViewerOptions, EchoNamesTheFeedAndTheWindow) {
+  ViewerOptions o = Valid();
+  o.replay = "log";
+  o.replay_start_s = 1.5;
+  o.highlight = {"r1", "r2"};
+  const std::string s = ToString(o);
+  EXPECT_NE(s.find("field=field.yaml"), std::string::npos) << s;
+  EXPECT_NE(s.find("feed=replay replay=log time=1.5s"), std::string::npos) << s;
+  EXPECT_NE(s.find("window=1280x720"), std::string::npos) << s;
+  EXPECT_NE(s.find("highlight=r1,r2"), std::string::npos) << s;
+  EXPECT_EQ(s.find('\n'), std::string::npos) << "one line";
+  o = Valid();
+  EXPECT_NE(ToString(o).find("feed=aggregator subscribe=tcp://127.0.0.1:5556"), std::string::npos) << ToString(o);
+}
+
+}  // namespace
+}  // namespace birdseye::viewer
