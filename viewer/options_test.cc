@@ -24,38 +24,29 @@ TEST(ViewerOptions, DefaultsWithAFieldPass) {
 }
 
 TEST(ViewerOptions, EachOutOfRangeOptionIsNamedWithItsRange) {
-  ViewerOptions o = Valid();
-  o.field_path.clear();
-  ExpectRejected(o, "--field");
-  o = Valid();
-  o.width = 199;
-  ExpectRejected(o, "--width");
-  o = Valid();
-  o.height = 149;
-  ExpectRejected(o, "--height");
-  o = Valid();
-  o.speed = 0;
-  ExpectRejected(o, "--speed");
-  o = Valid();
-  o.replay_start_s = -1;
-  ExpectRejected(o, "--time");
-  o = Valid();
-  o.trail_seconds = -0.5;
-  ExpectRejected(o, "--trail");
-  o = Valid();
-  o.frames = 0;
-  ExpectRejected(o, "--frames");
-  o = Valid();
-  o.synthetic_robots = -1;
-  ExpectRejected(o, "--synthetic");
-  o = Valid();
-  o.synthetic_zones = 0;
-  ExpectRejected(o, "--synthetic-zones");
-  o = Valid();
-  o.bench_seconds = -1;
-  ExpectRejected(o, "--bench");
+  struct Case {
+    std::string option;
+    void (*spoil)(ViewerOptions*);
+  };
+  const Case cases[] = {
+      {"--field", [](ViewerOptions* o) { o->field_path.clear(); }},
+      {"--width", [](ViewerOptions* o) { o->width = 199; }},
+      {"--height", [](ViewerOptions* o) { o->height = 149; }},
+      {"--speed", [](ViewerOptions* o) { o->speed = 0; }},
+      {"--time", [](ViewerOptions* o) { o->replay_start_s = -1; }},
+      {"--trail", [](ViewerOptions* o) { o->trail_seconds = -0.5; }},
+      {"--frames", [](ViewerOptions* o) { o->frames = 0; }},
+      {"--synthetic", [](ViewerOptions* o) { o->synthetic_robots = -1; }},
+      {"--synthetic-zones", [](ViewerOptions* o) { o->synthetic_zones = 0; }},
+      {"--bench", [](ViewerOptions* o) { o->bench_seconds = -1; }},
+  };
+  for (const auto& c : cases) {
+    ViewerOptions o = Valid();
+    c.spoil(&o);
+    ExpectRejected(o, c.option);
+  }
   // The range itself is in the message.
-  o = Valid();
+  ViewerOptions o = Valid();
   o.width = 100;
   std::string why;
   o.Check(&why);
