@@ -2,14 +2,27 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 
 #include <Eigen/Core>
 
 namespace birdseye::viewer {
 
+namespace {
+
+// "r3", "zone2": appended rather than "r" + std::to_string(n), which GCC 12 warns about
+// (-Wrestrict, a false positive).
+std::string Numbered(const char* prefix, int n) {
+  std::string s = prefix;
+  s += std::to_string(n);
+  return s;
+}
+
+}  // namespace
+
 void MakeSyntheticSite(int robots, int zones, field::FieldLayout* f, std::vector<vision::Zone>* cameras) {
   f->robots.clear();
-  for (int i = 0; i < robots; ++i) f->robots.push_back({"r" + std::to_string(i + 1), 100 + i, 0.1, 0.1, 0, 0.08});
+  for (int i = 0; i < robots; ++i) f->robots.push_back({Numbered("r", i + 1), 100 + i, 0.1, 0.1, 0, 0.08});
   if (f->width <= 0) f->width = 6;
   if (f->length <= 0) f->length = 4;
   cameras->clear();
@@ -17,7 +30,7 @@ void MakeSyntheticSite(int robots, int zones, field::FieldLayout* f, std::vector
   for (int j = 0; j < zy; ++j) {
     for (int i = 0; i < zx; ++i) {
       vision::Zone z;
-      z.name = "zone" + std::to_string(j * zx + i + 1);
+      z.name = Numbered("zone", j * zx + i + 1);
       z.camera.width = 960;
       z.camera.height = 540;
       z.camera.fx = z.camera.fy = 960 * 2.0 / (f->width / zx + 0.4);
@@ -51,7 +64,7 @@ messages::WorldState SyntheticWorld(const field::FieldLayout& layout, int zones,
     tr.state = messages::TrackState::kConfirmed;
     w.tracks.push_back(tr);
   }
-  for (int z = 0; z < zones; ++z) w.zones.push_back({"zone" + std::to_string(z + 1), z == 1, 30, w.t_ns, 0, "", 0});
+  for (int z = 0; z < zones; ++z) w.zones.push_back({Numbered("zone", z + 1), z == 1, 30, w.t_ns, 0, "", 0});
   return w;
 }
 
