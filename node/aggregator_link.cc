@@ -1,14 +1,32 @@
 #include "node/aggregator_link.h"
 
 #include <algorithm>
+#include <chrono>
+#include <stdexcept>
 
 #include <zmq.hpp>
 
+#include "core/util/clock.h"
 #include "core/util/config_error.h"
 #include "core/wire/wire.h"
-#include "core/util/clock.h"
 
 namespace birdseye::node {
+
+bool LinkOptions::Check(std::string* why) const {
+  auto fail = [&](const std::string& message) {
+    if (why) *why = message;
+    return false;
+  };
+  if (endpoint.empty()) return fail("--aggregator: expected an endpoint such as tcp://HOST:PORT, got none");
+  if (node_id.empty()) return fail("--node-id: expected a name, got none");
+  if (queue_limit < 1 || queue_limit > 100000) {
+    return fail("--queue-limit: expected 1..100000 messages, got " + std::to_string(queue_limit));
+  }
+  if (!(ping_period_s >= 0.01 && ping_period_s <= 60)) {
+    return fail("--ping-period: expected 0.01..60 s, got " + std::to_string(ping_period_s));
+  }
+  return clock.Check(why);
+}
 
 struct AggregatorLink::Impl {
   zmq::context_t context{1};
@@ -18,23 +36,27 @@ struct AggregatorLink::Impl {
 };
 
 AggregatorLink::AggregatorLink(const LinkOptions& options) : options_(options), impl_(std::make_unique<Impl>()) {
-  if (!options.Check()) throw util::ConfigError("--aggregator", "", "needs an endpoint and a node id");
+  std::string why;
+  if (!options.Check(&why)) throw std::invalid_argument(why);
+  std::string current = options.endpoint, flag = "--aggregator";
   try {
     impl_->push.set(zmq::sockopt::sndhwm, 16);
     impl_->push.set(zmq::sockopt::linger, 0);
     impl_->push.set(zmq::sockopt::immediate, 1);  // no queueing on pipes that are not connected
     impl_->push.connect(options.endpoint);
     if (!options.clock_endpoint.empty()) {
+      current = options.clock_endpoint;
+      flag = "--clock-endpoint";
       impl_->clock.set(zmq::sockopt::linger, 0);
       impl_->clock.set(zmq::sockopt::sndhwm, 4);
       impl_->clock.set(zmq::sockopt::immediate, 1);
       impl_->clock.connect(options.clock_endpoint);
       impl_->has_clock = true;
     }
-    if (impl_->has_clock) clock_thread_ = std::thread([this] { ClockLoop(); });
   } catch (const zmq::error_t& e) {
-    throw util::ConfigError(options.endpoint, "", std::string("cannot connect: ") + e.what());
+    throw util::ConfigError(current, "", flag + ": cannot connect: " + e.what());
   }
+  if (impl_->has_clock) clock_thread_ = std::thread([this] { ClockLoop(); });
 }
 
 AggregatorLink::~AggregatorLink() {
@@ -43,7 +65,7 @@ AggregatorLink::~AggregatorLink() {
 }
 
 void AggregatorLink::ClockLoop() {
-  std::deque<std::pair<int64_t, int64_t>> samples;  // (rtt ns, offset ns), newest last
+  ClockEstimator estimator(options_.clock);
   uint64_t id = 0;
   while (!stop_) {
     const int64_t t1 = util::WallNs();
@@ -53,7 +75,8 @@ void AggregatorLink::ClockLoop() {
       zmq::pollitem_t item{impl_->clock.handle(), 0, ZMQ_POLLIN, 0};
       const int64_t deadline = t1 + static_cast<int64_t>(options_.ping_period_s * 1e9);
       while (!stop_ && util::WallNs() < deadline) {
-        zmq::poll(&item, 1, std::chrono::milliseconds(50));
+        const int64_t left_ms = (deadline - util::WallNs()) / 1'000'000;
+        zmq::poll(&item, 1, std::chrono::milliseconds(std::clamp<int64_t>(left_ms, 1, 50)));
         if (!(item.revents & ZMQ_POLLIN)) continue;
         zmq::message_t reply;
         if (!impl_->clock.recv(reply, zmq::recv_flags::dontwait)) continue;
@@ -61,14 +84,10 @@ void AggregatorLink::ClockLoop() {
         std::string why;
         const auto r = wire::DecodePing(reply.to_string(), &why);
         if (!r || r->id != id) continue;  // late or foreign replies are ignored
-        // NTP's estimate: offset = ((t2 - t1) + (t3 - t4)) / 2, delay = (t4 - t1) - (t3 - t2); the
-        // sample with the least delay among the recent ones wins.
-        samples.emplace_back((t4 - t1) - (r->t3_aggregator_ns - r->t2_aggregator_ns),
-                             ((r->t2_aggregator_ns - t1) + (r->t3_aggregator_ns - t4)) / 2);
-        if (samples.size() > 8) samples.pop_front();
-        const auto best = *std::min_element(samples.begin(), samples.end());
-        clock_rtt_us_ = best.first / 1000;
-        clock_offset_ns_ = best.second;
+        if (!estimator.Add(t1, r->t2_aggregator_ns, r->t3_aggregator_ns, t4)) continue;
+        clock_rtt_ns_ = estimator.delay_ns();
+        clock_jitter_ns_ = estimator.jitter_ns();
+        clock_offset_ns_ = estimator.offset_ns();
         clock_known_ = true;
       }
     } catch (const zmq::error_t&) {
@@ -89,11 +108,12 @@ void AggregatorLink::SendFrame(const messages::ZoneFrame& frame) { Enqueue(wire:
 
 void AggregatorLink::SendStatus(const messages::NodeStatus& status) { Enqueue(wire::kTopicStatus, wire::Encode(status)); }
 
-void AggregatorLink::Poll(int64_t now_ns) {
+void AggregatorLink::Poll(int64_t /*now_ns*/) {
   while (!queue_.empty()) {
     const auto& [topic, payload] = queue_.front();
     try {
       if (!impl_->push.send(zmq::buffer(topic), zmq::send_flags::sndmore | zmq::send_flags::dontwait)) break;
+      // The rest of a multipart message is always taken once its first part was.
       impl_->push.send(zmq::buffer(payload), zmq::send_flags::none);
     } catch (const zmq::error_t&) {
       break;

@@ -11,47 +11,59 @@
 #include <thread>
 
 #include "core/messages/messages.h"
+#include "node/clock_estimator.h"
 
 namespace birdseye::node {
 
 struct LinkOptions {
-  std::string endpoint;        // aggregator ingest, e.g. tcp://127.0.0.1:5555
-  std::string clock_endpoint;  // aggregator clock ROUTER, e.g. tcp://127.0.0.1:5557 ("": none)
-  std::string node_id;
-  size_t queue_limit = 64;     // messages waiting before the oldest is dropped
-  double ping_period_s = 1.0;
-  bool Check() const { return !endpoint.empty() && !node_id.empty() && queue_limit > 0 && ping_period_s > 0; }
+  std::string endpoint;        // --aggregator: aggregator ingest, e.g. tcp://127.0.0.1:5555
+  std::string clock_endpoint;  // --clock-endpoint: aggregator clock ROUTER, e.g. tcp://127.0.0.1:5557 ("": none)
+  std::string node_id;         // --node-id: the node's name on the wire
+  size_t queue_limit = 64;     // --queue-limit: messages waiting before the oldest is dropped (1..100000)
+  double ping_period_s = 1.0;  // --ping-period: seconds between clock pings (0.01..60)
+  ClockEstimatorOptions clock; // the clock estimate over the pings
+
+  // False with the option (as typed on the command line) and its accepted range in *why.
+  bool Check(std::string* why = nullptr) const;
 };
 
-// Not thread-safe: used from the node's loop.
+// Not thread-safe: used from the node's loop (the clock figures may be read from any thread).
 class AggregatorLink {
  public:
-  // Throws util::ConfigError naming the endpoint when it is malformed.
+  // Throws std::invalid_argument with Check()'s reason when the options fail it, and
+  // util::ConfigError naming the endpoint and its option when ZeroMQ rejects it.
   explicit AggregatorLink(const LinkOptions& options);
   ~AggregatorLink();
 
+  // Queue one message; the oldest queued one is dropped (and counted) when the queue is full.
   void SendFrame(const messages::ZoneFrame& frame);
   void SendStatus(const messages::NodeStatus& status);
-  // Moves queued messages to the socket. now_ns: the node's wall clock.
+  // Moves queued messages to the socket as far as it takes them without waiting. now_ns: the
+  // node's wall clock.
   void Poll(int64_t now_ns);
 
+  // Messages dropped from the queue, and handed to ZeroMQ, so far.
   uint64_t dropped() const { return dropped_; }
   uint64_t sent() const { return sent_; }
+  size_t queued() const { return queue_.size(); }
   // Clock offset (aggregator minus node), measured by a thread of its own that pings once per
-  // ping_period_s and waits for the reply, so the reply's arrival time is exact.
+  // ping_period_s and waits for the reply, so the reply's arrival time is exact (ClockEstimator).
   int64_t clock_offset_ns() const { return clock_offset_ns_.load(); }
-  double clock_rtt_ms() const { return clock_rtt_us_.load() * 1e-3; }
+  // Round-trip delay of the exchange the offset comes from, ms: the offset's error is at most half.
+  double clock_rtt_ms() const { return clock_rtt_ns_.load() * 1e-6; }
+  // RMS of recent offsets about the estimate, ms.
+  double clock_jitter_ms() const { return clock_jitter_ns_.load() * 1e-6; }
   bool clock_known() const { return clock_known_.load(); }
 
  private:
   void Enqueue(const char* topic, std::string payload);
+  void ClockLoop();
   struct Impl;
   LinkOptions options_;
   std::unique_ptr<Impl> impl_;
   std::deque<std::pair<std::string, std::string>> queue_;
-  void ClockLoop();
   uint64_t dropped_ = 0, sent_ = 0;
-  std::atomic<int64_t> clock_offset_ns_{0}, clock_rtt_us_{0};
+  std::atomic<int64_t> clock_offset_ns_{0}, clock_rtt_ns_{0}, clock_jitter_ns_{0};
   std::atomic<bool> clock_known_{false}, stop_{false};
   std::thread clock_thread_;
 };
