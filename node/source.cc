@@ -3,9 +3,15 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
-#include <filesystem>
 #include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <limits>
 #include <map>
+#include <optional>
+#include <stdexcept>
 #include <thread>
 #include <vector>
 
@@ -13,15 +19,12 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "core/util/clock.h"
 #include "core/util/config_error.h"
 #include "core/util/logging.h"
 #include "node/latest_frame.h"
 #include "sim/scene.h"
 #include "sim/world.h"
-#include "core/util/clock.h"
-
-#include <fstream>
-#include <functional>
 
 namespace birdseye::node {
 namespace {
@@ -56,18 +59,46 @@ std::string SplitQuery(const std::string& s, std::map<std::string, std::string>*
   return s.substr(0, q);
 }
 
-double NumberParam(const std::map<std::string, std::string>& p, const std::string& key, double fallback,
-                   const std::string& spec) {
-  const auto it = p.find(key);
-  if (it == p.end()) return fallback;
+// The whole of `text` as a number, or nullopt.
+std::optional<double> WholeDouble(const std::string& text) {
   try {
     size_t used = 0;
-    const double v = std::stod(it->second, &used);
-    if (used != it->second.size()) throw std::invalid_argument(key);
-    return v;
+    const double v = std::stod(text, &used);
+    if (used == text.size() && std::isfinite(v)) return v;
   } catch (const std::exception&) {
-    throw ConfigError(spec, key, "expected a number, got '" + it->second + "'");
   }
+  return std::nullopt;
+}
+std::optional<int64_t> WholeInteger(const std::string& text) {
+  try {
+    size_t used = 0;
+    const long long v = std::stoll(text, &used);
+    if (used == text.size()) return v;
+  } catch (const std::exception&) {
+  }
+  return std::nullopt;
+}
+
+// A parameter in [low, high], when present; ConfigError naming the spec and key otherwise.
+std::optional<double> NumberParam(const SourceSpec& s, const std::string& key, double low, double high,
+                                  const std::string& range) {
+  const auto it = s.params.find(key);
+  if (it == s.params.end()) return std::nullopt;
+  const auto v = WholeDouble(it->second);
+  if (!v || *v < low || *v > high) {
+    throw ConfigError(ToString(s.kind) + ":" + s.target, key, "expected " + range + ", got '" + it->second + "'");
+  }
+  return v;
+}
+std::optional<int64_t> IntegerParam(const SourceSpec& s, const std::string& key, int64_t low, int64_t high,
+                                    const std::string& range) {
+  const auto it = s.params.find(key);
+  if (it == s.params.end()) return std::nullopt;
+  const auto v = WholeInteger(it->second);
+  if (!v || *v < low || *v > high) {
+    throw ConfigError(ToString(s.kind) + ":" + s.target, key, "expected " + range + ", got '" + it->second + "'");
+  }
+  return v;
 }
 
 class ImagesSource : public FrameSource {
@@ -260,66 +291,158 @@ class SimSource : public FrameSource {
 
 }  // namespace
 
-std::unique_ptr<FrameSource> OpenSource(const std::string& spec, const SourceOptions& options) {
-  if (!options.Check()) throw ConfigError("--source", "", "file_fps must be positive");
+bool SourceOptions::Check(std::string* why) const {
+  if (file_fps >= 0.01 && file_fps <= 10000) return true;
+  if (why) *why = "--file-fps: expected 0.01..10000 Hz, got " + std::to_string(file_fps);
+  return false;
+}
+
+namespace {
+
+struct KindName {
+  SourceKind kind;
+  const char* name;
+  const char* target;                       // what follows the colon, for messages
+  std::vector<std::string> params;          // accepted ?key= parameters (none: no query split)
+};
+const std::vector<KindName>& Kinds() {
+  static const std::vector<KindName> kinds = {
+      {SourceKind::kImages, "images", "DIR", {}},
+      {SourceKind::kVideo, "video", "PATH", {}},
+      {SourceKind::kCamera, "camera", "DEVICE", {"width", "height", "fps", "exposure"}},
+      {SourceKind::kGst, "gst", "PIPELINE", {}},
+      {SourceKind::kSim, "sim", "SCENE", {"frames", "live", "start", "zone"}},
+  };
+  return kinds;
+}
+const KindName& Kind(SourceKind kind) {
+  for (const auto& k : Kinds()) {
+    if (k.kind == kind) return k;
+  }
+  std::abort();  // every enumerator is listed
+}
+
+std::string Join(const std::vector<std::string>& words) {
+  std::string out;
+  for (size_t i = 0; i < words.size(); ++i) out += (i == 0 ? "" : i + 1 == words.size() ? " or " : ", ") + words[i];
+  return out;
+}
+
+}  // namespace
+
+std::string ToString(SourceKind kind) { return Kind(kind).name; }
+
+std::optional<SourceKind> ParseSourceKind(const std::string& name) {
+  for (const auto& k : Kinds()) {
+    if (name == k.name) return k.kind;
+  }
+  return std::nullopt;
+}
+
+SourceSpec ParseSourceSpec(const std::string& spec) {
+  std::vector<std::string> forms;
+  for (const auto& k : Kinds()) forms.push_back(std::string(k.name) + ":" + k.target);
   const auto colon = spec.find(':');
-  if (colon == std::string::npos) {
-    throw ConfigError(spec, "", "source needs a kind: images:DIR, video:PATH, camera:DEVICE, gst:PIPELINE or sim:SCENE");
+  if (colon == std::string::npos) throw ConfigError(spec, "", "source needs a kind: " + Join(forms));
+  const std::string name = spec.substr(0, colon);
+  const auto kind = ParseSourceKind(name);
+  if (!kind) {
+    std::vector<std::string> names;
+    for (const auto& k : Kinds()) names.push_back(k.name);
+    throw ConfigError(spec, "", "unknown source kind '" + name + "', expected " + Join(names));
   }
-  const std::string kind = spec.substr(0, colon), rest = spec.substr(colon + 1);
-  if (kind == "images") return std::make_unique<ImagesSource>(rest, options);
-  if (kind == "video") return std::make_unique<VideoSource>(rest, options);
-  if (kind == "sim") {
-    std::map<std::string, std::string> p;
-    const std::string path = SplitQuery(rest, &p);
-    const int frames = static_cast<int>(NumberParam(p, "frames", 300, spec));
-    const bool live = NumberParam(p, "live", 0, spec) != 0;
-    // start: the wall time (ns) of sim time 0, shared by every zone of a world.
-    const int64_t start = static_cast<int64_t>(NumberParam(p, "start", 0, spec));
-    std::ifstream probe(path);
-    std::string text((std::istreambuf_iterator<char>(probe)), std::istreambuf_iterator<char>());
-    if (text.find("kind: world") != std::string::npos) {
-      auto world = std::make_shared<sim::World>(sim::MakeWorld(sim::LoadWorldOptions(path)));
-      const std::string zone = p.count("zone") ? p.at("zone") : "";
-      size_t index = world->cameras.size();
-      for (size_t i = 0; i < world->cameras.size(); ++i) {
-        if (world->cameras[i].name == zone) index = i;
+  const KindName& k = Kind(*kind);
+  SourceSpec out;
+  out.kind = *kind;
+  out.target = k.params.empty() ? spec.substr(colon + 1) : SplitQuery(spec.substr(colon + 1), &out.params);
+  if (out.target.empty()) throw ConfigError(spec, "", std::string("expected ") + k.name + ":" + k.target);
+  for (const auto& [key, value] : out.params) {
+    if (std::find(k.params.begin(), k.params.end(), key) == k.params.end()) {
+      throw ConfigError(spec, key, std::string("unknown parameter of ") + k.name + ": sources, expected " + Join(k.params));
+    }
+  }
+  return out;
+}
+
+CameraSettings ParseCameraSettings(const SourceSpec& s) {
+  CameraSettings c;
+  c.device = s.target;
+  if (std::all_of(c.device.begin(), c.device.end(), ::isdigit)) {
+    const auto index = WholeInteger(c.device);
+    if (!index || *index > 1000) throw ConfigError("camera:" + c.device, "", "expected a device path or an index 0..1000");
+    c.index = static_cast<int>(*index);
+  }
+  if (const auto v = IntegerParam(s, "width", 1, 16384, "a width of 1..16384 px")) c.width = static_cast<int>(*v);
+  if (const auto v = IntegerParam(s, "height", 1, 16384, "a height of 1..16384 px")) c.height = static_cast<int>(*v);
+  c.fps = NumberParam(s, "fps", 1e-3, 1000, "a frame rate in (0, 1000] Hz");
+  c.exposure = NumberParam(s, "exposure", -1e9, 1e9, "a number (the driver's exposure units)");
+  return c;
+}
+
+SimSettings ParseSimSettings(const SourceSpec& s) {
+  SimSettings sim;
+  sim.scene_path = s.target;
+  if (const auto v = IntegerParam(s, "frames", -1, 100'000'000, "a frame count (-1: without end)")) sim.frames = static_cast<int>(*v);
+  if (const auto v = IntegerParam(s, "live", 0, 1, "0 or 1")) sim.live = *v == 1;
+  if (const auto v = IntegerParam(s, "start", 0, std::numeric_limits<int64_t>::max(), "a wall time in ns (>= 0)")) sim.start_ns = *v;
+  if (s.params.count("zone")) sim.zone = s.params.at("zone");
+  return sim;
+}
+
+std::unique_ptr<FrameSource> OpenSource(const std::string& spec_text, const SourceOptions& options) {
+  std::string why;
+  if (!options.Check(&why)) throw std::invalid_argument(why);
+  const SourceSpec spec = ParseSourceSpec(spec_text);
+  switch (spec.kind) {
+    case SourceKind::kImages:
+      return std::make_unique<ImagesSource>(spec.target, options);
+    case SourceKind::kVideo:
+      return std::make_unique<VideoSource>(spec.target, options);
+    case SourceKind::kSim: {
+      const SimSettings sim = ParseSimSettings(spec);
+      std::ifstream probe(sim.scene_path);
+      std::string text((std::istreambuf_iterator<char>(probe)), std::istreambuf_iterator<char>());
+      if (text.find("kind: world") != std::string::npos) {
+        auto world = std::make_shared<sim::World>(sim::MakeWorld(sim::LoadWorldOptions(sim.scene_path)));
+        size_t index = world->cameras.size();
+        for (size_t i = 0; i < world->cameras.size(); ++i) {
+          if (world->cameras[i].name == sim.zone) index = i;
+        }
+        if (index == world->cameras.size()) {
+          throw ConfigError(spec_text, "zone", "a world source needs zone=NAME of one of its " + std::to_string(world->cameras.size()) + " cameras (zone1..)");
+        }
+        return std::make_unique<SimSource>(sim::CameraScene(*world, index), [world](double t) { return sim::WorldRobotsAt(*world, t); },
+                                           sim.frames, sim.live, sim.start_ns, sim.scene_path);
       }
-      if (index == world->cameras.size()) {
-        throw ConfigError(spec, "zone", "a world source needs zone=NAME of one of its " + std::to_string(world->cameras.size()) + " cameras (zone1..)");
+      if (!sim.zone.empty()) throw ConfigError(spec_text, "zone", "only a world file (kind: world) has zones");
+      auto scene = sim::MakeZoneScene(sim::LoadSceneOptions(sim.scene_path));
+      auto robots = [scene](double t) { return sim::RobotsAt(scene, t); };
+      return std::make_unique<SimSource>(scene, robots, sim.frames, sim.live, sim.start_ns, sim.scene_path);
+    }
+    case SourceKind::kCamera: {
+      const CameraSettings c = ParseCameraSettings(spec);
+      auto cap = std::make_unique<cv::VideoCapture>();
+      const bool ok = c.index ? cap->open(*c.index, cv::CAP_V4L2) : cap->open(c.device, cv::CAP_V4L2);
+      if (!ok) throw ConfigError(c.device, "", "camera: cannot open the device");
+      if (c.width) cap->set(cv::CAP_PROP_FRAME_WIDTH, *c.width);
+      if (c.height) cap->set(cv::CAP_PROP_FRAME_HEIGHT, *c.height);
+      if (c.fps) cap->set(cv::CAP_PROP_FPS, *c.fps);
+      if (c.exposure) {
+        cap->set(cv::CAP_PROP_AUTO_EXPOSURE, 1);  // V4L2 manual mode
+        cap->set(cv::CAP_PROP_EXPOSURE, *c.exposure);
       }
-      return std::make_unique<SimSource>(sim::CameraScene(*world, index), [world](double t) { return sim::WorldRobotsAt(*world, t); },
-                                         frames, live, start, path);
+      cap->set(cv::CAP_PROP_BUFFERSIZE, 1);
+      return std::make_unique<LiveSource>(std::move(cap), "camera:" + c.device);
     }
-    auto scene = sim::MakeZoneScene(sim::LoadSceneOptions(path));
-    auto robots = [scene](double t) { return sim::RobotsAt(scene, t); };
-    return std::make_unique<SimSource>(scene, robots, frames, live, start, path);
-  }
-  if (kind == "camera") {
-    std::map<std::string, std::string> p;
-    const std::string device = SplitQuery(rest, &p);
-    auto cap = std::make_unique<cv::VideoCapture>();
-    const bool numeric = !device.empty() && std::all_of(device.begin(), device.end(), ::isdigit);
-    const bool ok = numeric ? cap->open(std::stoi(device), cv::CAP_V4L2) : cap->open(device, cv::CAP_V4L2);
-    if (!ok) throw ConfigError(device, "", "camera: cannot open the device");
-    if (p.count("width")) cap->set(cv::CAP_PROP_FRAME_WIDTH, NumberParam(p, "width", 0, spec));
-    if (p.count("height")) cap->set(cv::CAP_PROP_FRAME_HEIGHT, NumberParam(p, "height", 0, spec));
-    if (p.count("fps")) cap->set(cv::CAP_PROP_FPS, NumberParam(p, "fps", 0, spec));
-    if (p.count("exposure")) {
-      cap->set(cv::CAP_PROP_AUTO_EXPOSURE, 1);  // V4L2 manual mode
-      cap->set(cv::CAP_PROP_EXPOSURE, NumberParam(p, "exposure", 0, spec));
+    case SourceKind::kGst: {
+      auto cap = std::make_unique<cv::VideoCapture>();
+      if (!cap->open(spec.target, cv::CAP_GSTREAMER)) {
+        throw ConfigError(spec_text, "", "gst: cannot open the pipeline (it must end in appsink; is OpenCV built with GStreamer?)");
+      }
+      return std::make_unique<LiveSource>(std::move(cap), "gst");
     }
-    cap->set(cv::CAP_PROP_BUFFERSIZE, 1);
-    return std::make_unique<LiveSource>(std::move(cap), "camera:" + device);
   }
-  if (kind == "gst") {
-    auto cap = std::make_unique<cv::VideoCapture>();
-    if (!cap->open(rest, cv::CAP_GSTREAMER)) {
-      throw ConfigError(spec, "", "gst: cannot open the pipeline (it must end in appsink; is OpenCV built with GStreamer?)");
-    }
-    return std::make_unique<LiveSource>(std::move(cap), "gst");
-  }
-  throw ConfigError(spec, "", "unknown source kind '" + kind + "', expected images, video, camera, gst or sim");
+  std::abort();  // every kind is handled above
 }
 
 }  // namespace birdseye::node

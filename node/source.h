@@ -2,13 +2,18 @@
 // Frame sources for the node. File sources (images:, video:, sim:) deliver every frame in order;
 // live sources (camera:, gst:) grab on their own thread and deliver the latest frame only.
 //
-// Source strings:
+// Source strings (KIND:TARGET[?key=value&...], parameters only where listed):
 //   images:DIR                     every image of DIR (png jpg jpeg bmp pgm ppm tif tiff), sorted by name
 //   video:PATH                     a video file, every frame
 //   camera:/dev/video0[?width=1280&height=720&fps=30&exposure=-1]   V4L2/USB camera via OpenCV
+//                                  (camera:0 for device index 0)
 //   gst:PIPELINE                   a GStreamer pipeline ending in appsink (libcamerasrc on a Pi)
-//   sim:SCENE.yaml[?frames=N&live=1]  a simulated zone (birdseye-sim zone writes SCENE.yaml); live=1
-//                                  paces it as a camera on the wall clock
+//   sim:SCENE.yaml[?frames=N&live=1&start=NS&zone=NAME]  a simulated zone (birdseye-sim zone
+//                                  writes SCENE.yaml) or one camera (zone=NAME) of a simulated
+//                                  world; live=1 paces it as a camera on the wall clock from
+//                                  start (wall ns of sim time 0; 0: the first frame)
+#include <cstdint>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -18,9 +23,52 @@
 namespace birdseye::node {
 
 struct SourceOptions {
-  double file_fps = 30;  // frame rate assigned to file sources' timestamps, Hz
-  bool Check() const { return file_fps > 0; }
+  double file_fps = 30;  // --file-fps: frame rate assigned to images: timestamps (and video: without one), Hz (0.01..10000)
+
+  // False with the option and its accepted range in *why.
+  bool Check(std::string* why = nullptr) const;
 };
+
+// The kinds of source, as typed before the colon.
+enum class SourceKind { kImages, kVideo, kCamera, kGst, kSim };
+// "images", "video", "camera", "gst", "sim".
+std::string ToString(SourceKind kind);
+// The kind for its name; nullopt for any other name.
+std::optional<SourceKind> ParseSourceKind(const std::string& name);
+
+// A source string taken apart; no file or device is touched.
+struct SourceSpec {
+  SourceKind kind = SourceKind::kImages;
+  std::string target;                         // folder, file, device, pipeline or scene file
+  std::map<std::string, std::string> params;  // ?key=value pairs (camera: and sim: only)
+};
+// Throws util::ConfigError naming the source string when it has no kind, an unknown kind, no
+// target, or a parameter its kind does not take (the accepted ones listed).
+SourceSpec ParseSourceSpec(const std::string& spec);
+
+// camera: settings; unset ones are left to the driver.
+struct CameraSettings {
+  std::string device;            // path such as /dev/video0, or a number
+  std::optional<int> index;      // the device as an index when it is all digits
+  std::optional<int> width, height;  // px (1..16384)
+  std::optional<double> fps;         // Hz (> 0, <= 1000)
+  std::optional<double> exposure;    // V4L2 manual exposure in the driver's units
+};
+// Throws util::ConfigError naming the source string and the parameter when a value is not a
+// number or out of range. `spec` must be of kind kCamera.
+CameraSettings ParseCameraSettings(const SourceSpec& spec);
+
+// sim: settings.
+struct SimSettings {
+  std::string scene_path;  // a scene (birdseye-sim zone) or world (kind: world) file
+  int frames = 300;        // frames to deliver (-1: without end)
+  bool live = false;       // pace as a camera on the wall clock
+  int64_t start_ns = 0;    // wall time of sim time 0 (0: the first frame's), ns
+  std::string zone;        // a world's camera (zone1..); "" for a scene file
+};
+// Throws util::ConfigError naming the source string and the parameter when a value is malformed.
+// `spec` must be of kind kSim.
+SimSettings ParseSimSettings(const SourceSpec& spec);
 
 // What Next() produced.
 struct SourceResult {
@@ -41,8 +89,9 @@ class FrameSource {
   virtual std::string Describe() const = 0;
 };
 
-// Opens a source from its string; throws util::ConfigError naming the source when the kind is
-// unknown, the folder or file is missing, or the device cannot be opened.
+// Opens a source from its string; throws util::ConfigError naming the source when the string
+// is malformed (see ParseSourceSpec), the folder or file is missing, or the device cannot be
+// opened, and std::invalid_argument with Check()'s reason when the options fail it.
 std::unique_ptr<FrameSource> OpenSource(const std::string& spec, const SourceOptions& options);
 
 }  // namespace birdseye::node

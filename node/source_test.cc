@@ -74,6 +74,130 @@ TEST(OpenSource, BadSpecsNameTheSource) {
   expect("images:" + MakeDir("images_empty").string(), "no image files");
   expect("video:/nonexistent.mp4", "video: file not found");
   expect("sim:/nonexistent/scene.yaml", "/nonexistent/scene.yaml: file not found");
+  expect("images:", "expected images:DIR");
+  expect("camera:/dev/video0?widht=640", "camera:/dev/video0?widht=640: widht: unknown parameter of camera: sources, expected width, height, fps or exposure");
+  expect("camera:/nonexistent/video99", "/nonexistent/video99: camera: cannot open the device");
+  expect("camera:/dev/video0?width=wide", "camera:/dev/video0: width: expected a width of 1..16384 px, got 'wide'");
+  expect("gst:definitely-not-an-element ! appsink", "gst: cannot open the pipeline");
+  const fs::path corrupt = MakeDir("video_corrupt") / "clip.avi";
+  std::ofstream(corrupt) << "RIFF but not really a video";
+  expect("video:" + corrupt.string(), corrupt.string() + ": video: cannot open");
+  expect("video:" + MakeDir("video_dir").string(), "video: file not found");
+}
+
+TEST(OpenSource, OptionsOutOfRangeNameTheOption) {
+  SourceOptions o;
+  std::string why;
+  EXPECT_TRUE(o.Check(&why));
+  o.file_fps = 0;
+  EXPECT_FALSE(o.Check(&why));
+  EXPECT_NE(why.find("--file-fps: expected 0.01..10000 Hz"), std::string::npos) << why;
+  EXPECT_THROW(OpenSource("images:" + MakeDir("images_fps").string(), o), std::invalid_argument);
+}
+
+TEST(SourceKind, EveryKindRoundTripsThroughItsName) {
+  const std::vector<std::pair<SourceKind, std::string>> kinds = {{SourceKind::kImages, "images"},
+                                                                 {SourceKind::kVideo, "video"},
+                                                                 {SourceKind::kCamera, "camera"},
+                                                                 {SourceKind::kGst, "gst"},
+                                                                 {SourceKind::kSim, "sim"}};
+  for (const auto& [kind, name] : kinds) {
+    EXPECT_EQ(ToString(kind), name);
+    EXPECT_EQ(ParseSourceKind(name), kind) << name;
+  }
+  EXPECT_FALSE(ParseSourceKind("Images"));
+  EXPECT_FALSE(ParseSourceKind(""));
+  EXPECT_FALSE(ParseSourceKind("v4l2"));
+}
+
+TEST(ParseSourceSpec, SplitsParametersOnlyForKindsThatTakeThem) {
+  const SourceSpec camera = ParseSourceSpec("camera:/dev/video2?width=1280&height=720&fps=30&exposure=-1");
+  EXPECT_EQ(camera.kind, SourceKind::kCamera);
+  EXPECT_EQ(camera.target, "/dev/video2");
+  EXPECT_EQ(camera.params, (std::map<std::string, std::string>{{"width", "1280"}, {"height", "720"}, {"fps", "30"}, {"exposure", "-1"}}));
+  // Folders, files and pipelines keep '?', '&' and ':' as they are.
+  const SourceSpec images = ParseSourceSpec("images:/data/run?1&2");
+  EXPECT_EQ(images.kind, SourceKind::kImages);
+  EXPECT_EQ(images.target, "/data/run?1&2");
+  EXPECT_TRUE(images.params.empty());
+  const SourceSpec gst = ParseSourceSpec("gst:libcamerasrc ! video/x-raw,width=1280 ! appsink caps=a:b");
+  EXPECT_EQ(gst.kind, SourceKind::kGst);
+  EXPECT_EQ(gst.target, "libcamerasrc ! video/x-raw,width=1280 ! appsink caps=a:b");
+  EXPECT_EQ(ParseSourceSpec("video:clip.mp4").kind, SourceKind::kVideo);
+  EXPECT_THROW(ParseSourceSpec("sim:scene.yaml?frame=3"), util::ConfigError);
+  EXPECT_THROW(ParseSourceSpec("camera:?width=3"), util::ConfigError);
+}
+
+TEST(ParseCameraSettings, DevicePathOrIndexAndCheckedNumbers) {
+  const CameraSettings c = ParseCameraSettings(ParseSourceSpec("camera:/dev/video0?width=1280&height=720&fps=7.5&exposure=120"));
+  EXPECT_EQ(c.device, "/dev/video0");
+  EXPECT_FALSE(c.index);
+  EXPECT_EQ(c.width, 1280);
+  EXPECT_EQ(c.height, 720);
+  EXPECT_EQ(c.fps, 7.5);
+  EXPECT_EQ(c.exposure, 120.0);
+  const CameraSettings plain = ParseCameraSettings(ParseSourceSpec("camera:3"));
+  EXPECT_EQ(plain.index, 3);
+  EXPECT_FALSE(plain.width || plain.height || plain.fps || plain.exposure);
+  auto error = [](const std::string& spec) {
+    try {
+      ParseCameraSettings(ParseSourceSpec(spec));
+    } catch (const util::ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(error("camera:0?width=0"), "camera:0: width: expected a width of 1..16384 px, got '0'");
+  EXPECT_EQ(error("camera:0?height=7.5"), "camera:0: height: expected a height of 1..16384 px, got '7.5'");
+  EXPECT_EQ(error("camera:0?fps=-30"), "camera:0: fps: expected a frame rate in (0, 1000] Hz, got '-30'");
+  EXPECT_EQ(error("camera:0?fps="), "camera:0: fps: expected a frame rate in (0, 1000] Hz, got ''");
+  EXPECT_EQ(error("camera:0?exposure=nan"), "camera:0: exposure: expected a number (the driver's exposure units), got 'nan'");
+}
+
+TEST(ParseSimSettings, DefaultsAndEveryParameter) {
+  const SimSettings d = ParseSimSettings(ParseSourceSpec("sim:scene.yaml"));
+  EXPECT_EQ(d.scene_path, "scene.yaml");
+  EXPECT_EQ(d.frames, 300);
+  EXPECT_FALSE(d.live);
+  EXPECT_EQ(d.start_ns, 0);
+  EXPECT_EQ(d.zone, "");
+  // A wall-clock start keeps every nanosecond (a double would round it to 256 ns).
+  const SimSettings s = ParseSimSettings(ParseSourceSpec("sim:w.yaml?zone=zone4&live=1&start=1781234567890123457&frames=-1"));
+  EXPECT_EQ(s.scene_path, "w.yaml");
+  EXPECT_EQ(s.zone, "zone4");
+  EXPECT_TRUE(s.live);
+  EXPECT_EQ(s.start_ns, 1781234567890123457);
+  EXPECT_EQ(s.frames, -1);
+  EXPECT_THROW(ParseSimSettings(ParseSourceSpec("sim:w.yaml?live=yes")), util::ConfigError);
+  EXPECT_THROW(ParseSimSettings(ParseSourceSpec("sim:w.yaml?live=2")), util::ConfigError);
+  EXPECT_THROW(ParseSimSettings(ParseSourceSpec("sim:w.yaml?frames=-2")), util::ConfigError);
+  EXPECT_THROW(ParseSimSettings(ParseSourceSpec("sim:w.yaml?start=-5")), util::ConfigError);
+}
+
+TEST(ImagesSource, ImageFilesByExtensionOnlyAnyCaseAndEmptyFilesReported) {
+  const fs::path dir = MakeDir("images_kinds");
+  cv::imwrite((dir / "a.PNG").string(), cv::Mat(8, 8, CV_8UC1, cv::Scalar(10)));
+  cv::imwrite((dir / "b.pgm").string(), cv::Mat(8, 8, CV_8UC1, cv::Scalar(20)));
+  std::ofstream(dir / "c.jpg");  // empty
+  fs::create_directories(dir / "d.png");  // a folder, not an image
+  cv::imwrite((dir / "e.png").string(), cv::Mat(8, 8, CV_8UC1, cv::Scalar(30)));
+  fs::copy_file(dir / "e.png", dir / "f.png.bak");
+  auto source = OpenSource("images:" + dir.string(), {});
+  EXPECT_EQ(source->Describe(), "images:" + dir.string() + " (4 files)");
+  std::vector<std::string> frames, bad;
+  std::vector<double> levels;
+  for (SourceResult r = source->Next(); r.status != SourceResult::Status::kEnd; r = source->Next()) {
+    if (r.status == SourceResult::Status::kBadFrame) {
+      bad.push_back(r.error);
+      continue;
+    }
+    frames.push_back(r.frame.source);
+    levels.push_back(cv::mean(r.frame.gray)[0]);
+  }
+  EXPECT_EQ(frames, (std::vector<std::string>{"a.PNG", "b.pgm", "e.png"}));
+  EXPECT_EQ(levels, (std::vector<double>{10, 20, 30}));
+  ASSERT_EQ(bad.size(), 1u);
+  EXPECT_EQ(bad[0], (dir / "c.jpg").string() + ": unreadable image (not a decodable image file)");
 }
 
 TEST(LatestFrameSlot, KeepsOnlyTheNewestAndCountsDrops) {
@@ -109,6 +233,7 @@ TEST(LatestFrameSlot, KeepsOnlyTheNewestAndCountsDrops) {
 #include <opencv2/videoio.hpp>
 
 #include "sim/scene.h"
+#include "sim/world.h"
 
 namespace birdseye::node {
 namespace {
@@ -130,6 +255,33 @@ TEST(SimSource, RendersTheSceneFileFramesWithSimTimestamps) {
   }
   EXPECT_EQ(n, 3);
   EXPECT_THROW(OpenSource("sim:" + (dir / "scene.yaml").string() + "?frames=abc", {}), util::ConfigError);
+  EXPECT_THROW(OpenSource("sim:" + (dir / "scene.yaml").string() + "?zone=zone1", {}), util::ConfigError);
+}
+
+TEST(SimSource, AWorldNeedsOneOfItsCamerasByName) {
+  const fs::path dir = MakeDir("sim_world");
+  sim::WorldOptions o;
+  o.width = 192;
+  o.height = 120;
+  o.render.supersample = 1;
+  const std::string path = (dir / "world.yaml").string();
+  sim::SaveWorldOptions(path, o);
+  try {
+    OpenSource("sim:" + path + "?zone=zone9", {});
+    ADD_FAILURE() << "no error";
+  } catch (const util::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("zone: a world source needs zone=NAME of one of its 6 cameras"), std::string::npos)
+        << e.what();
+  }
+  auto source = OpenSource("sim:" + path + "?zone=zone2&frames=2", {});
+  EXPECT_EQ(source->Describe(), "sim:" + path);
+  for (int n = 0; n < 2; ++n) {
+    const SourceResult r = source->Next();
+    ASSERT_EQ(r.status, SourceResult::Status::kFrame);
+    EXPECT_EQ(r.frame.gray.cols, 192);
+    EXPECT_EQ(r.frame.t_capture_ns, n * 100'000'000);  // 10 Hz
+  }
+  EXPECT_EQ(source->Next().status, SourceResult::Status::kEnd);
 }
 
 TEST(VideoSource, EveryFrameOfAFileInOrder) {
