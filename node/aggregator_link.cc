@@ -8,6 +8,7 @@
 
 #include "core/util/clock.h"
 #include "core/util/config_error.h"
+#include "core/util/logging.h"
 #include "core/wire/wire.h"
 
 namespace birdseye::node {
@@ -23,7 +24,7 @@ bool LinkOptions::Check(std::string* why) const {
     return fail("--queue-limit: expected 1..100000 messages, got " + std::to_string(queue_limit));
   }
   if (!(ping_period_s >= 0.01 && ping_period_s <= 60)) {
-    return fail("--ping-period: expected 0.01..60 s, got " + std::to_string(ping_period_s));
+    return fail("--ping-period: expected 0.01..60 s, got " + fmt::format("{}", ping_period_s));
   }
   return clock.Check(why);
 }

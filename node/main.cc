@@ -1,12 +1,16 @@
 // birdseye-node: one zone's camera to robot poses in polygon coordinates.
 #include <cstdio>
+#include <exception>
+#include <string>
 
 #include <CLI/CLI.hpp>
 
 #include "core/util/logging.h"
 #include "node/node_run.h"
 
-int main(int argc, char** argv) {
+namespace {
+
+int Main(int argc, char** argv) {
   using namespace birdseye;
   node::NodeOptions o;
   std::string log_level = "info", mapping = "ray";
@@ -14,25 +18,33 @@ int main(int argc, char** argv) {
   CLI::App app{"birdseye-node: detect tags on a zone's frames and map robots into the polygon frame"};
   app.add_option("--zone", o.zone_path, "zone file (birdseye-calib zone)")->required();
   app.add_option("--field", o.field_path, "field layout YAML")->required();
-  app.add_option("--source", o.source, "images:DIR | video:PATH | camera:/dev/videoN[?width=&height=&fps=&exposure=] | gst:PIPELINE | sim:SCENE.yaml[?frames=N]")->required();
+  app.add_option("--source", o.source, "images:DIR | video:PATH | camera:/dev/videoN[?width=&height=&fps=&exposure=] | gst:PIPELINE | sim:SCENE.yaml[?frames=N&live=1&start=NS&zone=NAME]")->required();
   app.add_option("--output", o.output, "jsonl:FILE (jsonl:- for standard output; empty: none)")->capture_default_str();
   app.add_option("--aggregator", o.aggregator, "aggregator ingest endpoint, e.g. tcp://127.0.0.1:5555");
   app.add_option("--clock-endpoint", o.clock_endpoint, "aggregator clock endpoint (default: ingest port + 2)");
   app.add_option("--node-id", o.node_id, "node name on the wire (default: the zone's name)");
   app.add_option("--publish", o.publish, "also publish zone frames here for viewers (PUB, bound), e.g. tcp://*:5560");
+  app.add_option("--queue-limit", o.queue_limit, "messages waiting for the aggregator before the oldest is dropped (1..100000)")->capture_default_str();
+  app.add_option("--ping-period", o.ping_period_s, "seconds between clock pings to the aggregator (0.01..60)")->capture_default_str();
   app.add_flag("--realtime", o.realtime, "pace file and sim sources at their frame rate, stamped with wall time");
   app.add_option("--max-frames", o.max_frames, "stop after this many frames (-1: all)")->capture_default_str();
   app.add_option("--mapping", mapping, "ray (tag height aware) or homography (the published floor homography)")->capture_default_str();
-  app.add_option("--decimate", det.decimate, "libapriltag quad_decimate")->capture_default_str();
-  app.add_option("--threads", det.threads, "libapriltag threads")->capture_default_str();
-  app.add_option("--blur", det.blur_sigma, "libapriltag quad_sigma, px")->capture_default_str();
+  app.add_option("--decimate", det.decimate, "libapriltag quad_decimate (1..16)")->capture_default_str();
+  app.add_option("--threads", det.threads, "libapriltag threads (1..64)")->capture_default_str();
+  app.add_option("--blur", det.blur_sigma, "libapriltag quad_sigma, px (0..10)")->capture_default_str();
   app.add_option("--max-hamming", det.max_hamming, "bits corrected and accepted (0..2)")->capture_default_str();
-  app.add_option("--min-margin", det.min_decision_margin, "least decision margin accepted")->capture_default_str();
+  app.add_option("--min-margin", det.min_decision_margin, "least decision margin accepted (0..255)")->capture_default_str();
   app.add_option("--refine", o.pipeline.refiner.enabled, "refine corners on undistorted edges (true/false)")->capture_default_str();
-  app.add_option("--corner-sigma", o.pipeline.mapper.corner_sigma_px, "corner noise for covariances, px")->capture_default_str();
-  app.add_option("--file-fps", o.source_options.file_fps, "frame rate of images: timestamps, Hz")->capture_default_str();
+  app.add_option("--corner-sigma", o.pipeline.mapper.corner_sigma_px, "corner noise for covariances, px (0..10)")->capture_default_str();
+  app.add_option("--file-fps", o.source_options.file_fps, "frame rate of images: timestamps, Hz (0.01..10000)")->capture_default_str();
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off")->capture_default_str();
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help
+    std::fprintf(stderr, "birdseye-node: error: %s\n", e.what());
+    return 2;
+  }
   try {
     util::InitLogging(log_level);
   } catch (const std::exception& e) {
@@ -45,9 +57,19 @@ int main(int argc, char** argv) {
     return 2;
   }
   o.pipeline.mapper.mode = *mode;
-  if (!o.pipeline.Check()) {
-    std::fprintf(stderr, "birdseye-node: error: detector options out of range (decimate >= 1, threads >= 1, max-hamming 0..2)\n");
-    return 2;
-  }
+  // Run checks the options (NodeOptions::Check) and reports the first bad one.
   return node::Run(o);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return Main(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "birdseye-node: error: %s\n", e.what());
+  } catch (...) {
+    std::fprintf(stderr, "birdseye-node: error: unknown exception\n");
+  }
+  return 2;
 }

@@ -1,25 +1,24 @@
 #include "node/node_run.h"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <memory>
-
-#include "core/field/field_layout.h"
-#include "core/util/config_error.h"
-#include "core/util/logging.h"
-#include "core/vision/zone.h"
-#include "node/aggregator_link.h"
-#include "node/frame_message.h"
-#include "node/jsonl_writer.h"
+#include <thread>
 
 #include <zmq.hpp>
 
-#include "core/wire/wire.h"
+#include "core/field/field_layout.h"
 #include "core/util/clock.h"
-
-#include <cmath>
-#include <fstream>
-#include <thread>
+#include "core/util/config_error.h"
+#include "core/util/logging.h"
+#include "core/vision/zone.h"
+#include "core/wire/wire.h"
+#include "node/aggregator_link.h"
+#include "node/frame_message.h"
+#include "node/jsonl_writer.h"
 
 namespace birdseye::node {
 namespace {
@@ -37,18 +36,72 @@ double LoadAverage() {
   return in >> load ? load : std::nan("");
 }
 
-// "tcp://host:5555" -> "tcp://host:5557".
-std::string ClockEndpoint(const std::string& ingest) {
-  const auto colon = ingest.rfind(':');
-  if (colon == std::string::npos) return "";
-  try {
-    return ingest.substr(0, colon + 1) + std::to_string(std::stoi(ingest.substr(colon + 1)) + 2);
-  } catch (const std::exception&) {
-    return "";
-  }
-}
+std::string OrNone(const std::string& s) { return s.empty() ? "(none)" : s; }
 
 }  // namespace
+
+bool NodeOptions::Check(std::string* why) const {
+  auto fail = [&](const std::string& message) {
+    if (why) *why = message;
+    return false;
+  };
+  if (zone_path.empty()) return fail("--zone: expected a zone file (birdseye-calib zone), got none");
+  if (field_path.empty()) return fail("--field: expected a field layout file, got none");
+  if (source.empty()) return fail("--source: expected images:DIR, video:PATH, camera:DEVICE, gst:PIPELINE or sim:SCENE, got none");
+  if (!output.empty() && (output.rfind("jsonl:", 0) != 0 || output.size() == 6)) {
+    return fail("--output: expected jsonl:FILE (jsonl:- for standard output) or nothing, got '" + output + "'");
+  }
+  if (max_frames < -1) return fail("--max-frames: expected -1 (all) or a count >= 0, got " + std::to_string(max_frames));
+  const auto& d = pipeline.detector;
+  if (!(d.decimate >= 1 && d.decimate <= 16)) return fail("--decimate: expected 1..16, got " + fmt::format("{}", d.decimate));
+  if (d.threads < 1 || d.threads > 64) return fail("--threads: expected 1..64, got " + std::to_string(d.threads));
+  if (!(d.blur_sigma >= 0 && d.blur_sigma <= 10)) return fail("--blur: expected 0..10 px, got " + fmt::format("{}", d.blur_sigma));
+  if (d.max_hamming < 0 || d.max_hamming > 2) return fail("--max-hamming: expected 0..2 bits, got " + std::to_string(d.max_hamming));
+  if (!(d.min_decision_margin >= 0 && d.min_decision_margin <= 255)) {
+    return fail("--min-margin: expected 0..255, got " + fmt::format("{}", d.min_decision_margin));
+  }
+  const double sigma = pipeline.mapper.corner_sigma_px;
+  if (!(sigma >= 0 && sigma <= 10)) return fail("--corner-sigma: expected 0..10 px, got " + fmt::format("{}", sigma));
+  if (!pipeline.Check()) return fail("pipeline options out of range (detector, corner refiner or mapper)");
+  if (!source_options.Check(why)) return false;
+  // The link's ranges are checked even without --aggregator, so that a bad value never waits
+  // for the day an aggregator is given.
+  LinkOptions link = MakeLinkOptions(*this, "node");
+  if (link.endpoint.empty()) link.endpoint = "tcp://unused:1";
+  return link.Check(why);
+}
+
+LinkOptions MakeLinkOptions(const NodeOptions& o, const std::string& zone_name) {
+  LinkOptions lo;
+  lo.endpoint = o.aggregator;
+  lo.clock_endpoint = o.clock_endpoint.empty() ? DefaultClockEndpoint(o.aggregator) : o.clock_endpoint;
+  lo.node_id = o.node_id.empty() ? zone_name : o.node_id;
+  lo.queue_limit = o.queue_limit;
+  lo.ping_period_s = o.ping_period_s;
+  return lo;
+}
+
+std::string DefaultClockEndpoint(const std::string& ingest) {
+  const auto colon = ingest.rfind(':');
+  if (colon == std::string::npos) return "";
+  const std::string port = ingest.substr(colon + 1);
+  if (port.empty() || port.size() > 5 || !std::all_of(port.begin(), port.end(), ::isdigit)) return "";
+  const int clock_port = std::stoi(port) + 2;
+  if (clock_port > 65535) return "";
+  return ingest.substr(0, colon + 1) + std::to_string(clock_port);
+}
+
+std::string ToString(const NodeOptions& o) {
+  const auto& d = o.pipeline.detector;
+  return fmt::format(
+      "zone={} field={} source={} output={} max-frames={} aggregator={} clock-endpoint={} node-id={} publish={} "
+      "realtime={} queue-limit={} ping-period={}s mapping={} decimate={} threads={} blur={}px max-hamming={} "
+      "min-margin={} refine={} corner-sigma={}px file-fps={}Hz",
+      o.zone_path, o.field_path, o.source, OrNone(o.output), o.max_frames, OrNone(o.aggregator),
+      OrNone(o.clock_endpoint), OrNone(o.node_id), OrNone(o.publish), o.realtime, o.queue_limit, o.ping_period_s,
+      vision::ToString(o.pipeline.mapper.mode), d.decimate, d.threads, d.blur_sigma, d.max_hamming,
+      d.min_decision_margin, o.pipeline.refiner.enabled, o.pipeline.mapper.corner_sigma_px, o.source_options.file_fps);
+}
 
 int Run(const NodeOptions& o, NodeSummary* summary_out) {
   NodeSummary summary;
@@ -59,24 +112,25 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
   std::unique_ptr<FrameSource> source;
   std::unique_ptr<pipeline::ZonePipeline> pipe;
   vision::Zone zone;
+  std::string why;
+  if (!o.Check(&why)) {
+    std::fprintf(stderr, "birdseye-node: error: %s\n", why.c_str());
+    return 2;
+  }
+  NodeOptions effective = o;
   try {
-    if (!o.pipeline.Check()) throw util::ConfigError("birdseye-node", "options", "detector, refiner or mapper options out of range");
     zone = vision::LoadZone(o.zone_path);
     const field::FieldLayout layout = field::LoadFieldLayout(o.field_path);
     if (o.pipeline.mapper.mode == vision::MappingMode::kFloorHomography && !zone.polygon_from_image) {
       throw util::ConfigError(o.zone_path, "polygon_from_image",
                               "--mapping homography needs the floor homography (register with at least 4 floor tags)");
     }
-    if (!o.output.empty() && o.output.rfind("jsonl:", 0) != 0) {
-      throw util::ConfigError(o.output, "", "unknown output, expected jsonl:FILE (jsonl:- for standard output)");
-    }
     source = OpenSource(o.source, o.source_options);
     if (!o.output.empty()) writer = std::make_unique<JsonlWriter>(o.output.substr(6));
+    const LinkOptions lo = MakeLinkOptions(o, zone.name);
+    effective.node_id = lo.node_id;
     if (!o.aggregator.empty()) {
-      LinkOptions lo;
-      lo.endpoint = o.aggregator;
-      lo.clock_endpoint = o.clock_endpoint.empty() ? ClockEndpoint(o.aggregator) : o.clock_endpoint;
-      lo.node_id = o.node_id.empty() ? zone.name : o.node_id;
+      effective.clock_endpoint = lo.clock_endpoint;
       link = std::make_unique<AggregatorLink>(lo);
     }
     pipe = std::make_unique<pipeline::ZonePipeline>(zone, layout, o.pipeline);
@@ -90,17 +144,20 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
         throw util::ConfigError(o.publish, "", std::string("--publish: cannot bind: ") + e.what());
       }
     }
+    BE_LOG_INFO("birdseye-node: {}", ToString(effective));
     BE_LOG_INFO("zone '{}' (calibration {}, {} {}x{}), source {}, mapping {}", zone.name, zone.calibration_id,
                 geometry::ToString(zone.camera.model), zone.camera.width, zone.camera.height, source->Describe(),
                 vision::ToString(o.pipeline.mapper.mode));
-  } catch (const util::ConfigError& e) {
+  } catch (const std::exception& e) {
+    // Configuration and input errors name their file and field; any other start-up failure
+    // (a device, a socket) is just as fatal.
     std::fprintf(stderr, "birdseye-node: error: %s\n", e.what());
     return 2;
   }
 
   const auto start = std::chrono::steady_clock::now();
   auto last_log = start;
-  const std::string node_id = o.node_id.empty() ? zone.name : o.node_id;
+  const std::string node_id = effective.node_id;
   // Status figures over the last interval.
   int64_t status_due_ns = 0, interval_start_ns = util::WallNs();
   uint64_t interval_frames = 0;

@@ -5,24 +5,41 @@
 #include <string>
 
 #include "core/pipeline/zone_pipeline.h"
+#include "node/aggregator_link.h"
 #include "node/source.h"
 
 namespace birdseye::node {
 
 struct NodeOptions {
-  std::string zone_path;   // zone file from birdseye-calib zone
-  std::string field_path;  // field layout
-  std::string source;      // see source.h
-  std::string output = "jsonl:-";  // jsonl:FILE ("-": stdout)
-  int64_t max_frames = -1;         // stop after this many frames (-1: until the source ends)
-  std::string aggregator;          // aggregator ingest endpoint, e.g. tcp://127.0.0.1:5555 ("": none)
-  std::string clock_endpoint;      // aggregator clock endpoint ("": the ingest port + 2)
-  std::string node_id;             // name on the wire ("": the zone's name)
-  bool realtime = false;           // pace file and sim sources at their frame times, stamp wall time
-  std::string publish;             // also publish zone frames on a PUB socket bound here (viewers), "" none
-  pipeline::ZonePipelineOptions pipeline;
-  SourceOptions source_options;
+  std::string zone_path;           // --zone: zone file from birdseye-calib zone (required)
+  std::string field_path;          // --field: field layout YAML (required)
+  std::string source;              // --source: see source.h (required)
+  std::string output = "jsonl:-";  // --output: jsonl:FILE ("-": stdout; "": none)
+  int64_t max_frames = -1;         // --max-frames: stop after this many frames (-1: until the source ends)
+  std::string aggregator;          // --aggregator: aggregator ingest endpoint, e.g. tcp://127.0.0.1:5555 ("": none)
+  std::string clock_endpoint;      // --clock-endpoint: aggregator clock endpoint ("": the ingest port + 2)
+  std::string node_id;             // --node-id: name on the wire ("": the zone's name)
+  bool realtime = false;           // --realtime: pace file and sim sources at their frame times, stamp wall time
+  std::string publish;             // --publish: also publish zone frames on a PUB socket bound here (viewers), "" none
+  size_t queue_limit = 64;         // --queue-limit: messages waiting for the aggregator before the oldest is dropped
+  double ping_period_s = 1.0;      // --ping-period: seconds between clock pings to the aggregator
+  pipeline::ZonePipelineOptions pipeline;  // --decimate, --threads, --blur, --max-hamming, --min-margin, --refine, --corner-sigma, --mapping
+  SourceOptions source_options;            // --file-fps
+
+  // False with the first bad option (as typed on the command line) and its accepted range in *why.
+  bool Check(std::string* why = nullptr) const;
 };
+
+// The link options for these node options: the clock endpoint defaults to the ingest port + 2,
+// the node id to `zone_name`.
+LinkOptions MakeLinkOptions(const NodeOptions& options, const std::string& zone_name);
+
+// The aggregator's clock endpoint for an ingest endpoint: "tcp://host:5555" -> "tcp://host:5557";
+// "" when the endpoint has no numeric port.
+std::string DefaultClockEndpoint(const std::string& ingest);
+
+// The options as one line of "name=value" pairs under their flag names, for the start-up log.
+std::string ToString(const NodeOptions& options);
 
 // Figures of one run, also logged at the end.
 struct NodeSummary {
@@ -34,8 +51,11 @@ struct NodeSummary {
   uint64_t link_dropped = 0; // messages dropped because the aggregator was slow or absent
 };
 
-// Exit status: 0 success; 2 bad configuration or input at start-up (message on stderr naming the
-// file and field); 3 the run finished but some inputs were unreadable.
+// Checks the options, loads the zone and field, opens source, output and link, echoes the
+// effective options once at info level, then feeds every frame through the pipeline.
+// Exit status: 0 success; 2 bad options, configuration or input at start-up (message on stderr,
+// "birdseye-node: error: ...", naming the option or the file and field); 3 the run finished but
+// some inputs were unreadable.
 int Run(const NodeOptions& options, NodeSummary* summary = nullptr);
 
 }  // namespace birdseye::node

@@ -293,7 +293,7 @@ class SimSource : public FrameSource {
 
 bool SourceOptions::Check(std::string* why) const {
   if (file_fps >= 0.01 && file_fps <= 10000) return true;
-  if (why) *why = "--file-fps: expected 0.01..10000 Hz, got " + std::to_string(file_fps);
+  if (why) *why = "--file-fps: expected 0.01..10000 Hz, got " + fmt::format("{}", file_fps);
   return false;
 }
 
