@@ -13,6 +13,7 @@
 #include <optional>
 #include <stdexcept>
 #include <thread>
+#include <type_traits>
 #include <vector>
 
 #include <opencv2/imgcodecs.hpp>
@@ -60,41 +61,28 @@ std::string SplitQuery(const std::string& s, std::map<std::string, std::string>*
 }
 
 // The whole of `text` as a number, or nullopt.
-std::optional<double> WholeDouble(const std::string& text) {
+template <typename T>
+std::optional<T> Whole(const std::string& text) {
   try {
     size_t used = 0;
-    const double v = std::stod(text, &used);
-    if (used == text.size() && std::isfinite(v)) return v;
-  } catch (const std::exception&) {
-  }
-  return std::nullopt;
-}
-std::optional<int64_t> WholeInteger(const std::string& text) {
-  try {
-    size_t used = 0;
-    const long long v = std::stoll(text, &used);
-    if (used == text.size()) return v;
+    if constexpr (std::is_integral_v<T>) {
+      const T v = static_cast<T>(std::stoll(text, &used));
+      if (used == text.size()) return v;
+    } else {
+      const T v = static_cast<T>(std::stod(text, &used));
+      if (used == text.size() && std::isfinite(v)) return v;
+    }
   } catch (const std::exception&) {
   }
   return std::nullopt;
 }
 
 // A parameter in [low, high], when present; ConfigError naming the spec and key otherwise.
-std::optional<double> NumberParam(const SourceSpec& s, const std::string& key, double low, double high,
-                                  const std::string& range) {
+template <typename T>
+std::optional<T> Param(const SourceSpec& s, const std::string& key, T low, T high, const std::string& range) {
   const auto it = s.params.find(key);
   if (it == s.params.end()) return std::nullopt;
-  const auto v = WholeDouble(it->second);
-  if (!v || *v < low || *v > high) {
-    throw ConfigError(ToString(s.kind) + ":" + s.target, key, "expected " + range + ", got '" + it->second + "'");
-  }
-  return v;
-}
-std::optional<int64_t> IntegerParam(const SourceSpec& s, const std::string& key, int64_t low, int64_t high,
-                                    const std::string& range) {
-  const auto it = s.params.find(key);
-  if (it == s.params.end()) return std::nullopt;
-  const auto v = WholeInteger(it->second);
+  const auto v = Whole<T>(it->second);
   if (!v || *v < low || *v > high) {
     throw ConfigError(ToString(s.kind) + ":" + s.target, key, "expected " + range + ", got '" + it->second + "'");
   }
@@ -368,23 +356,23 @@ CameraSettings ParseCameraSettings(const SourceSpec& s) {
   CameraSettings c;
   c.device = s.target;
   if (std::all_of(c.device.begin(), c.device.end(), ::isdigit)) {
-    const auto index = WholeInteger(c.device);
+    const auto index = Whole<int64_t>(c.device);
     if (!index || *index > 1000) throw ConfigError("camera:" + c.device, "", "expected a device path or an index 0..1000");
     c.index = static_cast<int>(*index);
   }
-  if (const auto v = IntegerParam(s, "width", 1, 16384, "a width of 1..16384 px")) c.width = static_cast<int>(*v);
-  if (const auto v = IntegerParam(s, "height", 1, 16384, "a height of 1..16384 px")) c.height = static_cast<int>(*v);
-  c.fps = NumberParam(s, "fps", 1e-3, 1000, "a frame rate in (0, 1000] Hz");
-  c.exposure = NumberParam(s, "exposure", -1e9, 1e9, "a number (the driver's exposure units)");
+  if (const auto v = Param<int64_t>(s, "width", 1, 16384, "a width of 1..16384 px")) c.width = static_cast<int>(*v);
+  if (const auto v = Param<int64_t>(s, "height", 1, 16384, "a height of 1..16384 px")) c.height = static_cast<int>(*v);
+  c.fps = Param<double>(s, "fps", 1e-3, 1000, "a frame rate in (0, 1000] Hz");
+  c.exposure = Param<double>(s, "exposure", -1e9, 1e9, "a number (the driver's exposure units)");
   return c;
 }
 
 SimSettings ParseSimSettings(const SourceSpec& s) {
   SimSettings sim;
   sim.scene_path = s.target;
-  if (const auto v = IntegerParam(s, "frames", -1, 100'000'000, "a frame count (-1: without end)")) sim.frames = static_cast<int>(*v);
-  if (const auto v = IntegerParam(s, "live", 0, 1, "0 or 1")) sim.live = *v == 1;
-  if (const auto v = IntegerParam(s, "start", 0, std::numeric_limits<int64_t>::max(), "a wall time in ns (>= 0)")) sim.start_ns = *v;
+  if (const auto v = Param<int64_t>(s, "frames", -1, 100'000'000, "a frame count (-1: without end)")) sim.frames = static_cast<int>(*v);
+  if (const auto v = Param<int64_t>(s, "live", 0, 1, "0 or 1")) sim.live = *v == 1;
+  if (const auto v = Param<int64_t>(s, "start", 0, std::numeric_limits<int64_t>::max(), "a wall time in ns (>= 0)")) sim.start_ns = *v;
   if (s.params.count("zone")) sim.zone = s.params.at("zone");
   return sim;
 }

@@ -9,6 +9,8 @@
 #include <cstdio>
 #include <limits>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
@@ -140,49 +142,40 @@ TagPlane OffAxisTag(double x_m, double y_m, double z_m) {
 // its corners are limited by the edge sampling (4x4 rays per pixel quantise the edge to ~1/16 of a
 // pixel's area), well under 0.1 px; libapriltag fits lines in the raw image, where the lens bends
 // them, and its corners are off by about a quarter of a pixel here.
-TEST(CornerRefiner, FisheyeCornersWithinATenthOfAPixelAndBetterThanLibapriltag) {
+geometry::CameraModel Camera800x600(geometry::LensModel model, double f_px, double cx, double cy,
+                                    std::vector<double> distortion) {
   geometry::CameraModel camera;
-  camera.model = geometry::LensModel::kFisheye;
+  camera.model = model;
   camera.width = 800;
   camera.height = 600;
-  camera.fx = camera.fy = 330;  // about 140 degrees across the width
-  camera.cx = 401.3;
-  camera.cy = 297.8;
-  camera.distortion = {0.02, -0.01, 0.002, 0};
+  camera.fx = camera.fy = f_px;
+  camera.cx = cx;
+  camera.cy = cy;
+  camera.distortion = std::move(distortion);
   std::string why;
-  ASSERT_TRUE(camera.Check(&why)) << why;
-  const CornerErrors e = Measure(camera, OffAxisTag(0.75, -0.35, 0.9), "fisheye");
+  EXPECT_TRUE(camera.Check(&why)) << why;
+  return camera;
+}
+
+void ExpectWithinATenthOfAPixelAndBetterThanLibapriltag(const CornerErrors& e) {
   EXPECT_LT(e.refined_mean_px, 0.1);
   EXPECT_LT(e.refined_max_px, 0.15);
   EXPECT_LT(e.refined_mean_px, 0.5 * e.raw_mean_px);
+}
+
+TEST(CornerRefiner, FisheyeCornersWithinATenthOfAPixelAndBetterThanLibapriltag) {
+  // About 140 degrees across the width.
+  const auto camera = Camera800x600(geometry::LensModel::kFisheye, 330, 401.3, 297.8, {0.02, -0.01, 0.002, 0});
+  ExpectWithinATenthOfAPixelAndBetterThanLibapriltag(Measure(camera, OffAxisTag(0.75, -0.35, 0.9), "fisheye"));
 }
 
 TEST(CornerRefiner, PinholeWithStrongBarrelDistortionCornersWithinATenthOfAPixel) {
-  geometry::CameraModel camera;
-  camera.model = geometry::LensModel::kPinhole;
-  camera.width = 800;
-  camera.height = 600;
-  camera.fx = camera.fy = 480;
-  camera.cx = 398.6;
-  camera.cy = 302.1;
-  camera.distortion = {-0.32, 0.11, 0.0005, -0.0003, -0.015};
-  std::string why;
-  ASSERT_TRUE(camera.Check(&why)) << why;
-  const CornerErrors e = Measure(camera, OffAxisTag(-0.45, 0.3, 1.0), "pinhole k1 -0.32");
-  EXPECT_LT(e.refined_mean_px, 0.1);
-  EXPECT_LT(e.refined_max_px, 0.15);
-  EXPECT_LT(e.refined_mean_px, 0.5 * e.raw_mean_px);
+  const auto camera = Camera800x600(geometry::LensModel::kPinhole, 480, 398.6, 302.1, {-0.32, 0.11, 0.0005, -0.0003, -0.015});
+  ExpectWithinATenthOfAPixelAndBetterThanLibapriltag(Measure(camera, OffAxisTag(-0.45, 0.3, 1.0), "pinhole k1 -0.32"));
 }
 
 TEST(CornerRefiner, DisabledGivesLibapriltagsCornersUndistorted) {
-  geometry::CameraModel camera;
-  camera.model = geometry::LensModel::kPinhole;
-  camera.width = 800;
-  camera.height = 600;
-  camera.fx = camera.fy = 480;
-  camera.cx = 400;
-  camera.cy = 300;
-  camera.distortion = {-0.32, 0.11, 0, 0, 0};
+  const auto camera = Camera800x600(geometry::LensModel::kPinhole, 480, 400, 300, {-0.32, 0.11, 0, 0, 0});
   const cv::Mat image = Render(camera, OffAxisTag(-0.45, 0.3, 1.0), 2);
   const auto detections = TagDetector().Detect(image);
   ASSERT_EQ(detections.size(), 1u);
