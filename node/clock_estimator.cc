@@ -8,7 +8,7 @@ namespace birdseye::node {
 
 bool ClockEstimatorOptions::Check(std::string* why) const {
   if (window >= 1 && window <= 1024) return true;
-  if (why) *why = "clock window: expected 1..1024 exchanges, got " + std::to_string(window);
+  if (why) *why = "--clock-window: expected 1..1024 exchanges, got " + std::to_string(window);
   return false;
 }
 

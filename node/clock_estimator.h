@@ -12,7 +12,7 @@
 namespace birdseye::node {
 
 struct ClockEstimatorOptions {
-  int window = 8;  // exchanges kept; the least-delay one among them is the estimate (1..1024)
+  int window = 8;  // --clock-window: exchanges kept; the least-delay one among them is the estimate (1..1024)
 
   // False with the option and its accepted range in *why.
   bool Check(std::string* why = nullptr) const;

@@ -146,7 +146,7 @@ TEST(ClockEstimatorOptions, CheckNamesTheRange) {
   EXPECT_TRUE(o.Check(&why));
   o.window = 0;
   EXPECT_FALSE(o.Check(&why));
-  EXPECT_NE(why.find("1..1024"), std::string::npos) << why;
+  EXPECT_EQ(why, "--clock-window: expected 1..1024 exchanges, got 0");
 }
 
 }  // namespace

@@ -78,6 +78,7 @@ LinkOptions MakeLinkOptions(const NodeOptions& o, const std::string& zone_name) 
   lo.node_id = o.node_id.empty() ? zone_name : o.node_id;
   lo.queue_limit = o.queue_limit;
   lo.ping_period_s = o.ping_period_s;
+  lo.clock.window = o.clock_window;
   return lo;
 }
 
@@ -95,10 +96,10 @@ std::string ToString(const NodeOptions& o) {
   const auto& d = o.pipeline.detector;
   return fmt::format(
       "zone={} field={} source={} output={} max-frames={} aggregator={} clock-endpoint={} node-id={} publish={} "
-      "realtime={} queue-limit={} ping-period={}s mapping={} decimate={} threads={} blur={}px max-hamming={} "
+      "realtime={} queue-limit={} ping-period={}s clock-window={} mapping={} decimate={} threads={} blur={}px max-hamming={} "
       "min-margin={} refine={} corner-sigma={}px file-fps={}Hz",
       o.zone_path, o.field_path, o.source, OrNone(o.output), o.max_frames, OrNone(o.aggregator),
-      OrNone(o.clock_endpoint), OrNone(o.node_id), OrNone(o.publish), o.realtime, o.queue_limit, o.ping_period_s,
+      OrNone(o.clock_endpoint), OrNone(o.node_id), OrNone(o.publish), o.realtime, o.queue_limit, o.ping_period_s, o.clock_window,
       vision::ToString(o.pipeline.mapper.mode), d.decimate, d.threads, d.blur_sigma, d.max_hamming,
       d.min_decision_margin, o.pipeline.refiner.enabled, o.pipeline.mapper.corner_sigma_px, o.source_options.file_fps);
 }

@@ -23,6 +23,7 @@ struct NodeOptions {
   std::string publish;             // --publish: also publish zone frames on a PUB socket bound here (viewers), "" none
   size_t queue_limit = 64;         // --queue-limit: messages waiting for the aggregator before the oldest is dropped
   double ping_period_s = 1.0;      // --ping-period: seconds between clock pings to the aggregator
+  int clock_window = 8;            // --clock-window: pings whose least-delay one gives the clock offset
   pipeline::ZonePipelineOptions pipeline;  // --decimate, --threads, --blur, --max-hamming, --min-margin, --refine, --corner-sigma, --mapping
   SourceOptions source_options;            // --file-fps
 
