@@ -7,6 +7,20 @@
 
 namespace birdseye::aggregator {
 
+bool AggregatorOptions::Check(std::string* why) const {
+  auto fail = [&](const std::string& s) {
+    if (why) *why = s;
+    return false;
+  };
+  if (!tracker.Check(why) || !field_events.Check(why)) return false;
+  if (!(stale_after_s > 0)) return fail("--stale-after must be > 0 s");
+  if (!(coast_after_s > 0)) return fail("--coast-after must be > 0 s");
+  if (!(lost_after_s > coast_after_s)) return fail("--lost-after must be > --coast-after (s)");
+  if (!(confirm_updates >= 1)) return fail("--confirm-updates must be >= 1");
+  if (!(zone_memory_s >= 0)) return fail("--zone-memory must be >= 0 s");
+  return true;
+}
+
 Aggregator::Aggregator(const field::FieldLayout& layout, const AggregatorOptions& options)
     : layout_(layout), options_(options), field_events_(layout, options.field_events) {
   if (!options.Check()) std::abort();
@@ -47,7 +61,8 @@ std::vector<messages::Event> Aggregator::Feed(const messages::ZoneFrame& frame, 
     auto [it, fresh] = tracks_.try_emplace(robot->name);
     RobotTrack& track = it->second;
     if (fresh) {
-      track.robot = robot;
+      track.robot = robot->name;
+      track.tag = robot->tag;
       track.filter = Tracker(options_.tracker);
       events.push_back({receive_ns, "track_new", robot->name, "first seen by " + frame.node_id});
     }
@@ -106,8 +121,8 @@ messages::Track Aggregator::MakeTrack(const RobotTrack& t, int64_t now_ns) const
   Tracker::Mat p;
   t.filter.PredictTo(std::max(now_ns, t.filter.last_time_ns()), &x, &p);
   messages::Track out;
-  out.robot = t.robot->name;
-  out.tag = t.robot->tag;
+  out.robot = t.robot;
+  out.tag = t.tag;
   out.x = x[0];
   out.y = x[1];
   out.yaw = x[2];

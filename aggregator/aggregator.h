@@ -23,9 +23,9 @@ struct AggregatorOptions {
   int confirm_updates = 3;       // measurements before a track is confirmed
   double zone_memory_s = 0.2;    // a zone still "sees" a robot this long after its last measurement, s
   FieldEventOptions field_events;  // regions, lines, footprint contact
-  bool Check() const {
-    return tracker.Check() && stale_after_s > 0 && coast_after_s > 0 && lost_after_s > coast_after_s && confirm_updates >= 1;
-  }
+  // True when every field (and tracker's, field_events') is in range; otherwise false with *why
+  // naming the option as the command line spells it (--stale-after, ...) and its range.
+  bool Check(std::string* why = nullptr) const;
 };
 
 struct AggregatorStats {
@@ -40,8 +40,12 @@ struct AggregatorStats {
   uint64_t field_events = 0;    // region, line and contact events
 };
 
+// Value semantics: it owns copies of the layout and options and refers to robots by name and
+// tag, never by pointer into itself, so a copy (or a moved-to object) is independent of its
+// source. Not thread-safe.
 class Aggregator {
  public:
+  // Aborts when options fail Check (entry points check them first).
   Aggregator(const field::FieldLayout& layout, const AggregatorOptions& options);
 
   // Capture times are moved to the aggregator clock with the node's known offset.
@@ -63,7 +67,8 @@ class Aggregator {
 
  private:
   struct RobotTrack {
-    const field::Robot* robot = nullptr;
+    std::string robot;  // the layout robot's name
+    int tag = 0;        // and its tag
     Tracker filter;
     std::string primary_zone;
     std::map<std::string, int64_t> zone_last_seen;  // zone -> capture time of its latest measurement

@@ -1,6 +1,9 @@
 #include "aggregator/aggregator.h"
 
+#include <cmath>
+#include <cstdio>
 #include <map>
+#include <memory>
 
 #include <gtest/gtest.h>
 
@@ -129,6 +132,76 @@ TEST(Aggregator, FieldEventsComeFromFusedPosesAtCaptureTime) {
   EXPECT_NEAR(by_kind["region_leave"][0].value, 1.0, 0.034);
   EXPECT_NEAR(by_kind["line_cross"][0].t_ns * 1e-9, 2.5, 0.005);
   EXPECT_EQ(agg.stats().field_events, 3u);
+}
+
+}  // namespace
+}  // namespace birdseye::aggregator
+
+namespace birdseye::aggregator {
+namespace {
+
+// Everything a step of the fixed scenario produces, as text for exact comparison.
+std::vector<std::string> DriveStep(Aggregator* agg, int i) {
+  const int64_t t = i * 33'333'333;
+  std::vector<messages::Event> events;
+  // r1 along x from zone a into zone b (hand-over) and through the parking; r2 swings by r1.
+  const double x1 = i / 30.0, x2 = x1 + 0.3 * std::sin(0.2 * i);
+  for (const char* zone : {"a", "b"}) {
+    const bool sees = zone[0] == 'a' ? x1 < 1.2 : x1 > 0.8;
+    if (!sees) continue;
+    auto e = agg->Feed(Frame(zone, t, {{100, x1, 0.5}, {101, x2, 0.6}}), t + 5'000'000);
+    events.insert(events.end(), e.begin(), e.end());
+  }
+  const auto w = agg->Tick(t + 6'000'000, &events);
+  std::vector<std::string> out;
+  for (const auto& e : events) out.push_back(std::to_string(e.t_ns) + " " + e.kind + " " + e.subject + " " + e.detail);
+  for (const auto& tr : w.tracks) {
+    char line[300];
+    std::snprintf(line, sizeof(line), "%s %d %.17g %.17g %.17g %.17g %d", tr.robot.c_str(), tr.tag, tr.x, tr.y, tr.vx, tr.cov_xy(0, 0),
+                  static_cast<int>(tr.state));
+    out.push_back(line);
+    for (const auto& z : tr.zones) out.back() += " " + z;
+  }
+  return out;
+}
+
+field::FieldLayout EventLayout() {
+  auto layout = Layout();
+  layout.regions = {{"parking", {{1, 0}, {2, 0}, {2, 1}, {1, 1}}}};
+  layout.lines = {{"finish", {1.5, -1}, {1.5, 2}}};
+  return layout;
+}
+
+// Copies and moves carry their own state. With tracks that pointed at the source's layout
+// (and field events that pointed into their own robot map) a copy read the source's memory:
+// freed once the source was destroyed (AddressSanitizer: heap-use-after-free), overwritten here
+// by another aggregator with other robot names.
+TEST(Aggregator, ACopyOrAMoveOutlivesItsSourceAndMatchesAnUntouchedInstance) {
+  Aggregator reference(EventLayout(), {});
+  auto source = std::make_unique<Aggregator>(EventLayout(), AggregatorOptions{});
+  for (int i = 0; i < 20; ++i) ASSERT_EQ(DriveStep(&reference, i), DriveStep(source.get(), i));
+  Aggregator copy = *source;
+  Aggregator moved = std::move(*std::make_unique<Aggregator>(*source));
+  for (int i = 20; i < 25; ++i) source->Feed(Frame("a", i * 33'333'333, {{100, 5, 5}}), i * 33'333'333);
+  source.reset();
+  field::FieldLayout other;
+  for (int r = 0; r < 8; ++r) other.robots.push_back({"zz" + std::to_string(r), 100 + r, 0.1, 0.1, 0, 0.2});
+  auto filler = std::make_unique<Aggregator>(other, AggregatorOptions{});
+  for (int i = 0; i < 5; ++i) filler->Feed(Frame("q", i, {{100, 9, 9}, {101, 8, 8}}), i);
+  std::vector<std::string> expected, got;
+  for (int i = 20; i < 70; ++i) {
+    const auto want = DriveStep(&reference, i);
+    expected.insert(expected.end(), want.begin(), want.end());
+    const auto c = DriveStep(&copy, i);
+    got.insert(got.end(), c.begin(), c.end());
+    EXPECT_EQ(DriveStep(&moved, i), want) << i;
+  }
+  EXPECT_EQ(got, expected);
+  // The scenario does exercise hand-over and field events after the copy.
+  EXPECT_GE(copy.stats().handovers, 1u);
+  EXPECT_EQ(copy.stats().handovers, reference.stats().handovers);
+  EXPECT_GT(copy.stats().field_events, 2u);
+  EXPECT_EQ(copy.stats().field_events, reference.stats().field_events);
 }
 
 }  // namespace

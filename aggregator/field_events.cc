@@ -8,13 +8,30 @@
 
 namespace birdseye::aggregator {
 
+bool FieldEventOptions::Check(std::string* why) const {
+  auto fail = [&](const std::string& s) {
+    if (why) *why = s;
+    return false;
+  };
+  if (!(contact_hysteresis_m >= 0)) return fail("--contact-hysteresis must be >= 0 m");
+  if (!(max_pose_age_s >= 0)) return fail("--max-pose-age must be >= 0 s");
+  if (!(max_step_s > 0)) return fail("--max-step must be > 0 s");
+  return true;
+}
+
 FieldEvents::FieldEvents(const field::FieldLayout& layout, const FieldEventOptions& options) : layout_(layout), options_(options) {
   double largest = 0;
   for (const auto& r : layout_.robots) {
-    robots_[r.name].radius = r.radius;
+    robots_[IndexOf(r.name)].radius = r.radius;
     largest = std::max(largest, r.radius);
   }
   cell_size_ = std::max(0.05, 2 * largest + options_.contact_hysteresis_m);
+}
+
+size_t FieldEvents::IndexOf(const std::string& robot) {
+  const auto [it, fresh] = index_.try_emplace(robot, robots_.size());
+  if (fresh) robots_.push_back(RobotState{robot});
+  return it->second;
 }
 
 std::pair<int, int> FieldEvents::CellOf(const Eigen::Vector2d& p) const {
@@ -23,7 +40,8 @@ std::pair<int, int> FieldEvents::CellOf(const Eigen::Vector2d& p) const {
 
 std::vector<messages::Event> FieldEvents::Observe(const std::string& robot, int64_t t_ns, double x, double y) {
   std::vector<messages::Event> out;
-  auto& me = robots_[robot];
+  const size_t me_index = IndexOf(robot);
+  RobotState& me = robots_[me_index];  // robots_ does not grow below: the reference stays valid
   if (me.known && t_ns <= me.t_ns) return out;
   const Eigen::Vector2d p(x, y);
   char text[200];
@@ -61,16 +79,15 @@ std::vector<messages::Event> FieldEvents::Observe(const std::string& robot, int6
   me.p = p;
   if (!(me.radius > 0)) return out;
   const auto cell = CellOf(p);
-  const auto self = robots_.find(robot);
   if (!placed || cell != me.cell) {
     if (placed) {
       auto& v = grid_[me.cell];
-      v.erase(std::remove_if(v.begin(), v.end(), [&](const auto& e) { return e.second == &me; }), v.end());
+      v.erase(std::remove(v.begin(), v.end(), me_index), v.end());
     }
-    grid_[cell].push_back({&self->first, &me});
+    grid_[cell].push_back(me_index);
     me.cell = cell;
   }
-  std::vector<std::pair<const std::string*, RobotState*>> candidates;
+  std::vector<size_t> candidates;
   for (int dx = -1; dx <= 1; ++dx) {
     for (int dy = -1; dy <= 1; ++dy) {
       const auto it = grid_.find({cell.first + dx, cell.second + dy});
@@ -78,15 +95,17 @@ std::vector<messages::Event> FieldEvents::Observe(const std::string& robot, int6
     }
   }
   for (const auto& name : me.touching) {
-    auto o = robots_.find(name);
-    if (o != robots_.end() && std::abs(o->second.cell.first - cell.first) + std::abs(o->second.cell.second - cell.second) > 2) {
-      candidates.push_back({&o->first, &o->second});  // moved out of the neighbourhood: ends below
+    const auto o = index_.find(name);
+    if (o == index_.end()) continue;
+    const auto& other_cell = robots_[o->second].cell;
+    if (std::abs(other_cell.first - cell.first) + std::abs(other_cell.second - cell.second) > 2) {
+      candidates.push_back(o->second);  // moved out of the neighbourhood: ends below
     }
   }
-  for (const auto& [name_ptr, other_ptr] : candidates) {
-    RobotState& other = *other_ptr;
-    const std::string& name = *name_ptr;
-    if (&other == &me || !other.known || !(other.radius > 0)) continue;
+  for (const size_t other_index : candidates) {
+    RobotState& other = robots_[other_index];
+    const std::string& name = other.name;
+    if (other_index == me_index || !other.known || !(other.radius > 0)) continue;
     const double d = (other.p - p).norm(), touch = me.radius + other.radius;
     const bool fresh = std::abs(t_ns - other.t_ns) * 1e-9 <= options_.max_pose_age_s;
     const bool was = me.touching.count(name) > 0;
@@ -106,11 +125,12 @@ std::vector<messages::Event> FieldEvents::Observe(const std::string& robot, int6
 }
 
 double FieldEvents::TimeInRegion(const std::string& robot, const std::string& region, int64_t now_ns) const {
-  const auto r = robots_.find(robot);
-  if (r == robots_.end()) return 0;
+  const auto r = index_.find(robot);
+  if (r == index_.end()) return 0;
+  const RobotState& state = robots_[r->second];
   double t = 0;
-  if (const auto c = r->second.time_in.find(region); c != r->second.time_in.end()) t += c->second;
-  if (const auto o = r->second.inside_since.find(region); o != r->second.inside_since.end()) t += (now_ns - o->second) * 1e-9;
+  if (const auto c = state.time_in.find(region); c != state.time_in.end()) t += c->second;
+  if (const auto o = state.inside_since.find(region); o != state.inside_since.end()) t += (now_ns - o->second) * 1e-9;
   return t;
 }
 

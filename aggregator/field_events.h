@@ -25,8 +25,13 @@ struct FieldEventOptions {
   double contact_hysteresis_m = 0.005;  // separation beyond touching before contact_end, m
   double max_pose_age_s = 0.5;          // another robot's pose older than this is not used for contact, s
   double max_step_s = 1.0;              // a longer gap between poses is not a step (no line crossing), s
+  // True when every field is in range; otherwise false with *why naming the option
+  // (--contact-hysteresis, --max-pose-age, --max-step) and its accepted range.
+  bool Check(std::string* why = nullptr) const;
 };
 
+// Value semantics: robots are held by index, never by pointer into the object itself, so a copy
+// (or a moved-to object) is independent of its source. Not thread-safe.
 class FieldEvents {
  public:
   FieldEvents(const field::FieldLayout& layout, const FieldEventOptions& options = {});
@@ -39,6 +44,7 @@ class FieldEvents {
 
  private:
   struct RobotState {
+    std::string name;
     bool known = false;
     int64_t t_ns = 0;
     Eigen::Vector2d p = Eigen::Vector2d::Zero();
@@ -48,14 +54,18 @@ class FieldEvents {
     std::set<std::string> touching;               // robots in contact with this one
     std::pair<int, int> cell{0, 0};               // where it sits in the contact grid
   };
+  // Index of robot in robots_, added when new.
+  size_t IndexOf(const std::string& robot);
+  std::pair<int, int> CellOf(const Eigen::Vector2d& p) const;
+
   field::FieldLayout layout_;
   FieldEventOptions options_;
-  std::map<std::string, RobotState> robots_;
-  // Robots with a footprint by grid cell (edge: the largest contact distance), so a pose is
-  // checked against its neighbours only.
+  std::vector<RobotState> robots_;       // layout robots first, then any other name observed
+  std::map<std::string, size_t> index_;  // robot name -> index in robots_
+  // Robots with a footprint by grid cell (edge: the largest contact distance), as indices into
+  // robots_, so a pose is checked against its neighbours only.
   double cell_size_ = 1.0;
-  std::map<std::pair<int, int>, std::vector<std::pair<const std::string*, RobotState*>>> grid_;
-  std::pair<int, int> CellOf(const Eigen::Vector2d& p) const;
+  std::map<std::pair<int, int>, std::vector<size_t>> grid_;
 };
 
 }  // namespace birdseye::aggregator

@@ -1,6 +1,9 @@
 #include "aggregator/field_events.h"
 
+#include <cmath>
 #include <map>
+#include <memory>
+#include <tuple>
 #include <set>
 
 #include <gtest/gtest.h>
@@ -126,6 +129,66 @@ TEST(FieldEvents, TheContactGridFindsWhatCheckingEveryPairFinds) {
     ASSERT_EQ(found, reference) << "step " << step;
   }
   EXPECT_GT(contacts, 5) << "the walk makes contacts to compare";
+}
+
+}  // namespace
+}  // namespace birdseye::aggregator
+
+namespace birdseye::aggregator {
+namespace {
+
+// Every field of each event, for exact comparison.
+std::vector<std::string> Describe(const std::vector<messages::Event>& events) {
+  std::vector<std::string> out;
+  for (const auto& e : events) {
+    out.push_back(std::to_string(e.t_ns) + " " + e.kind + " " + e.subject + " " + e.other + " " + e.detail + " " +
+                  std::to_string(e.value));
+  }
+  return out;
+}
+
+// r1 swings past r2 (contacts, in and out of the parking), r3 crosses the finish at step 25.
+std::vector<messages::Event> Step(FieldEvents* ev, int k) {
+  const int64_t t = k * kS / 20;
+  std::vector<messages::Event> all;
+  for (const auto& [robot, x, y] : std::vector<std::tuple<std::string, double, double>>{
+           {"r1", 1.6 + 0.5 * std::sin(0.3 * k), 1.5}, {"r2", 1.6, 1.5 + 0.002 * k}, {"r3", 3.5 - 0.02 * k, 1.0}}) {
+    auto e = ev->Observe(robot, t, x, y);
+    all.insert(all.end(), e.begin(), e.end());
+  }
+  return all;
+}
+
+// Copies and moves carry their own state: the old grid of pointers into the source's robot map
+// made a copy read freed memory once the source was gone (AddressSanitizer:
+// heap-use-after-free), and a moved-from source's changes leak into the copy.
+TEST(FieldEvents, ACopyOrAMoveOutlivesItsSourceAndMatchesAnUntouchedInstance) {
+  FieldEvents reference(Layout());
+  auto source = std::make_unique<FieldEvents>(Layout());
+  std::vector<std::string> expected, got;
+  for (int k = 0; k < 20; ++k) {
+    const auto a = Describe(Step(&reference, k)), b = Describe(Step(source.get(), k));
+    ASSERT_EQ(a, b);
+  }
+  FieldEvents copy = *source;
+  FieldEvents moved = std::move(*std::make_unique<FieldEvents>(*source));  // a move from a temporary copy
+  // The source goes on with other poses, then goes away; another instance takes its memory.
+  for (int k = 20; k < 30; ++k) source->Observe("r1", k * kS / 20, 9, 9);
+  source.reset();
+  auto filler = std::make_unique<FieldEvents>(Layout());
+  for (int k = 0; k < 30; ++k) filler->Observe("r2", k * kS / 20, 1.0, 1.5);
+  for (int k = 20; k < 60; ++k) {
+    const auto want = Describe(Step(&reference, k));
+    expected.insert(expected.end(), want.begin(), want.end());
+    const auto c = Describe(Step(&copy, k));
+    got.insert(got.end(), c.begin(), c.end());
+    EXPECT_EQ(Describe(Step(&moved, k)), want) << k;
+  }
+  EXPECT_EQ(got, expected);
+  size_t contacts = 0;
+  for (const auto& e : expected) contacts += e.find(" contact ") != std::string::npos;
+  EXPECT_GE(contacts, 2u) << "the path makes contacts after the copy";
+  EXPECT_NEAR(copy.TimeInRegion("r1", "parking", 3 * kS), reference.TimeInRegion("r1", "parking", 3 * kS), 1e-12);
 }
 
 }  // namespace

@@ -10,6 +10,21 @@
 
 namespace birdseye::aggregator {
 
+bool TrackerOptions::Check(std::string* why) const {
+  auto fail = [&](const std::string& s) {
+    if (why) *why = s;
+    return false;
+  };
+  if (!(accel_sigma > 0)) return fail("--accel-sigma must be > 0 m/s^2");
+  if (!(yaw_accel_sigma > 0)) return fail("--yaw-accel-sigma must be > 0 rad/s^2");
+  if (!(gate_chi2 > 0)) return fail("--gate-chi2 must be > 0");
+  if (!(reject_chi2 > gate_chi2)) return fail("--reject-chi2 must be > --gate-chi2");
+  if (!(min_position_sigma >= 0)) return fail("--min-position-sigma must be >= 0 m");
+  if (!(min_yaw_sigma >= 0)) return fail("--min-yaw-sigma must be >= 0 rad");
+  if (!(reorder_window_s >= 0)) return fail("--reorder-window must be >= 0 s");
+  return true;
+}
+
 Tracker::Tracker(const TrackerOptions& options) : options_(options) {}
 
 void Tracker::Predict(const TrackerOptions& o, double dt, Vec* x, Mat* p) {

@@ -24,9 +24,9 @@ struct TrackerOptions {
   double min_position_sigma = 0.0005;  // floor on measurement sigma, m (covariances from nodes can be tiny)
   double min_yaw_sigma = 0.001;    // rad
   double reorder_window_s = 0.5;   // how late a measurement may arrive and still be put in order, s
-  bool Check() const {
-    return accel_sigma > 0 && yaw_accel_sigma > 0 && gate_chi2 > 0 && reject_chi2 > gate_chi2 && reorder_window_s >= 0;
-  }
+  // True when every field is in range; otherwise false with *why naming the option as the
+  // command line spells it (--accel-sigma, ...) and its accepted range.
+  bool Check(std::string* why = nullptr) const;
 };
 
 struct Measurement {

@@ -1,0 +1,162 @@
+#include "aggregator/ingest_router.h"
+
+#include <cmath>
+#include <cstdlib>
+
+#include "core/record/recorder.h"
+#include "core/util/logging.h"
+#include "core/wire/wire.h"
+
+namespace birdseye::aggregator {
+
+bool IngestRouterOptions::Check(std::string* why) const {
+  auto fail = [&](const std::string& s) {
+    if (why) *why = s;
+    return false;
+  };
+  if (!(scene_rate_hz > 0 && scene_rate_hz <= 1000)) return fail("--scene-rate must be within (0, 1000] Hz");
+  if (!(clock_warn_ms >= 0)) return fail("--clock-warn must be >= 0 ms");
+  return true;
+}
+
+IngestRouter::IngestRouter(const field::FieldLayout& layout, const AggregatorOptions& options,
+                           const IngestRouterOptions& router_options, IngestSinks sinks)
+    : layout_(layout), options_(router_options), sinks_(std::move(sinks)), aggregator_(layout, options) {
+  if (!router_options.Check()) std::abort();
+}
+
+void IngestRouter::Record(const std::string& topic, const char* schema, int64_t t_ns, const std::string& bytes) {
+  if (!sinks_.record) return;
+  sinks_.record(topic, schema, t_ns, t_ns, bytes);
+  ++summary_.recorded;
+}
+
+void IngestRouter::Publish(const std::string& topic, const std::string& bytes) {
+  if (!sinks_.publish) return;
+  sinks_.publish(topic, bytes);
+  ++summary_.published;
+}
+
+void IngestRouter::EmitEvents(const std::vector<messages::Event>& events) {
+  for (const auto& e : events) {
+    BE_LOG_INFO("event {} {}: {}", e.kind, e.subject, e.detail);
+    const std::string bytes = wire::Encode(e);
+    Publish(wire::kTopicEvent, bytes);
+    Record(wire::kTopicEvent, "Event", e.t_ns, bytes);
+  }
+}
+
+void IngestRouter::Malformed(const std::string& why, int64_t t_ns) {
+  ++summary_.malformed;
+  if (malformed_log_.Allow(t_ns)) BE_LOG_WARN("dropped a malformed message ({}); {} dropped so far", why, summary_.malformed);
+}
+
+void IngestRouter::HandleMalformed(const std::string& why, int64_t receipt_ns) {
+  ++summary_.messages;
+  Malformed(why, receipt_ns);
+}
+
+void IngestRouter::Handle(const std::string& topic, const std::string& bytes, int64_t t) {
+  ++summary_.messages;
+  std::string why;
+  if (topic == wire::kTopicFrame) {
+    const auto f = wire::DecodeZoneFrame(bytes, &why);
+    if (!f) return Malformed(why, t);
+    ++summary_.frames;
+    Record(wire::kTopicFrame, "ZoneFrame", t, bytes);
+    EmitEvents(aggregator_.Feed(*f, t));
+    // Low latency: the tracks this frame touched, right away, at the frame's capture time
+    // (aggregator clock), so a robot gets its pose for a stated instant.
+    messages::WorldState touched;
+    touched.t_ns = aggregator_.ToAggregatorTime(f->node_id, f->t_capture_ns);
+    for (const auto& d : f->detections) {
+      messages::Track track;
+      if (!d.robot.empty() && aggregator_.TrackAt(d.robot, touched.t_ns, &track)) touched.tracks.push_back(track);
+    }
+    if (!touched.tracks.empty()) {
+      const std::string track_bytes = wire::Encode(touched);
+      Publish(wire::kTopicTrack, track_bytes);
+      // Logged too: the ground truth at capture instants, which belief evaluation uses.
+      Record(wire::kTopicTrack, "WorldState", touched.t_ns, track_bytes);
+    }
+  } else if (topic == wire::kTopicBelief) {
+    auto b = wire::DecodeBelief(bytes, &why);
+    if (!b) return Malformed(why, t);
+    ++summary_.beliefs;
+    b->t_received_ns = t;
+    const std::string stamped = wire::Encode(*b);
+    Record(wire::kTopicBelief, "Belief", t, stamped);
+    Publish(wire::kTopicBelief, stamped);  // viewers may draw beliefs beside the truth
+  } else if (topic == wire::kTopicStatus) {
+    const auto s = wire::DecodeNodeStatus(bytes, &why);
+    if (!s) return Malformed(why, t);
+    ++summary_.statuses;
+    Record(wire::kTopicStatus, "NodeStatus", t, bytes);
+    Publish(wire::kTopicStatus, bytes);  // for viewers' node panels
+    aggregator_.FeedStatus(*s, t);
+    if (s->clock_offset_ns != 0) {
+      aggregator_.SetClockOffset(s->node_id, s->clock_offset_ns);
+      if (std::abs(s->clock_offset_ns) * 1e-6 > options_.clock_warn_ms && clock_log_.Allow(t)) {
+        BE_LOG_WARN("node {}: clock off by {:.1f} ms (over {} ms); capture times are corrected", s->node_id,
+                    s->clock_offset_ns * 1e-6, options_.clock_warn_ms);
+      }
+    }
+  } else {
+    ++summary_.unknown_topics;
+    Malformed("unknown topic '" + topic.substr(0, 40) + "'", t);
+  }
+}
+
+std::optional<std::string> IngestRouter::HandlePing(const std::string& bytes, int64_t t2_ns, int64_t t3_ns) {
+  std::string why;
+  auto ping = wire::DecodePing(bytes, &why);
+  if (!ping) {
+    Malformed("clock ping: " + why, t2_ns);
+    return std::nullopt;
+  }
+  ++summary_.pings;
+  ping->t2_aggregator_ns = t2_ns;
+  ping->t3_aggregator_ns = t3_ns;
+  return wire::Encode(*ping);
+}
+
+messages::WorldState IngestRouter::Tick(int64_t now) {
+  std::vector<messages::Event> events;
+  messages::WorldState w = aggregator_.Tick(now, &events);
+  const std::string bytes = wire::Encode(w);
+  Publish(wire::kTopicWorld, bytes);
+  ++summary_.world_published;
+  Record(wire::kTopicWorld, "WorldState", now, bytes);
+  if (sinks_.record) {  // the Foxglove topics exist for the log only: not encoded when nothing records
+    for (const auto& t : w.tracks) {
+      Record("/robots/" + t.robot + "/pose", "PoseInFrame", now, wire::EncodePoseInFrame(t, now));
+      Record("/tf", "FrameTransform", now, wire::EncodeFrameTransform(t, now));
+    }
+    if (!scene_recorded_ || now >= next_scene_ns_) {
+      Record("/map", "SceneUpdate", now, wire::EncodeSceneUpdate(layout_, w));
+      next_scene_ns_ = now + static_cast<int64_t>(1e9 / options_.scene_rate_hz);
+      scene_recorded_ = true;
+    }
+  }
+  EmitEvents(events);
+  return w;
+}
+
+IngestSummary IngestRouter::summary() const {
+  IngestSummary s = summary_;
+  s.core = aggregator_.stats();
+  return s;
+}
+
+void RecorderSink::operator()(const std::string& topic, const std::string& schema, int64_t log_time_ns, int64_t publish_time_ns,
+                              const std::string& bytes) {
+  auto it = channels_.find(topic);
+  if (it == channels_.end()) {
+    const auto s = wire::SchemaFor(schema);
+    if (!s) std::abort();  // a schema name the router uses and wire does not know: a broken invariant
+    it = channels_.emplace(topic, recorder_->AddChannel(topic, s->name, s->encoding, s->data)).first;
+  }
+  recorder_->Write(it->second, log_time_ns, publish_time_ns, bytes);
+}
+
+}  // namespace birdseye::aggregator
