@@ -17,6 +17,7 @@
 #include "core/record/mcap.h"
 #include "core/util/logging.h"
 #include "core/wire/wire.h"
+#include "logtool/refuse.h"
 
 namespace birdseye::logtool {
 
@@ -244,8 +245,10 @@ int RunLogTool(int argc, char** argv) {
   exp->add_option("--format", format, "tum, euroc or csv")->required();
   exp->add_option("--robot", robot, "robot name (required for tum and euroc)");
   exp->add_option("--out", out, "output file")->required();
+  RefuseCommand refuse(&app);
   CLI11_PARSE(app, argc, argv);
   util::InitLogging("warn");
+  if (refuse.parsed()) return refuse.Run();
   if (*info) return Info(file);
   if (*replay) return Replay(file, speed, endpoint);
   const auto segments = Segments(file);
