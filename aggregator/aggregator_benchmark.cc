@@ -15,7 +15,9 @@
 
 #include "aggregator/aggregator.h"
 #include "aggregator/app.h"
+#include "aggregator/ingest_router.h"
 #include "core/util/clock.h"
+#include "core/util/logging.h"
 #include "core/wire/wire.h"
 
 namespace {
@@ -74,6 +76,43 @@ void BM_DecodeAndFuse(benchmark::State& state) {
 }
 BENCHMARK(BM_DecodeAndFuse)->MinTime(2.0);
 
+// The same traffic through the ingest router (decode, record and publish sinks that drop the
+// bytes, fuse, encode the touched tracks): the layer the live loop adds over BM_DecodeAndFuse.
+void BM_RouterHandle(benchmark::State& state) {
+  spdlog::set_level(spdlog::level::warn);  // the traffic's contact events would be logged at info
+  auto traffic = Traffic();
+  aggregator::IngestSinks sinks;
+  size_t bytes_out = 0;
+  sinks.record = [&](const std::string&, const std::string&, int64_t, int64_t, const std::string& b) { bytes_out += b.size(); };
+  sinks.publish = [&](const std::string&, const std::string& b) { bytes_out += b.size(); };
+  aggregator::IngestRouter router(Layout(640), {}, {}, std::move(sinks));
+  // Each second of traffic again, re-encoded with times one second on.
+  size_t i = 0;
+  int64_t detections = 0, second = 0;
+  std::string why;
+  for (auto _ : state) {
+    if (i == 0 && second > 0) {
+      state.PauseTiming();
+      for (auto& t : traffic) {
+        auto f = *wire::DecodeZoneFrame(t, &why);
+        f.t_capture_ns += 1'000'000'000;
+        t = wire::Encode(f);
+      }
+      state.ResumeTiming();
+    }
+    router.Handle(wire::kTopicFrame, traffic[i], second * 1'000'000'000 + static_cast<int64_t>(i / 64) * 33'333'333);
+    detections += 10;
+    if (++i == traffic.size()) {
+      i = 0;
+      ++second;
+    }
+  }
+  benchmark::DoNotOptimize(bytes_out);
+  spdlog::set_level(spdlog::level::info);
+  state.counters["detections_per_s"] = benchmark::Counter(static_cast<double>(detections), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_RouterHandle)->MinTime(2.0);
+
 void BM_Tick640Tracks(benchmark::State& state) {
   const auto traffic = Traffic();
   aggregator::Aggregator agg(Layout(640), {});
@@ -94,10 +133,13 @@ class Capture : public benchmark::ConsoleReporter {
       if (r.run_type == Run::RT_Iteration && r.benchmark_name().rfind("BM_DecodeAndFuse", 0) == 0) {
         rate = r.counters.at("detections_per_s");
       }
+      if (r.run_type == Run::RT_Iteration && r.benchmark_name().rfind("BM_RouterHandle", 0) == 0) {
+        router_rate = r.counters.at("detections_per_s");
+      }
     }
     ConsoleReporter::ReportRuns(runs);
   }
-  double rate = 0;
+  double rate = 0, router_rate = 0;
 };
 
 void Latency() {
@@ -168,6 +210,10 @@ int main(int argc, char** argv) {
     std::printf("\nthroughput: %.0f detections/s on one core (target >= 60000); the 64-stream load (%.0f/s) needs %.1f %% "
                 "of one core, 60 k/s would need %.1f %% (target < 25 %%)\n",
                 reporter.rate, load, 100 * load / reporter.rate, 100 * 60000 / reporter.rate);
+  }
+  if (reporter.router_rate > 0) {
+    std::printf("through the ingest router (recording and publishing sinks that drop the bytes): %.0f detections/s\n",
+                reporter.router_rate);
   }
   Latency();
   benchmark::Shutdown();
