@@ -39,8 +39,11 @@ std::string DescribeAppOptions(const AppOptions& o) {
 int RunAggregator(const AppOptions& o, std::atomic<bool>* stop, AppSummary* summary_out) {
   field::FieldLayout layout;
   std::string why;
+  if (!o.Check(&why)) {
+    std::fprintf(stderr, "birdseye-aggregator: error: %s\n", why.c_str());
+    return 2;
+  }
   try {
-    if (!o.Check(&why)) throw util::ConfigError("birdseye-aggregator", "", why);
     layout = field::LoadFieldLayout(o.field_path);
   } catch (const util::ConfigError& e) {
     std::fprintf(stderr, "birdseye-aggregator: error: %s\n", e.what());

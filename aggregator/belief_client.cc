@@ -9,6 +9,19 @@
 
 namespace birdseye::aggregator {
 
+bool BeliefSendOptions::Check(std::string* why) const {
+  auto fail = [&](const std::string& s) {
+    if (why) *why = s;
+    return false;
+  };
+  if (endpoint.empty()) return fail("--aggregator must name an endpoint (e.g. tcp://127.0.0.1:5555)");
+  if (robot.empty()) return fail("--robot is required");
+  if (trajectory.empty() && observations.empty()) return fail("--trajectory, --objects or both are required");
+  if (!(speed > 0)) return fail("--speed must be > 0");
+  if (queue_limit < 1) return fail("--queue-limit must be >= 1");
+  return true;
+}
+
 struct BeliefSender::Impl {
   zmq::context_t context{1};
   zmq::socket_t socket{context, zmq::socket_type::push};

@@ -14,6 +14,21 @@
 
 namespace birdseye::aggregator {
 
+// What birdseye-belief sends and how (the tool's options; BeliefSender takes endpoint and
+// queue_limit).
+struct BeliefSendOptions {
+  std::string endpoint = "tcp://127.0.0.1:5555";  // aggregator ingest endpoint (PUSH, connected)
+  int queue_limit = 1000;       // messages queued before Send drops (or blocks), count
+  std::string robot;            // the believing robot's name (required)
+  std::string trajectory;       // belief poses, TUM or CSV ("": none)
+  std::string observations;     // believed objects, CSV t,label,x,y ("": none)
+  bool restamp = false;         // shift times so the first belief is now, send in real time
+  double speed = 1.0;           // with restamp: replay speed factor
+  // True when usable; otherwise false with *why naming the option (--aggregator, --robot,
+  // --trajectory/--objects, --speed, --queue-limit) and what it accepts.
+  bool Check(std::string* why) const;
+};
+
 class BeliefSender {
  public:
   // Connects a PUSH socket to endpoint (the aggregator may start later; ZeroMQ reconnects).

@@ -38,3 +38,32 @@ TEST(BeliefClient, SenderDeliversADecodableBelief) {
 
 }  // namespace
 }  // namespace birdseye::aggregator
+
+namespace birdseye::aggregator {
+namespace {
+
+TEST(BeliefClient, OptionsNameWhatIsMissingOrOutOfRange) {
+  BeliefSendOptions o;
+  std::string why;
+  EXPECT_FALSE(o.Check(&why));
+  EXPECT_EQ(why.rfind("--robot", 0), 0u) << why;
+  o.robot = "r1";
+  EXPECT_FALSE(o.Check(&why));
+  EXPECT_EQ(why.rfind("--trajectory", 0), 0u) << why;
+  o.trajectory = "belief.tum";
+  EXPECT_TRUE(o.Check(&why)) << why;
+  o.speed = 0;
+  EXPECT_FALSE(o.Check(&why));
+  EXPECT_EQ(why.rfind("--speed", 0), 0u) << why;
+  o.speed = 1;
+  o.queue_limit = 0;
+  EXPECT_FALSE(o.Check(&why));
+  EXPECT_EQ(why.rfind("--queue-limit", 0), 0u) << why;
+  o.queue_limit = 10;
+  o.endpoint = "";
+  EXPECT_FALSE(o.Check(&why));
+  EXPECT_EQ(why.rfind("--aggregator", 0), 0u) << why;
+}
+
+}  // namespace
+}  // namespace birdseye::aggregator
