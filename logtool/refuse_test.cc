@@ -3,10 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <random>
 #include <set>
 
+#include <CLI/CLI.hpp>
 #include <gtest/gtest.h>
 
 #include "aggregator/ingest_router.h"
@@ -185,6 +187,16 @@ TEST_F(Refusion, TheRecordedSettingsReproduceTheRecordedTracks) {
   // statuses and beliefs again; tracks, world, Foxglove topics, events re-made).
   const auto original = TopicCounts(options_.recording), refused = TopicCounts(options_.out);
   EXPECT_EQ(refused, original);
+  // ... and every message equal, byte for byte at the same log time: world states (zone health
+  // from receipt times), events, the Foxglove topics, the inputs themselves.
+  for (const auto& [topic, n] : original) {
+    const auto a = record::ReadTopics(record::Segments(options_.recording), {topic});
+    const auto b = record::ReadTopics(record::Segments(options_.out), {topic});
+    ASSERT_EQ(a.size(), b.size()) << topic;
+    size_t same = 0;
+    for (size_t i = 0; i < a.size(); ++i) same += a[i].log_time_ns == b[i].log_time_ns && a[i].data == b[i].data;
+    EXPECT_EQ(same, a.size()) << topic;
+  }
   EXPECT_GT(original.at(wire::kTopicEvent), 3u);
   EXPECT_EQ(original.at("/robots/r2/pose"), 180u);
   // The recorded tracks follow the truth (the session is what the test says it is).
@@ -226,6 +238,49 @@ TEST_F(Refusion, ARejectingGateDropsMeasurements) {
   double worst = 0;
   for (const auto& d : report.robots) worst = std::max(worst, d.max_m);
   EXPECT_GT(worst, 1e-3);
+}
+
+TEST_F(Refusion, TicksAtAGivenRateLeaveTheTracksAsRecorded) {
+  // Ticks make world states and tick events, not tracks: at 10 Hz instead of the recorded 30 Hz
+  // the birdseye/track poses are still the recorded ones, and there are a third of the ticks.
+  options_.out = (root_ / "ten_hz").string();
+  options_.rate_hz = 10;
+  RefuseReport report;
+  std::string why;
+  ASSERT_TRUE(Refuse(options_, &report, &why)) << why;
+  EXPECT_NEAR(static_cast<double>(report.ticks), 60, 1);
+  for (const auto& d : report.robots) {
+    EXPECT_EQ(d.matched, d.recorded) << d.robot;
+    EXPECT_LE(d.max_m, 1e-9) << d.robot;
+  }
+  EXPECT_EQ(TopicCounts(options_.out).at(wire::kTopicWorld), report.ticks);
+}
+
+// The subcommand as birdseye-log registers and runs it: flags reach the options, bad ones
+// exit 2.
+TEST_F(Refusion, TheSubcommandTakesTheFusionFlags) {
+  auto run = [](std::vector<std::string> args) {
+    CLI::App app;
+    RefuseCommand command(&app);
+    std::reverse(args.begin(), args.end());  // CLI11 takes a reversed vector
+    try {
+      app.parse(args);
+    } catch (const CLI::ParseError& e) {
+      return app.exit(e);
+    }
+    return command.parsed() ? command.Run() : -1;
+  };
+  const std::string out = (root_ / "cli").string();
+  EXPECT_EQ(run({"refuse", options_.recording, "--field", field_, "--out", out, "--min-position-sigma", "0.05"}), 0);
+  EXPECT_GT(MeanErrorToTruth(out, "r2"), 3 * MeanErrorToTruth(options_.recording, "r2")) << "--min-position-sigma was applied";
+  EXPECT_EQ(run({"refuse", options_.recording, "--field", field_, "--out", (root_ / "cli2").string(), "--gate-chi2", "-1"}), 2);
+  EXPECT_EQ(run({"refuse", options_.recording, "--field", field_, "--out", out}), 2) << "NEW already holds segments";
+  const std::string file = (root_ / "tuned.yaml").string();
+  std::ofstream(file) << "min_position_sigma: 0.05\n";
+  const std::string out3 = (root_ / "cli3").string();
+  EXPECT_EQ(run({"refuse", options_.recording, "--field", field_, "--out", out3, "--tracker-options", file}), 0);
+  EXPECT_EQ(TopicCounts(out3), TopicCounts(out));
+  EXPECT_DOUBLE_EQ(MeanErrorToTruth(out3, "r2"), MeanErrorToTruth(out, "r2")) << "the file sets what the flag set";
 }
 
 TEST_F(Refusion, BadOptionsAreNamed) {
