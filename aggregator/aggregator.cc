@@ -49,7 +49,7 @@ std::vector<messages::Event> Aggregator::Feed(const messages::ZoneFrame& frame, 
     if (fresh) {
       track.robot = robot;
       track.filter = Tracker(options_.tracker);
-      events.push_back({receive_ns, "track_new", robot->name, "first seen by " + frame.node_id});
+      events.push_back({receive_ns, messages::EventKind::kTrackNew, robot->name, "first seen by " + frame.node_id});
     }
     Measurement m;
     m.t_ns = t;
@@ -77,7 +77,7 @@ std::vector<messages::Event> Aggregator::Feed(const messages::ZoneFrame& frame, 
       const int64_t primary_seen = track.zone_last_seen[track.primary_zone];
       if ((t - primary_seen) * 1e-9 > options_.zone_memory_s) {
         ++stats_.handovers;
-        events.push_back({receive_ns, "handover", robot->name, track.primary_zone + " -> " + frame.node_id});
+        events.push_back({receive_ns, messages::EventKind::kHandover, robot->name, track.primary_zone + " -> " + frame.node_id});
         track.primary_zone = frame.node_id;
       }
     }
@@ -148,13 +148,13 @@ messages::WorldState Aggregator::Tick(int64_t now_ns, std::vector<messages::Even
     w.tracks.push_back(MakeTrack(t, now_ns));
     if (w.tracks.back().state == messages::TrackState::kLost && !t.lost_reported) {
       t.lost_reported = true;
-      if (events) events->push_back({now_ns, "track_lost", name, fmt::format("not seen for {:.1f} s", options_.lost_after_s)});
+      if (events) events->push_back({now_ns, messages::EventKind::kTrackLost, name, fmt::format("not seen for {:.1f} s", options_.lost_after_s)});
     }
   }
   for (auto& [id, z] : zones_) {
     const bool stale = z.frames == 0 || (now_ns - z.last_frame_ns) * 1e-9 > options_.stale_after_s;
     if (stale != z.stale && events) {
-      events->push_back({now_ns, stale ? "zone_stale" : "zone_back", id,
+      events->push_back({now_ns, stale ? messages::EventKind::kZoneStale : messages::EventKind::kZoneBack, id,
                          stale ? fmt::format("no frame for {:.1f} s", options_.stale_after_s) : "frames again"});
     }
     z.stale = stale;

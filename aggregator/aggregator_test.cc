@@ -40,7 +40,7 @@ TEST(Aggregator, OneTrackPerRobotAcrossAHandOver) {
     for (const char* zone : {"a", "b"}) {
       const bool sees = zone[0] == 'a' ? x < 1.2 : x > 0.8;
       if (!sees) continue;
-      for (const auto& e : agg.Feed(Frame(zone, t, {{100, x, 0.5}}), t + 5'000'000)) handover_events += e.kind == "handover";
+      for (const auto& e : agg.Feed(Frame(zone, t, {{100, x, 0.5}}), t + 5'000'000)) handover_events += e.kind == messages::EventKind::kHandover;
     }
     const auto w = agg.Tick(t + 6'000'000, nullptr);
     ASSERT_EQ(w.tracks.size(), 1u);
@@ -70,13 +70,13 @@ TEST(Aggregator, ZonesGoStaleAfterTwoSecondsAndComeBack) {
     }
   }
   ASSERT_EQ(events.size(), 1u);
-  EXPECT_EQ(events[0].kind, "zone_stale");
+  EXPECT_EQ(events[0].kind, messages::EventKind::kZoneStale);
   EXPECT_EQ(events[0].subject, "b");
   agg.Feed(Frame("b", 2'600'000'000, {}), 2'600'000'000);
   events.clear();
   agg.Tick(2'600'000'000, &events);
   ASSERT_EQ(events.size(), 1u);
-  EXPECT_EQ(events[0].kind, "zone_back");
+  EXPECT_EQ(events[0].kind, messages::EventKind::kZoneBack);
 }
 
 TEST(Aggregator, TracksCoastThenAreLost) {
@@ -87,7 +87,7 @@ TEST(Aggregator, TracksCoastThenAreLost) {
   EXPECT_EQ(agg.Tick(600'000'000, &events).tracks[0].state, messages::TrackState::kCoasting);
   EXPECT_EQ(agg.Tick(2'500'000'000, &events).tracks[0].state, messages::TrackState::kLost);
   agg.Tick(2'600'000'000, &events);
-  ASSERT_EQ(std::count_if(events.begin(), events.end(), [](const auto& e) { return e.kind == "track_lost"; }), 1);
+  ASSERT_EQ(std::count_if(events.begin(), events.end(), [](const auto& e) { return e.kind == messages::EventKind::kTrackLost; }), 1);
 }
 
 TEST(Aggregator, ClockOffsetMovesCaptureTimesAndUnknownTagsAreCounted) {
@@ -119,15 +119,15 @@ TEST(Aggregator, FieldEventsComeFromFusedPosesAtCaptureTime) {
     auto e = agg.Feed(Frame("a", t, {{100, i / 30.0, 0.0}}), t + 1'000'000);
     all.insert(all.end(), e.begin(), e.end());
   }
-  std::map<std::string, std::vector<messages::Event>> by_kind;
+  std::map<messages::EventKind, std::vector<messages::Event>> by_kind;
   for (const auto& e : all) by_kind[e.kind].push_back(e);
-  ASSERT_EQ(by_kind["region_enter"].size(), 1u);
-  ASSERT_EQ(by_kind["region_leave"].size(), 1u);
-  ASSERT_EQ(by_kind["line_cross"].size(), 1u);
+  ASSERT_EQ(by_kind[messages::EventKind::kRegionEnter].size(), 1u);
+  ASSERT_EQ(by_kind[messages::EventKind::kRegionLeave].size(), 1u);
+  ASSERT_EQ(by_kind[messages::EventKind::kLineCross].size(), 1u);
   // Entered at 1.0 m (t = 1 s, the first pose inside, within a frame), left after about 1 s.
-  EXPECT_NEAR(by_kind["region_enter"][0].t_ns * 1e-9, 1.0, 0.034);
-  EXPECT_NEAR(by_kind["region_leave"][0].value, 1.0, 0.034);
-  EXPECT_NEAR(by_kind["line_cross"][0].t_ns * 1e-9, 2.5, 0.005);
+  EXPECT_NEAR(by_kind[messages::EventKind::kRegionEnter][0].t_ns * 1e-9, 1.0, 0.034);
+  EXPECT_NEAR(by_kind[messages::EventKind::kRegionLeave][0].value, 1.0, 0.034);
+  EXPECT_NEAR(by_kind[messages::EventKind::kLineCross][0].t_ns * 1e-9, 2.5, 0.005);
   EXPECT_EQ(agg.stats().field_events, 3u);
 }
 

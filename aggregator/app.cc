@@ -9,6 +9,8 @@
 #include "core/util/config_error.h"
 #include "core/util/logging.h"
 #include "core/util/rate_limiter.h"
+#include "core/wire/foxglove.h"
+#include "core/wire/schemas.h"
 #include "core/wire/wire.h"
 #include "core/util/clock.h"
 
@@ -58,12 +60,12 @@ int RunAggregator(const AppOptions& o, std::atomic<bool>* stop, AppSummary* summ
   }
   std::unique_ptr<record::Recorder> recorder;
   std::map<std::string, int> channels;
-  auto channel = [&](const std::string& topic, const std::string& type) -> int {
+  auto channel = [&](const std::string& topic, wire::SchemaId type) -> int {
     if (!recorder) return -1;
     auto it = channels.find(topic);
     if (it != channels.end()) return it->second;
     const auto s = wire::SchemaFor(type);
-    return channels[topic] = recorder->AddChannel(topic, s->name, s->encoding, s->data);
+    return channels[topic] = recorder->AddChannel(topic, s.name, s.encoding, s.data);
   };
   if (!o.record_dir.empty()) {
     record::RecorderOptions ro;
@@ -75,7 +77,7 @@ int RunAggregator(const AppOptions& o, std::atomic<bool>* stop, AppSummary* summ
       return 2;
     }
   }
-  auto record = [&](const std::string& topic, const std::string& type, int64_t t, const std::string& bytes) {
+  auto record = [&](const std::string& topic, wire::SchemaId type, int64_t t, const std::string& bytes) {
     const int c = channel(topic, type);
     if (c < 0) return;
     recorder->Write(c, t, t, bytes);
@@ -87,10 +89,10 @@ int RunAggregator(const AppOptions& o, std::atomic<bool>* stop, AppSummary* summ
   };
   auto emit_events = [&](const std::vector<messages::Event>& events) {
     for (const auto& e : events) {
-      BE_LOG_INFO("event {} {}: {}", e.kind, e.subject, e.detail);
+      BE_LOG_INFO("event {} {}: {}", messages::ToString(e.kind), e.subject, e.detail);
       const std::string bytes = wire::Encode(e);
       publish(wire::kTopicEvent, bytes);
-      record(wire::kTopicEvent, "Event", e.t_ns, bytes);
+      record(wire::kTopicEvent, wire::SchemaId::kEvent, e.t_ns, bytes);
     }
   };
 
@@ -135,7 +137,7 @@ int RunAggregator(const AppOptions& o, std::atomic<bool>* stop, AppSummary* summ
         if (topic == wire::kTopicFrame) {
           if (const auto f = wire::DecodeZoneFrame(bytes, &why)) {
             ok = true;
-            record(wire::kTopicFrame, "ZoneFrame", t, bytes);
+            record(wire::kTopicFrame, wire::SchemaId::kZoneFrame, t, bytes);
             emit_events(agg.Feed(*f, t));
             // Low latency: the tracks this frame touched, right away, at the frame's capture time
             // (aggregator clock), so a robot gets its pose for a stated instant.
@@ -149,7 +151,7 @@ int RunAggregator(const AppOptions& o, std::atomic<bool>* stop, AppSummary* summ
               const std::string track_bytes = wire::Encode(touched);
               publish(wire::kTopicTrack, track_bytes);
               // Logged too: the ground truth at capture instants, which belief evaluation uses.
-              record(wire::kTopicTrack, "WorldState", touched.t_ns, track_bytes);
+              record(wire::kTopicTrack, wire::SchemaId::kWorldState, touched.t_ns, track_bytes);
             }
           }
         } else if (topic == wire::kTopicBelief) {
@@ -158,13 +160,13 @@ int RunAggregator(const AppOptions& o, std::atomic<bool>* stop, AppSummary* summ
             ++summary.beliefs;
             b->t_received_ns = t;
             const std::string stamped = wire::Encode(*b);
-            record(wire::kTopicBelief, "Belief", t, stamped);
+            record(wire::kTopicBelief, wire::SchemaId::kBelief, t, stamped);
             publish(wire::kTopicBelief, stamped);  // viewers may draw beliefs beside the truth
           }
         } else if (topic == wire::kTopicStatus) {
           if (const auto s = wire::DecodeNodeStatus(bytes, &why)) {
             ok = true;
-            record(wire::kTopicStatus, "NodeStatus", t, bytes);
+            record(wire::kTopicStatus, wire::SchemaId::kNodeStatus, t, bytes);
             publish(wire::kTopicStatus, bytes);  // for viewers' node panels
             agg.FeedStatus(*s, t);
             if (s->clock_offset_ns != 0) {
@@ -211,13 +213,13 @@ int RunAggregator(const AppOptions& o, std::atomic<bool>* stop, AppSummary* summ
       const std::string bytes = wire::Encode(w);
       publish(wire::kTopicWorld, bytes);
       ++summary.world_published;
-      record(wire::kTopicWorld, "WorldState", now, bytes);
+      record(wire::kTopicWorld, wire::SchemaId::kWorldState, now, bytes);
       for (const auto& t : w.tracks) {
-        record("/robots/" + t.robot + "/pose", "PoseInFrame", now, wire::EncodePoseInFrame(t, now));
-        record("/tf", "FrameTransform", now, wire::EncodeFrameTransform(t, now));
+        record("/robots/" + t.robot + "/pose", wire::SchemaId::kPoseInFrame, now, wire::EncodePoseInFrame(t, now));
+        record("/tf", wire::SchemaId::kFrameTransform, now, wire::EncodeFrameTransform(t, now));
       }
       if (now >= next_scene) {
-        record("/map", "SceneUpdate", now, wire::EncodeSceneUpdate(layout, w));
+        record("/map", wire::SchemaId::kSceneUpdate, now, wire::EncodeSceneUpdate(layout, w));
         next_scene = now + static_cast<int64_t>(1e9 / o.scene_rate_hz);
       }
       emit_events(events);

@@ -35,7 +35,7 @@ std::vector<messages::Event> FieldEvents::Observe(const std::string& robot, int6
       if (!geometry::SegmentsCross(me.p, p, line.a, line.b, &s, &side)) continue;
       const int64_t at = me.t_ns + static_cast<int64_t>(std::llround(s * (t_ns - me.t_ns)));
       std::snprintf(text, sizeof(text), "crossed %s %s", line.name.c_str(), side > 0 ? "right to left" : "left to right");
-      out.push_back({at, "line_cross", robot, text, line.name, static_cast<double>(side)});
+      out.push_back({at, messages::EventKind::kLineCross, robot, text, line.name, static_cast<double>(side)});
     }
   }
   // Regions.
@@ -44,13 +44,13 @@ std::vector<messages::Event> FieldEvents::Observe(const std::string& robot, int6
     const auto it = me.inside_since.find(region.name);
     if (inside && it == me.inside_since.end()) {
       me.inside_since[region.name] = t_ns;
-      out.push_back({t_ns, "region_enter", robot, "entered " + region.name, region.name, 0});
+      out.push_back({t_ns, messages::EventKind::kRegionEnter, robot, "entered " + region.name, region.name, 0});
     } else if (!inside && it != me.inside_since.end()) {
       const double spent = (t_ns - it->second) * 1e-9;
       me.time_in[region.name] += spent;
       me.inside_since.erase(it);
       std::snprintf(text, sizeof(text), "left %s after %.2f s", region.name.c_str(), spent);
-      out.push_back({t_ns, "region_leave", robot, text, region.name, spent});
+      out.push_back({t_ns, messages::EventKind::kRegionLeave, robot, text, region.name, spent});
     }
   }
   // Footprints: the robot moves to its grid cell, then meets its neighbours' (3 x 3 cells) and
@@ -94,12 +94,12 @@ std::vector<messages::Event> FieldEvents::Observe(const std::string& robot, int6
       me.touching.insert(name);
       other.touching.insert(robot);
       std::snprintf(text, sizeof(text), "%s touches %s (centres %.3f m apart)", robot.c_str(), name.c_str(), d);
-      out.push_back({t_ns, "contact", robot, text, name, d});
+      out.push_back({t_ns, messages::EventKind::kContact, robot, text, name, d});
     } else if (was && (!fresh || d > touch + options_.contact_hysteresis_m)) {
       me.touching.erase(name);
       other.touching.erase(robot);
       std::snprintf(text, sizeof(text), "%s and %s apart (centres %.3f m)", robot.c_str(), name.c_str(), d);
-      out.push_back({t_ns, "contact_end", robot, text, name, d});
+      out.push_back({t_ns, messages::EventKind::kContactEnd, robot, text, name, d});
     }
   }
   return out;

@@ -18,7 +18,7 @@ field::FieldLayout Layout() {
 
 constexpr int64_t kS = 1'000'000'000;
 
-std::vector<messages::Event> Kinds(const std::vector<messages::Event>& in, const std::string& kind) {
+std::vector<messages::Event> Kinds(const std::vector<messages::Event>& in, messages::EventKind kind) {
   std::vector<messages::Event> out;
   for (const auto& e : in) {
     if (e.kind == kind) out.push_back(e);
@@ -35,7 +35,7 @@ TEST(FieldEvents, RegionEnterLeaveWithTheTimeSpent) {
     auto e = ev.Observe("r1", k * kS / 10, 0.05 * k + 0.001, 1.5);
     all.insert(all.end(), e.begin(), e.end());
   }
-  const auto enter = Kinds(all, "region_enter"), leave = Kinds(all, "region_leave");
+  const auto enter = Kinds(all, messages::EventKind::kRegionEnter), leave = Kinds(all, messages::EventKind::kRegionLeave);
   ASSERT_EQ(enter.size(), 1u);
   ASSERT_EQ(leave.size(), 1u);
   EXPECT_EQ(enter[0].t_ns, 2 * kS);
@@ -50,22 +50,22 @@ TEST(FieldEvents, LineCrossingTimeIsInterpolatedAndDirectionGiven) {
   EXPECT_TRUE(ev.Observe("r3", 0, 2.5, 1).empty());
   // From x = 2.5 to 3.5 in 1 s: crosses x = 3 at 0.5 s, moving right: the line runs up (+y), so
   // the robot goes from its left to its right.
-  auto e = Kinds(ev.Observe("r3", kS, 3.5, 1), "line_cross");
+  auto e = Kinds(ev.Observe("r3", kS, 3.5, 1), messages::EventKind::kLineCross);
   ASSERT_EQ(e.size(), 1u);
   EXPECT_EQ(e[0].t_ns, kS / 2);
   EXPECT_EQ(e[0].other, "finish");
   EXPECT_NE(e[0].detail.find("left to right"), std::string::npos);
-  e = Kinds(ev.Observe("r3", 2 * kS, 2.9, 1), "line_cross");
+  e = Kinds(ev.Observe("r3", 2 * kS, 2.9, 1), messages::EventKind::kLineCross);
   ASSERT_EQ(e.size(), 1u);
   EXPECT_NE(e[0].detail.find("right to left"), std::string::npos);
   // A step past the gap limit is not a step.
-  EXPECT_TRUE(Kinds(ev.Observe("r3", 10 * kS, 3.5, 1), "line_cross").empty());
+  EXPECT_TRUE(Kinds(ev.Observe("r3", 10 * kS, 3.5, 1), messages::EventKind::kLineCross).empty());
   // Ending exactly on the line and leaving it again makes one crossing (on the line counts as
   // left, so the second step is the crossing).
   FieldEvents ev2(Layout());
   ev2.Observe("r3", 0, 2.5, 1);
-  size_t n = Kinds(ev2.Observe("r3", kS, 3.0, 1), "line_cross").size();
-  n += Kinds(ev2.Observe("r3", 2 * kS, 3.5, 1), "line_cross").size();
+  size_t n = Kinds(ev2.Observe("r3", kS, 3.0, 1), messages::EventKind::kLineCross).size();
+  n += Kinds(ev2.Observe("r3", 2 * kS, 3.5, 1), messages::EventKind::kLineCross).size();
   EXPECT_EQ(n, 1u);
 }
 
@@ -73,21 +73,21 @@ TEST(FieldEvents, FootprintsTouchAtTheSumOfRadii) {
   FieldEvents ev(Layout());
   ev.Observe("r2", 0, 1.0, 0);
   // r1 approaches r2: radii 0.10 + 0.15 = 0.25 m.
-  EXPECT_TRUE(Kinds(ev.Observe("r1", kS / 10, 0.70, 0), "contact").empty());  // 0.30 apart
-  auto c = Kinds(ev.Observe("r1", 2 * kS / 10, 0.76, 0), "contact");           // 0.24 apart
+  EXPECT_TRUE(Kinds(ev.Observe("r1", kS / 10, 0.70, 0), messages::EventKind::kContact).empty());  // 0.30 apart
+  auto c = Kinds(ev.Observe("r1", 2 * kS / 10, 0.76, 0), messages::EventKind::kContact);           // 0.24 apart
   ASSERT_EQ(c.size(), 1u);
   EXPECT_EQ(c[0].other, "r2");
   EXPECT_NEAR(c[0].value, 0.24, 1e-12);
   // Hysteresis: 0.253 apart is still in contact, 0.26 ends it.
-  EXPECT_TRUE(Kinds(ev.Observe("r1", 3 * kS / 10, 0.747, 0), "contact_end").empty());
-  EXPECT_EQ(Kinds(ev.Observe("r1", 4 * kS / 10, 0.74, 0), "contact_end").size(), 1u);
+  EXPECT_TRUE(Kinds(ev.Observe("r1", 3 * kS / 10, 0.747, 0), messages::EventKind::kContactEnd).empty());
+  EXPECT_EQ(Kinds(ev.Observe("r1", 4 * kS / 10, 0.74, 0), messages::EventKind::kContactEnd).size(), 1u);
   // r3 has no radius: never in contact.
-  EXPECT_TRUE(Kinds(ev.Observe("r3", 5 * kS / 10, 1.0, 0), "contact").empty());
+  EXPECT_TRUE(Kinds(ev.Observe("r3", 5 * kS / 10, 1.0, 0), messages::EventKind::kContact).empty());
   // Touching again, then r1 jumps far away (out of the neighbouring grid cells): the contact ends.
-  ASSERT_EQ(Kinds(ev.Observe("r1", 5 * kS / 10, 0.8, 0), "contact").size(), 1u);
-  EXPECT_EQ(Kinds(ev.Observe("r1", 6 * kS / 10, 5.0, 3.0), "contact_end").size(), 1u);
+  ASSERT_EQ(Kinds(ev.Observe("r1", 5 * kS / 10, 0.8, 0), messages::EventKind::kContact).size(), 1u);
+  EXPECT_EQ(Kinds(ev.Observe("r1", 6 * kS / 10, 5.0, 3.0), messages::EventKind::kContactEnd).size(), 1u);
   // A stale pose of r2 (over 0.5 s old) does not make contact.
-  EXPECT_TRUE(Kinds(ev.Observe("r1", 20 * kS / 10, 0.9, 0), "contact").empty());
+  EXPECT_TRUE(Kinds(ev.Observe("r1", 20 * kS / 10, 0.9, 0), messages::EventKind::kContact).empty());
 }
 
 TEST(FieldEvents, TheContactGridFindsWhatCheckingEveryPairFinds) {
@@ -109,8 +109,8 @@ TEST(FieldEvents, TheContactGridFindsWhatCheckingEveryPairFinds) {
     const std::string me = f.robots[i].name;
     for (const auto& e : ev.Observe(me, t, at[i].x(), at[i].y())) {
       const auto key = std::minmax(e.subject, e.other);
-      if (e.kind == "contact") found.insert(key), ++contacts;
-      if (e.kind == "contact_end") found.erase(key);
+      if (e.kind == messages::EventKind::kContact) found.insert(key), ++contacts;
+      if (e.kind == messages::EventKind::kContactEnd) found.erase(key);
     }
     pose[me] = {at[i], t};
     for (const auto& [name, q] : pose) {

@@ -282,12 +282,12 @@ int RunDemo(const DemoOptions& o) {
         }
       } else if (t == wire::kTopicEvent) {
         if (const auto e = wire::DecodeEvent(body.to_string(), &why)) {
-          handovers += e->kind == "handover";
+          handovers += e->kind == messages::EventKind::kHandover;
           const bool in_run = e->t_ns >= start_ns && e->t_ns < start_ns + static_cast<int64_t>(o.seconds * 1e9);
-          if (in_run && e->kind == "line_cross") ++crossings[e->subject];
-          if (in_run && e->kind == "region_enter") ++region_visits[e->subject];
+          if (in_run && e->kind == messages::EventKind::kLineCross) ++crossings[e->subject];
+          if (in_run && e->kind == messages::EventKind::kRegionEnter) ++region_visits[e->subject];
           // A track lost while the robots drive is a break in its continuity.
-          lost_during_run += e->kind == "track_lost" && e->t_ns > start_ns && e->t_ns < start_ns + static_cast<int64_t>(o.seconds * 1e9);
+          lost_during_run += e->kind == messages::EventKind::kTrackLost && e->t_ns > start_ns && e->t_ns < start_ns + static_cast<int64_t>(o.seconds * 1e9);
         }
       }
     }

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "core/record/recorder.h"
+#include "core/wire/schemas.h"
 #include "core/wire/wire.h"
 
 namespace birdseye::logtool {
@@ -24,8 +25,8 @@ std::string MakeRecording() {
   record::Recorder r(o);
   std::string why;
   EXPECT_TRUE(r.Start(&why)) << why;
-  const auto s = wire::SchemaFor("WorldState");
-  const int ch = r.AddChannel(wire::kTopicWorld, s->name, s->encoding, s->data);
+  const auto s = wire::SchemaFor(wire::SchemaId::kWorldState);
+  const int ch = r.AddChannel(wire::kTopicWorld, s.name, s.encoding, s.data);
   for (int64_t i = 0; i < 20; ++i) {
     messages::WorldState w;
     w.t_ns = 1'000'000'000'000 + i * 100'000'000;

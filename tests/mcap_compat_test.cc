@@ -9,6 +9,8 @@
 #include <nlohmann/json.hpp>
 
 #include "core/record/recorder.h"
+#include "core/wire/foxglove.h"
+#include "core/wire/schemas.h"
 #include "core/wire/wire.h"
 
 namespace birdseye {
@@ -41,9 +43,9 @@ class McapCompat : public testing::Test {
   }
 };
 
-int AddWireChannel(record::Recorder* r, const std::string& topic, const std::string& type) {
+int AddWireChannel(record::Recorder* r, const std::string& topic, wire::SchemaId type) {
   const auto s = wire::SchemaFor(type);
-  return r->AddChannel(topic, s->name, s->encoding, s->data);
+  return r->AddChannel(topic, s.name, s.encoding, s.data);
 }
 
 TEST_F(McapCompat, ClosedAndCrashedSegmentsAreReadableByTheReferenceReader) {
@@ -55,9 +57,9 @@ TEST_F(McapCompat, ClosedAndCrashedSegmentsAreReadableByTheReferenceReader) {
   record::Recorder r(o);
   std::string why;
   ASSERT_TRUE(r.Start(&why)) << why;
-  const int world = AddWireChannel(&r, wire::kTopicWorld, "WorldState");
-  const int pose = AddWireChannel(&r, "/robots/r1/pose", "PoseInFrame");
-  const int scene = AddWireChannel(&r, "/map", "SceneUpdate");
+  const int world = AddWireChannel(&r, wire::kTopicWorld, wire::SchemaId::kWorldState);
+  const int pose = AddWireChannel(&r, "/robots/r1/pose", wire::SchemaId::kPoseInFrame);
+  const int scene = AddWireChannel(&r, "/map", wire::SchemaId::kSceneUpdate);
   messages::WorldState w;
   messages::Track t;
   t.robot = "r1";

@@ -10,6 +10,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "core/record/recorder.h"
+#include "core/wire/schemas.h"
 #include "core/wire/wire.h"
 #include "viewer/draw.h"
 
@@ -47,8 +48,8 @@ class ViewerScreenshot : public testing::Test {
     record::Recorder r(o);
     std::string why;
     ASSERT_TRUE(r.Start(&why)) << why;
-    const auto s = wire::SchemaFor("WorldState");
-    const int ch = r.AddChannel(wire::kTopicWorld, s->name, s->encoding, s->data);
+    const auto s = wire::SchemaFor(wire::SchemaId::kWorldState);
+    const int ch = r.AddChannel(wire::kTopicWorld, s.name, s.encoding, s.data);
     for (int64_t k = 0; k < 60; ++k) {
       messages::WorldState w;
       w.t_ns = 5'000'000'000 + k * 33'333'333;
@@ -69,8 +70,8 @@ class ViewerScreenshot : public testing::Test {
       r.Write(ch, w.t_ns, w.t_ns, wire::Encode(w));
     }
     // r1 believes itself 0.4 m right of where it is and sees a ball at (2.0, 0.5), at 1.0 s.
-    const auto bs = wire::SchemaFor("Belief");
-    const int bch = r.AddChannel(wire::kTopicBelief, bs->name, bs->encoding, bs->data);
+    const auto bs = wire::SchemaFor(wire::SchemaId::kBelief);
+    const int bch = r.AddChannel(wire::kTopicBelief, bs.name, bs.encoding, bs.data);
     messages::Belief b;
     b.robot = "r1";
     b.t_ns = 5'000'000'000 + 30 * 33'333'333;

@@ -2,6 +2,8 @@
 
 namespace birdseye::messages {
 
+static_assert(static_cast<size_t>(EventKind::kContactEnd) + 1 == kAllEventKinds.size(), "kAllEventKinds must list every EventKind");
+
 std::string ToString(TrackState s) {
   switch (s) {
     case TrackState::kTentative: return "tentative";
@@ -10,6 +12,30 @@ std::string ToString(TrackState s) {
     case TrackState::kLost: return "lost";
   }
   return "unknown";
+}
+
+std::string ToString(EventKind k) {
+  switch (k) {
+    case EventKind::kZoneStale: return "zone_stale";
+    case EventKind::kZoneBack: return "zone_back";
+    case EventKind::kTrackNew: return "track_new";
+    case EventKind::kTrackLost: return "track_lost";
+    case EventKind::kHandover: return "handover";
+    case EventKind::kDropped: return "dropped";
+    case EventKind::kRegionEnter: return "region_enter";
+    case EventKind::kRegionLeave: return "region_leave";
+    case EventKind::kLineCross: return "line_cross";
+    case EventKind::kContact: return "contact";
+    case EventKind::kContactEnd: return "contact_end";
+  }
+  return "unknown";
+}
+
+std::optional<EventKind> EventKindFromString(std::string_view name) {
+  for (const EventKind k : kAllEventKinds) {
+    if (ToString(k) == name) return k;
+  }
+  return std::nullopt;
 }
 
 }  // namespace birdseye::messages

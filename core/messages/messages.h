@@ -4,25 +4,35 @@
 // (core/wire converts). Units: metres, radians, nanoseconds; polygon frame.
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <Eigen/Core>
 
 namespace birdseye::messages {
 
+// One decoded robot tag on one camera frame (see proto Detection).
 struct Detection {
   int tag = 0;
   std::string robot;
-  std::array<Eigen::Vector2d, 4> corners_px;  // raw pixels, OpenCV convention
+  // Raw pixels, OpenCV convention; zero when the sender gave none (Eigen leaves its own
+  // default uninitialised).
+  std::array<Eigen::Vector2d, 4> corners_px = {Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero(),
+                                               Eigen::Vector2d::Zero()};
   float decision_margin = 0;
   int hamming = 0;
   double x = 0, y = 0, yaw = 0;               // m, m, rad
   Eigen::Matrix2d cov_xy = Eigen::Matrix2d::Zero();  // m^2
   double yaw_var = 0;                          // rad^2
   double tag_height = 0;                       // m
+
+  // Field by field; exact (no tolerance), as a codec round trip must be.
+  bool operator==(const Detection&) const = default;
 };
 
+// Tier 1: everything one node saw on one frame (see proto ZoneFrame).
 struct ZoneFrame {
   std::string node_id;
   uint64_t seq = 0;
@@ -32,10 +42,14 @@ struct ZoneFrame {
   std::vector<Detection> detections;
   std::vector<int> known_tags;
   double detect_ms = 0, map_ms = 0;
+  // Field by field, exact.
+  bool operator==(const ZoneFrame&) const = default;
 };
 
+// What a node's camera is doing; the values follow proto CameraState.
 enum class CameraState { kUnknown, kOk, kNoFrames, kEnded };
 
+// A node's health (see proto NodeStatus).
 struct NodeStatus {
   std::string node_id;
   int64_t t_sent_ns = 0;
@@ -49,11 +63,41 @@ struct NodeStatus {
   double calibration_residual_px = 0;
   int64_t clock_offset_ns = 0;   // aggregator minus node
   double clock_rtt_ms = 0;
+  // Field by field, exact; a NaN field (unknown) never compares equal.
+  bool operator==(const NodeStatus&) const = default;
 };
 
+// A track's life cycle (see proto TrackState).
 enum class TrackState { kTentative, kConfirmed, kCoasting, kLost };
+// "tentative", "confirmed", "coasting", "lost".
 std::string ToString(TrackState s);
 
+// What an Event reports. On the wire and in CSV exports each kind is its ToString name, so
+// recordings made before the enum stay readable.
+enum class EventKind {
+  kZoneStale,    // "zone_stale": no frame from a zone for the stale time
+  kZoneBack,     // "zone_back": a stale zone delivers again
+  kTrackNew,     // "track_new": a robot first seen
+  kTrackLost,    // "track_lost": a robot not seen for the lost time
+  kHandover,     // "handover": a robot's primary zone changed
+  kDropped,      // "dropped": messages dropped
+  kRegionEnter,  // "region_enter"
+  kRegionLeave,  // "region_leave"
+  kLineCross,    // "line_cross"
+  kContact,      // "contact": two footprints touch
+  kContactEnd,   // "contact_end"
+};
+// Every kind, in declaration order (for tests, help texts and --kind validation).
+inline constexpr std::array<EventKind, 11> kAllEventKinds = {
+    EventKind::kZoneStale, EventKind::kZoneBack,    EventKind::kTrackNew,    EventKind::kTrackLost,
+    EventKind::kHandover,  EventKind::kDropped,     EventKind::kRegionEnter, EventKind::kRegionLeave,
+    EventKind::kLineCross, EventKind::kContact,     EventKind::kContactEnd};
+// The wire name: "zone_stale", ..., "contact_end".
+std::string ToString(EventKind k);
+// The kind of a wire name; nullopt for any other string (exact, case-sensitive).
+std::optional<EventKind> EventKindFromString(std::string_view name);
+
+// One fused robot track (see proto Track).
 struct Track {
   std::string robot;
   int tag = 0;
@@ -64,8 +108,11 @@ struct Track {
   TrackState state = TrackState::kTentative;
   int64_t last_seen_ns = 0;
   std::vector<std::string> zones;
+  // Field by field, exact.
+  bool operator==(const Track&) const = default;
 };
 
+// The aggregator's view of one zone (see proto ZoneHealth).
 struct ZoneHealth {
   std::string node_id;
   bool stale = false;
@@ -76,29 +123,38 @@ struct ZoneHealth {
   uint64_t frames = 0;  // frames received since the aggregator started
   double capture_to_aggregator_ms = 0;  // mean capture -> receipt, ms
   double transport_ms = 0;              // mean send -> receipt, ms
+  // Field by field, exact.
+  bool operator==(const ZoneHealth&) const = default;
 };
 
+// Tier 2: the fused world at one tick (see proto WorldState).
 struct WorldState {
   int64_t t_ns = 0;
   uint64_t seq = 0;
   std::vector<Track> tracks;  // sorted by robot name
   std::vector<ZoneHealth> zones;
+  // Field by field, exact.
+  bool operator==(const WorldState&) const = default;
 };
 
+// Something that happened (see proto Event).
 struct Event {
   int64_t t_ns = 0;
-  std::string kind;     // zone_stale, zone_back, track_new, track_lost, handover, dropped,
-                        // region_enter, region_leave, line_cross, contact, contact_end
+  EventKind kind = EventKind::kZoneStale;
   std::string subject;  // robot or node
   std::string detail;
   std::string other;    // region, line or the other robot; "" if none
   double value = 0;     // region_leave: time spent inside, s; contact: centre distance, m
+  // Field by field, exact.
+  bool operator==(const Event&) const = default;
 };
 
 // An object a robot believes it sees (polygon frame).
 struct ObservedObject {
   std::string label;  // another robot's name, "ball", ...
   double x = 0, y = 0;
+  // Field by field, exact.
+  bool operator==(const ObservedObject&) const = default;
 };
 
 // A robot's own estimate (see proto Belief).
@@ -111,6 +167,8 @@ struct Belief {
   std::vector<ObservedObject> objects;
   // The time the estimate stands for: t_ns, or receipt when the robot gave none.
   int64_t Time() const { return t_ns != 0 ? t_ns : t_received_ns; }
+  // Field by field, exact.
+  bool operator==(const Belief&) const = default;
 };
 
 }  // namespace birdseye::messages

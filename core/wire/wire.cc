@@ -1,15 +1,8 @@
 #include "core/wire/wire.h"
 
 #include <cmath>
-#include <set>
-
-#include <Eigen/Geometry>
-#include <google/protobuf/descriptor.pb.h>
 
 #include "proto/birdseye.pb.h"
-#include "proto/foxglove/FrameTransform.pb.h"
-#include "proto/foxglove/PoseInFrame.pb.h"
-#include "proto/foxglove/SceneUpdate.pb.h"
 
 namespace birdseye::wire {
 namespace {
@@ -265,7 +258,7 @@ std::string Encode(const messages::Event& m) {
   pb::Event p;
   p.set_schema_version(pb::SCHEMA_VERSION_1);
   p.set_t_ns(m.t_ns);
-  p.set_kind(m.kind);
+  p.set_kind(messages::ToString(m.kind));
   p.set_subject(m.subject);
   p.set_detail(m.detail);
   p.set_other(m.other);
@@ -276,7 +269,15 @@ std::string Encode(const messages::Event& m) {
 std::optional<messages::Event> DecodeEvent(const std::string& bytes, std::string* why) {
   const auto p = Parse<pb::Event>(bytes, why);
   if (!p) return std::nullopt;
-  return messages::Event{p->t_ns(), p->kind(), p->subject(), p->detail(), p->other(), p->value()};
+  const auto kind = messages::EventKindFromString(p->kind());
+  if (!kind) {
+    if (why) {
+      *why = "event of kind '" + p->kind() + "': not one of";
+      for (const messages::EventKind k : messages::kAllEventKinds) *why += " " + messages::ToString(k);
+    }
+    return std::nullopt;
+  }
+  return messages::Event{p->t_ns(), *kind, p->subject(), p->detail(), p->other(), p->value()};
 }
 
 std::string Encode(const messages::Belief& m) {
@@ -339,135 +340,6 @@ std::optional<Ping> DecodePing(const std::string& bytes, std::string* why) {
   const auto p = Parse<pb::Ping>(bytes, why);
   if (!p) return std::nullopt;
   return Ping{p->node_id(), p->id(), p->t1_node_ns(), p->t2_aggregator_ns(), p->t3_aggregator_ns()};
-}
-
-namespace {
-void SetTime(int64_t t_ns, google::protobuf::Timestamp* ts) {
-  ts->set_seconds(t_ns / 1'000'000'000);
-  ts->set_nanos(static_cast<int32_t>(t_ns % 1'000'000'000));
-}
-void SetYaw(double yaw, foxglove::Quaternion* q) {
-  q->set_x(0);
-  q->set_y(0);
-  q->set_z(std::sin(yaw / 2));
-  q->set_w(std::cos(yaw / 2));
-}
-}  // namespace
-
-std::string EncodePoseInFrame(const messages::Track& t, int64_t t_ns) {
-  foxglove::PoseInFrame p;
-  SetTime(t_ns, p.mutable_timestamp());
-  p.set_frame_id("polygon");
-  p.mutable_pose()->mutable_position()->set_x(t.x);
-  p.mutable_pose()->mutable_position()->set_y(t.y);
-  SetYaw(t.yaw, p.mutable_pose()->mutable_orientation());
-  return p.SerializeAsString();
-}
-
-std::string EncodeFrameTransform(const messages::Track& t, int64_t t_ns) {
-  foxglove::FrameTransform p;
-  SetTime(t_ns, p.mutable_timestamp());
-  p.set_parent_frame_id("polygon");
-  p.set_child_frame_id(t.robot);
-  p.mutable_translation()->set_x(t.x);
-  p.mutable_translation()->set_y(t.y);
-  SetYaw(t.yaw, p.mutable_rotation());
-  return p.SerializeAsString();
-}
-
-std::string EncodeSceneUpdate(const field::FieldLayout& layout, const messages::WorldState& state) {
-  foxglove::SceneUpdate u;
-  auto* map = u.add_entities();
-  SetTime(state.t_ns, map->mutable_timestamp());
-  map->set_frame_id("polygon");
-  map->set_id("map");
-  if (layout.width > 0 && layout.length > 0) {
-    auto* outline = map->add_lines();
-    outline->set_type(foxglove::LinePrimitive::LINE_LOOP);
-    outline->set_thickness(0.01);
-    outline->mutable_pose()->mutable_orientation()->set_w(1);
-    for (const auto& [x, y] : std::vector<std::pair<double, double>>{{0, 0}, {layout.width, 0}, {layout.width, layout.length}, {0, layout.length}}) {
-      auto* p = outline->add_points();
-      p->set_x(x);
-      p->set_y(y);
-    }
-    outline->mutable_color()->set_r(0.6);
-    outline->mutable_color()->set_g(0.6);
-    outline->mutable_color()->set_b(0.6);
-    outline->mutable_color()->set_a(1);
-  }
-  for (const auto& t : layout.floor_tags) {
-    auto* cube = map->add_cubes();
-    const auto pose = t.PolygonFromTag();
-    cube->mutable_pose()->mutable_position()->set_x(pose.translation().x());
-    cube->mutable_pose()->mutable_position()->set_y(pose.translation().y());
-    cube->mutable_pose()->mutable_position()->set_z(0.001);
-    SetYaw(t.yaw, cube->mutable_pose()->mutable_orientation());
-    cube->mutable_size()->set_x(t.size);
-    cube->mutable_size()->set_y(t.size);
-    cube->mutable_size()->set_z(0.002);
-    cube->mutable_color()->set_a(1);
-  }
-  for (const auto& tr : state.tracks) {
-    auto* e = u.add_entities();
-    SetTime(state.t_ns, e->mutable_timestamp());
-    e->set_frame_id("polygon");
-    e->set_id("robot/" + tr.robot);
-    const field::Robot* robot = layout.FindRobot(tr.tag);
-    const double radius = robot && robot->radius > 0 ? robot->radius : 0.08;
-    const double height = robot ? std::max(robot->height, 0.02) : 0.1;
-    auto* c = e->add_cylinders();
-    c->mutable_pose()->mutable_position()->set_x(tr.x);
-    c->mutable_pose()->mutable_position()->set_y(tr.y);
-    c->mutable_pose()->mutable_position()->set_z(height / 2);
-    SetYaw(tr.yaw, c->mutable_pose()->mutable_orientation());
-    c->mutable_size()->set_x(2 * radius);
-    c->mutable_size()->set_y(2 * radius);
-    c->mutable_size()->set_z(height);
-    c->set_bottom_scale(1);
-    c->set_top_scale(1);
-    c->mutable_color()->set_r(0.1);
-    c->mutable_color()->set_g(0.6);
-    c->mutable_color()->set_b(1.0);
-    c->mutable_color()->set_a(0.8);
-    auto* text = e->add_texts();
-    text->mutable_pose()->mutable_position()->set_x(tr.x);
-    text->mutable_pose()->mutable_position()->set_y(tr.y);
-    text->mutable_pose()->mutable_position()->set_z(height + 0.05);
-    text->mutable_pose()->mutable_orientation()->set_w(1);
-    text->set_billboard(true);
-    text->set_font_size(14);
-    text->set_scale_invariant(true);
-    text->set_text(tr.robot);
-    text->mutable_color()->set_r(1);
-    text->mutable_color()->set_g(1);
-    text->mutable_color()->set_b(1);
-    text->mutable_color()->set_a(1);
-  }
-  return u.SerializeAsString();
-}
-
-std::optional<Schema> SchemaFor(const std::string& short_name) {
-  const google::protobuf::Descriptor* d = nullptr;
-  if (short_name == "ZoneFrame") d = pb::ZoneFrame::descriptor();
-  else if (short_name == "NodeStatus") d = pb::NodeStatus::descriptor();
-  else if (short_name == "WorldState") d = pb::WorldState::descriptor();
-  else if (short_name == "Event") d = pb::Event::descriptor();
-  else if (short_name == "Belief") d = pb::Belief::descriptor();
-  else if (short_name == "PoseInFrame") d = foxglove::PoseInFrame::descriptor();
-  else if (short_name == "FrameTransform") d = foxglove::FrameTransform::descriptor();
-  else if (short_name == "SceneUpdate") d = foxglove::SceneUpdate::descriptor();
-  if (!d) return std::nullopt;
-  // Dependencies first, each file once, as a FileDescriptorSet.
-  google::protobuf::FileDescriptorSet set;
-  std::set<std::string> seen;
-  std::function<void(const google::protobuf::FileDescriptor*)> add = [&](const google::protobuf::FileDescriptor* f) {
-    if (!seen.insert(f->name()).second) return;
-    for (int i = 0; i < f->dependency_count(); ++i) add(f->dependency(i));
-    f->CopyTo(set.add_file());
-  };
-  add(d->file());
-  return Schema{d->full_name(), "protobuf", set.SerializeAsString()};
 }
 
 }  // namespace birdseye::wire

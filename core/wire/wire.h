@@ -1,16 +1,19 @@
 #pragma once
-// The one place where domain types meet the generated protobuf code (proto/birdseye.proto).
-// Everything here works on serialized bytes, so no other code includes a .pb.h. Decoding never
-// throws: malformed bytes, a wrong schema version or inconsistent fields give nullopt and a
-// reason.
+// The birdseye.v1 messages (proto/birdseye.proto) to and from bytes: the domain types of
+// core/messages, the clock ping, and the topics they travel on. core/wire is the one place where
+// domain types meet generated protobuf code, so no other code includes a .pb.h; the Foxglove
+// messages for logs are in core/wire/foxglove.h, the MCAP schemas in core/wire/schemas.h.
+// Decoding never throws: malformed bytes, a wrong schema version or inconsistent fields give
+// nullopt and a reason in *why (when why is not null). All functions are thread-safe.
+#include <cstdint>
 #include <optional>
 #include <string>
 
-#include "core/field/field_layout.h"
 #include "core/messages/messages.h"
 
 namespace birdseye::wire {
 
+// The major version every birdseye.v1 message carries; others are rejected on decode.
 inline constexpr int kSchemaVersion = 1;
 
 // ZeroMQ topics (first frame of each multipart message) and MCAP channel topics.
@@ -25,15 +28,21 @@ inline constexpr const char* kTopicTrack = "birdseye/track";
 // Robots' own estimates, pushed to the aggregator's ingest endpoint and logged under this topic.
 inline constexpr const char* kTopicBelief = "birdseye/belief";
 
+// The serialized protobuf of a message, every field set from m (event kinds as their ToString
+// names).
 std::string Encode(const messages::ZoneFrame& m);
 std::string Encode(const messages::NodeStatus& m);
 std::string Encode(const messages::WorldState& m);
 std::string Encode(const messages::Event& m);
 std::string Encode(const messages::Belief& m);
 
+// The message in bytes, or nullopt and why. Rejects, besides malformed bytes and another schema
+// version: a zone frame without node_id, a detection with other than 0 or 8 corner numbers or a
+// non-finite pose, a covariance with other than 0 or 4 numbers.
 std::optional<messages::ZoneFrame> DecodeZoneFrame(const std::string& bytes, std::string* why);
 std::optional<messages::NodeStatus> DecodeNodeStatus(const std::string& bytes, std::string* why);
 std::optional<messages::WorldState> DecodeWorldState(const std::string& bytes, std::string* why);
+// Also rejects a kind that is not an EventKind name.
 std::optional<messages::Event> DecodeEvent(const std::string& bytes, std::string* why);
 // Also rejects a belief without a robot name and non-finite coordinates.
 std::optional<messages::Belief> DecodeBelief(const std::string& bytes, std::string* why);
@@ -43,24 +52,11 @@ struct Ping {
   std::string node_id;
   uint64_t id = 0;
   int64_t t1_node_ns = 0, t2_aggregator_ns = 0, t3_aggregator_ns = 0;
+  // Field by field, exact.
+  bool operator==(const Ping&) const = default;
 };
+// As the messages above.
 std::string Encode(const Ping& m);
 std::optional<Ping> DecodePing(const std::string& bytes, std::string* why);
-
-// Foxglove well-known messages for logs: a robot's pose, its transform from "polygon", and the
-// map (floor tags as flat squares, robots as labelled cylinders).
-std::string EncodePoseInFrame(const messages::Track& track, int64_t t_ns);
-std::string EncodeFrameTransform(const messages::Track& track, int64_t t_ns);
-std::string EncodeSceneUpdate(const field::FieldLayout& layout, const messages::WorldState& state);
-
-// The schema of a message type for MCAP: its full name and a serialized
-// google.protobuf.FileDescriptorSet holding its file and every dependency.
-struct Schema {
-  std::string name;  // e.g. "birdseye.v1.WorldState", "foxglove.PoseInFrame"
-  std::string encoding = "protobuf";
-  std::string data;
-};
-// Names: ZoneFrame, NodeStatus, WorldState, Event, Belief, PoseInFrame, FrameTransform, SceneUpdate.
-std::optional<Schema> SchemaFor(const std::string& short_name);
 
 }  // namespace birdseye::wire

@@ -1,11 +1,63 @@
 #include "core/wire/wire.h"
 
 #include <cmath>
+#include <limits>
 
 #include <gtest/gtest.h>
 
+#include "proto/birdseye.pb.h"
+
 namespace birdseye::wire {
 namespace {
+
+namespace pb = ::birdseye::v1;
+
+// Every field of a message and of the messages inside it (the first of a repeated one) holds a
+// non-default value (proto3 writes only those), so a sample that passes exercises every field the
+// schema has, and a field the encoder forgets shows here. Repeated fields must be non-empty.
+void ExpectEveryFieldSet(const google::protobuf::Message& m, const std::string& path = "") {
+  const auto* d = m.GetDescriptor();
+  const auto* r = m.GetReflection();
+  for (int i = 0; i < d->field_count(); ++i) {
+    const auto* f = d->field(i);
+    const std::string name = path + f->name();
+    if (f->is_repeated()) {
+      ASSERT_GT(r->FieldSize(m, f), 0) << name << " is empty";
+      if (f->cpp_type() == google::protobuf::FieldDescriptor::CPPTYPE_MESSAGE) {
+        ExpectEveryFieldSet(r->GetRepeatedMessage(m, f, 0), name + "[0].");
+      }
+    } else {
+      EXPECT_TRUE(r->HasField(m, f)) << name << " is not set (default value)";
+      if (f->cpp_type() == google::protobuf::FieldDescriptor::CPPTYPE_MESSAGE && r->HasField(m, f)) {
+        ExpectEveryFieldSet(r->GetMessage(m, f), name + ".");
+      }
+    }
+  }
+}
+
+template <typename P>
+void ExpectEveryFieldSet(const std::string& bytes) {
+  P p;
+  ASSERT_TRUE(p.ParseFromString(bytes));
+  ExpectEveryFieldSet(p);
+}
+
+// Distinct non-default values everywhere, so that a forgotten or swapped field fails.
+messages::Detection SampleDetection(int tag) {
+  messages::Detection d;
+  d.tag = tag;
+  d.robot = "r" + std::to_string(tag);
+  for (int k = 0; k < 4; ++k) d.corners_px[k] = Eigen::Vector2d(100.25 + k, 200.5 - k);
+  d.decision_margin = 87.5f;
+  d.hamming = 1;
+  d.x = 1.234567891234;
+  d.y = -0.5;
+  d.yaw = 3.1;
+  d.cov_xy << 1e-8, 2e-9, 5e-9, 3e-8;  // not symmetric: a transposed matrix fails
+  d.yaw_var = 4e-6;
+  d.tag_height = 0.12;
+  return d;
+}
 
 messages::ZoneFrame SampleFrame() {
   messages::ZoneFrame f;
@@ -15,104 +67,66 @@ messages::ZoneFrame SampleFrame() {
   f.t_sent_ns = f.t_capture_ns + 9'000'000;
   f.image_width = 1280;
   f.image_height = 720;
-  f.known_tags = {0, 3, 7};
+  f.detections = {SampleDetection(101), SampleDetection(102)};
+  f.detections[1].x = 2.5;
+  f.detections[1].hamming = 2;
+  f.known_tags = {1, 3, 7};
   f.detect_ms = 12.5;
   f.map_ms = 0.25;
-  messages::Detection d;
-  d.tag = 101;
-  d.robot = "r2";
-  for (int k = 0; k < 4; ++k) d.corners_px[k] = Eigen::Vector2d(100.25 + k, 200.5 - k);
-  d.decision_margin = 87.5f;
-  d.hamming = 1;
-  d.x = 1.234567891234;
-  d.y = -0.5;
-  d.yaw = 3.1;
-  d.cov_xy << 1e-8, 2e-9, 2e-9, 3e-8;
-  d.yaw_var = 4e-6;
-  d.tag_height = 0.12;
-  f.detections = {d, d};
-  f.detections[1].tag = 102;
   return f;
 }
 
-TEST(Wire, ZoneFrameRoundTrip) {
-  const auto f = SampleFrame();
-  std::string why;
-  const auto g = DecodeZoneFrame(Encode(f), &why);
-  ASSERT_TRUE(g) << why;
-  EXPECT_EQ(g->node_id, "zone3");
-  EXPECT_EQ(g->seq, 42u);
-  EXPECT_EQ(g->t_capture_ns, f.t_capture_ns);
-  EXPECT_EQ(g->t_sent_ns, f.t_sent_ns);
-  EXPECT_EQ(g->image_width, 1280u);
-  EXPECT_EQ(g->known_tags, f.known_tags);
-  ASSERT_EQ(g->detections.size(), 2u);
-  const auto& d = g->detections[0];
-  EXPECT_EQ(d.robot, "r2");
-  EXPECT_EQ(d.corners_px[3], f.detections[0].corners_px[3]);
-  EXPECT_EQ(d.x, f.detections[0].x);
-  EXPECT_EQ(d.cov_xy, f.detections[0].cov_xy);
-  EXPECT_EQ(d.tag_height, 0.12);
-  EXPECT_EQ(g->detections[1].tag, 102);
-}
-
-TEST(Wire, NodeStatusWorldStateEventPingRoundTrip) {
+messages::NodeStatus SampleStatus() {
   messages::NodeStatus s;
   s.node_id = "zone1";
+  s.t_sent_ns = 1'700'000'000'000'000'001;
   s.fps = 29.9;
+  s.capture_to_result_ms = 41.5;
+  s.detect_ms = 12.25;
+  s.map_ms = 0.75;
   s.frames = 1000;
   s.dropped_frames = 3;
+  s.dropped_messages = 5;
   s.cpu_temperature_c = 61.5;
-  s.camera_state = messages::CameraState::kOk;
+  s.load_1m = 0.42;
+  s.camera_state = messages::CameraState::kNoFrames;
   s.calibration_id = "abc";
+  s.calibration_residual_px = 0.31;
   s.clock_offset_ns = -1234567;
-  std::string why;
-  const auto s2 = DecodeNodeStatus(Encode(s), &why);
-  ASSERT_TRUE(s2) << why;
-  EXPECT_EQ(s2->node_id, "zone1");
-  EXPECT_EQ(s2->fps, 29.9);
-  EXPECT_EQ(s2->dropped_frames, 3u);
-  EXPECT_EQ(s2->camera_state, messages::CameraState::kOk);
-  EXPECT_EQ(s2->clock_offset_ns, -1234567);
+  s.clock_rtt_ms = 0.9;
+  return s;
+}
 
+messages::Track SampleTrack(const std::string& robot, int tag) {
+  messages::Track t;
+  t.robot = robot;
+  t.tag = tag;
+  t.x = 1.5;
+  t.y = -2.25;
+  t.yaw = -0.75;
+  t.vx = 0.9;
+  t.vy = -0.1;
+  t.yaw_rate = 0.33;
+  t.cov_xy << 1e-6, 2e-7, 3e-7, 4e-6;
+  t.yaw_var = 2e-5;
+  t.state = messages::TrackState::kCoasting;
+  t.last_seen_ns = 4'900'000'000;
+  t.zones = {"zone1", "zone2"};
+  return t;
+}
+
+messages::WorldState SampleWorld() {
   messages::WorldState w;
   w.t_ns = 5'000'000'000;
   w.seq = 7;
-  messages::Track t;
-  t.robot = "r1";
-  t.tag = 100;
-  t.x = 1.5;
-  t.vx = 0.9;
-  t.cov_xy = Eigen::Matrix2d::Identity() * 1e-6;
-  t.state = messages::TrackState::kCoasting;
-  t.zones = {"zone1", "zone2"};
-  w.tracks = {t};
-  w.zones = {{"zone1", true, 0.0, 4'000'000'000, 1000, "abc", 77, 12.5, 0.4}};
-  const auto w2 = DecodeWorldState(Encode(w), &why);
-  ASSERT_TRUE(w2) << why;
-  ASSERT_EQ(w2->tracks.size(), 1u);
-  EXPECT_EQ(w2->tracks[0].state, messages::TrackState::kCoasting);
-  EXPECT_EQ(w2->tracks[0].zones, t.zones);
-  EXPECT_EQ(w2->tracks[0].cov_xy, t.cov_xy);
-  ASSERT_EQ(w2->zones.size(), 1u);
-  EXPECT_TRUE(w2->zones[0].stale);
-  EXPECT_EQ(w2->zones[0].frames, 77u);
-  EXPECT_EQ(w2->zones[0].capture_to_aggregator_ms, 12.5);
-  EXPECT_EQ(w2->zones[0].transport_ms, 0.4);
-
-  const auto e = DecodeEvent(Encode(messages::Event{9, "region_leave", "r1", "left parking after 2.5 s", "parking", 2.5}), &why);
-  ASSERT_TRUE(e) << why;
-  EXPECT_EQ(e->kind, "region_leave");
-  EXPECT_EQ(e->detail, "left parking after 2.5 s");
-  EXPECT_EQ(e->other, "parking");
-  EXPECT_EQ(e->value, 2.5);
-
-  const auto p = DecodePing(Encode(Ping{"zone1", 5, 10, 20, 30}), &why);
-  ASSERT_TRUE(p) << why;
-  EXPECT_EQ(p->t3_aggregator_ns, 30);
+  w.tracks = {SampleTrack("r1", 100), SampleTrack("r2", 101)};
+  w.tracks[1].state = messages::TrackState::kConfirmed;
+  w.tracks[1].x = 3.5;
+  w.zones = {{"zone1", true, 14.5, 4'000'000'000, 1000, "abc", 77, 12.5, 0.4}, {"zone2", false, 29.5, 4'900'000'000, -20, "def", 78, 13.5, 0.6}};
+  return w;
 }
 
-TEST(Wire, BeliefRoundTripAndRejections) {
+messages::Belief SampleBelief() {
   messages::Belief b;
   b.robot = "r2";
   b.t_ns = 123456789;
@@ -122,31 +136,162 @@ TEST(Wire, BeliefRoundTripAndRejections) {
   b.y = -0.5;
   b.yaw = 3.0;
   b.objects = {{"r1", 2.0, 3.0}, {"ball", 0.1, 0.2}};
+  return b;
+}
+
+messages::Event SampleEvent(messages::EventKind kind) { return {9'000'000'001, kind, "r1", "left parking after 2.5 s", "parking", 2.5}; }
+
+TEST(Wire, ZoneFrameRoundTripsWhole) {
+  const auto f = SampleFrame();
+  ExpectEveryFieldSet<pb::ZoneFrame>(Encode(f));
+  std::string why;
+  const auto g = DecodeZoneFrame(Encode(f), &why);
+  ASSERT_TRUE(g) << why;
+  EXPECT_EQ(*g, f);
+}
+
+TEST(Wire, NodeStatusRoundTripsWholeInEveryCameraState) {
+  const auto s = SampleStatus();
+  ExpectEveryFieldSet<pb::NodeStatus>(Encode(s));
+  for (const auto state : {messages::CameraState::kUnknown, messages::CameraState::kOk, messages::CameraState::kNoFrames, messages::CameraState::kEnded}) {
+    auto t = s;
+    t.camera_state = state;
+    std::string why;
+    const auto u = DecodeNodeStatus(Encode(t), &why);
+    ASSERT_TRUE(u) << why;
+    EXPECT_EQ(*u, t) << static_cast<int>(state);
+  }
+}
+
+TEST(Wire, NodeStatusKeepsUnknownTemperatureAndLoadAsNaN) {
+  auto s = SampleStatus();
+  s.cpu_temperature_c = std::numeric_limits<double>::quiet_NaN();
+  s.load_1m = std::numeric_limits<double>::quiet_NaN();
+  std::string why;
+  auto u = DecodeNodeStatus(Encode(s), &why);
+  ASSERT_TRUE(u) << why;
+  EXPECT_TRUE(std::isnan(u->cpu_temperature_c));
+  EXPECT_TRUE(std::isnan(u->load_1m));
+  // NaN never compares equal; the rest must.
+  u->cpu_temperature_c = s.cpu_temperature_c = 1;
+  u->load_1m = s.load_1m = 2;
+  EXPECT_EQ(*u, s);
+}
+
+TEST(Wire, WorldStateRoundTripsWholeInEveryTrackState) {
+  const auto w = SampleWorld();
+  ExpectEveryFieldSet<pb::WorldState>(Encode(w));
+  for (const auto state : {messages::TrackState::kTentative, messages::TrackState::kConfirmed, messages::TrackState::kCoasting, messages::TrackState::kLost}) {
+    auto v = w;
+    v.tracks[0].state = state;
+    std::string why;
+    const auto u = DecodeWorldState(Encode(v), &why);
+    ASSERT_TRUE(u) << why;
+    EXPECT_EQ(*u, v) << messages::ToString(state);
+  }
+}
+
+TEST(Wire, EventRoundTripsWholeForEveryKind) {
+  ExpectEveryFieldSet<pb::Event>(Encode(SampleEvent(messages::EventKind::kRegionLeave)));
+  for (const auto kind : messages::kAllEventKinds) {
+    const auto e = SampleEvent(kind);
+    std::string why;
+    const auto f = DecodeEvent(Encode(e), &why);
+    ASSERT_TRUE(f) << why;
+    EXPECT_EQ(*f, e) << messages::ToString(kind);
+  }
+}
+
+// The wire keeps the strings recordings made before the enum hold.
+TEST(Wire, EventKindsAreTheirRecordedStrings) {
+  const std::pair<const char*, messages::EventKind> recorded[] = {
+      {"zone_stale", messages::EventKind::kZoneStale},     {"zone_back", messages::EventKind::kZoneBack},
+      {"track_new", messages::EventKind::kTrackNew},       {"track_lost", messages::EventKind::kTrackLost},
+      {"handover", messages::EventKind::kHandover},        {"dropped", messages::EventKind::kDropped},
+      {"region_enter", messages::EventKind::kRegionEnter}, {"region_leave", messages::EventKind::kRegionLeave},
+      {"line_cross", messages::EventKind::kLineCross},     {"contact", messages::EventKind::kContact},
+      {"contact_end", messages::EventKind::kContactEnd}};
+  EXPECT_EQ(std::size(recorded), messages::kAllEventKinds.size());
+  for (const auto& [name, kind] : recorded) {
+    pb::Event p;
+    p.set_schema_version(pb::SCHEMA_VERSION_1);
+    p.set_kind(name);
+    std::string why;
+    const auto e = DecodeEvent(p.SerializeAsString(), &why);
+    ASSERT_TRUE(e) << name << ": " << why;
+    EXPECT_EQ(e->kind, kind) << name;
+    pb::Event q;
+    ASSERT_TRUE(q.ParseFromString(Encode(*e)));
+    EXPECT_EQ(q.kind(), name);
+  }
+}
+
+TEST(Wire, EventOfAnUnknownKindIsRejectedWithItsName) {
+  for (const char* name : {"teleport", "", "Zone_Stale", "contact "}) {
+    pb::Event p;
+    p.set_schema_version(pb::SCHEMA_VERSION_1);
+    p.set_kind(name);
+    std::string why;
+    EXPECT_FALSE(DecodeEvent(p.SerializeAsString(), &why)) << name;
+    EXPECT_NE(why.find("'" + std::string(name) + "'"), std::string::npos) << why;
+    EXPECT_NE(why.find("zone_stale"), std::string::npos) << why;  // says what is accepted
+  }
+}
+
+TEST(Wire, BeliefRoundTripsWhole) {
+  const auto b = SampleBelief();
+  ExpectEveryFieldSet<pb::Belief>(Encode(b));
   std::string why;
   const auto d = DecodeBelief(Encode(b), &why);
   ASSERT_TRUE(d) << why;
-  EXPECT_EQ(d->robot, "r2");
-  EXPECT_EQ(d->t_ns, 123456789);
-  EXPECT_EQ(d->t_received_ns, 123456999);
-  EXPECT_TRUE(d->has_pose);
-  EXPECT_EQ(d->x, 1.25);
-  EXPECT_EQ(d->yaw, 3.0);
-  ASSERT_EQ(d->objects.size(), 2u);
-  EXPECT_EQ(d->objects[1].label, "ball");
-  EXPECT_EQ(d->objects[1].y, 0.2);
+  EXPECT_EQ(*d, b);
   EXPECT_EQ(d->Time(), 123456789);
-  b.t_ns = 0;
-  EXPECT_EQ(DecodeBelief(Encode(b), &why)->Time(), 123456999);
+  auto untimed = b;
+  untimed.t_ns = 0;
+  EXPECT_EQ(DecodeBelief(Encode(untimed), &why)->Time(), 123456999);
+}
 
-  messages::Belief nameless = b;
+TEST(Wire, BeliefWithoutNameOrFiniteCoordinatesIsRejected) {
+  std::string why;
+  messages::Belief nameless = SampleBelief();
   nameless.robot.clear();
   EXPECT_FALSE(DecodeBelief(Encode(nameless), &why));
   EXPECT_NE(why.find("robot name"), std::string::npos);
-  messages::Belief nan = b;
+  messages::Belief nan = SampleBelief();
   nan.objects[0].x = std::nan("");
   EXPECT_FALSE(DecodeBelief(Encode(nan), &why));
   EXPECT_NE(why.find("'r1'"), std::string::npos);
-  EXPECT_TRUE(SchemaFor("Belief"));
+  messages::Belief lost = SampleBelief();
+  lost.yaw = std::numeric_limits<double>::infinity();
+  EXPECT_FALSE(DecodeBelief(Encode(lost), &why));
+  EXPECT_NE(why.find("pose is not finite"), std::string::npos);
+  lost.has_pose = false;  // the pose is not read then
+  EXPECT_TRUE(DecodeBelief(Encode(lost), &why)) << why;
+}
+
+TEST(Wire, PingRoundTripsWhole) {
+  const Ping p{"zone1", 5, 1'700'000'000'000'000'010, 1'700'000'000'000'000'020, 1'700'000'000'000'000'030};
+  ExpectEveryFieldSet<pb::Ping>(Encode(p));
+  std::string why;
+  const auto q = DecodePing(Encode(p), &why);
+  ASSERT_TRUE(q) << why;
+  EXPECT_EQ(*q, p);
+}
+
+// A sender that gives no corners and no covariance: both decode as zeros.
+TEST(Wire, DetectionWithoutCornersOrCovarianceDecodesAsZeros) {
+  pb::ZoneFrame p;
+  p.set_schema_version(pb::SCHEMA_VERSION_1);
+  p.set_node_id("zone1");
+  p.add_detections()->set_tag_id(5);
+  std::string why;
+  const auto f = DecodeZoneFrame(p.SerializeAsString(), &why);
+  ASSERT_TRUE(f) << why;
+  ASSERT_EQ(f->detections.size(), 1u);
+  messages::Detection expected;
+  expected.tag = 5;
+  for (const auto& c : expected.corners_px) EXPECT_EQ(c, Eigen::Vector2d::Zero());
+  EXPECT_EQ(f->detections[0], expected);
 }
 
 TEST(Wire, GarbageTruncatedAndWrongVersionAreRejectedWithAReason) {
@@ -158,43 +303,35 @@ TEST(Wire, GarbageTruncatedAndWrongVersionAreRejectedWithAReason) {
   // An empty message parses but has version 0.
   EXPECT_FALSE(DecodeWorldState("", &why));
   EXPECT_NE(why.find("schema version 0"), std::string::npos);
+  pb::Event two;
+  two.set_schema_version(static_cast<pb::SchemaVersion>(2));
+  two.set_kind("zone_stale");
+  EXPECT_FALSE(DecodeEvent(two.SerializeAsString(), &why));
+  EXPECT_NE(why.find("schema version 2, expected 1"), std::string::npos) << why;
   messages::ZoneFrame nameless = SampleFrame();
   nameless.node_id.clear();
   EXPECT_FALSE(DecodeZoneFrame(Encode(nameless), &why));
   EXPECT_NE(why.find("node_id"), std::string::npos);
 }
 
-TEST(Wire, SchemasCarryTheirDependencies) {
-  for (const char* name : {"ZoneFrame", "NodeStatus", "WorldState", "Event", "PoseInFrame", "FrameTransform", "SceneUpdate"}) {
-    const auto s = SchemaFor(name);
-    ASSERT_TRUE(s) << name;
-    EXPECT_FALSE(s->data.empty());
-    EXPECT_EQ(s->encoding, "protobuf");
-  }
-  EXPECT_EQ(SchemaFor("PoseInFrame")->name, "foxglove.PoseInFrame");
-  EXPECT_EQ(SchemaFor("WorldState")->name, "birdseye.v1.WorldState");
-  // PoseInFrame needs google/protobuf/timestamp.proto and foxglove/geometry.proto inside.
-  const std::string data = SchemaFor("PoseInFrame")->data;
-  EXPECT_NE(data.find("google/protobuf/timestamp.proto"), std::string::npos);
-  EXPECT_NE(data.find("foxglove/geometry.proto"), std::string::npos);
-  EXPECT_FALSE(SchemaFor("Nope"));
-}
+TEST(Wire, InconsistentDetectionsAndTracksAreRejectedWithAReason) {
+  pb::ZoneFrame f;
+  ASSERT_TRUE(f.ParseFromString(Encode(SampleFrame())));
+  f.mutable_detections(1)->add_corners_px(1.0);
+  std::string why;
+  EXPECT_FALSE(DecodeZoneFrame(f.SerializeAsString(), &why));
+  EXPECT_NE(why.find("tag 102 has 9 corner numbers, expected 8"), std::string::npos) << why;
 
-TEST(Wire, FoxgloveMessagesEncode) {
-  messages::Track t;
-  t.robot = "r1";
-  t.x = 1;
-  t.y = 2;
-  t.yaw = 0.5;
-  EXPECT_FALSE(EncodePoseInFrame(t, 1).empty());
-  EXPECT_FALSE(EncodeFrameTransform(t, 1).empty());
-  field::FieldLayout layout;
-  layout.width = 4;
-  layout.length = 3;
-  layout.floor_tags.push_back({0, 0.1, 0.2, 0.2, 0});
-  messages::WorldState w;
-  w.tracks = {t};
-  EXPECT_GT(EncodeSceneUpdate(layout, w).size(), 50u);
+  ASSERT_TRUE(f.ParseFromString(Encode(SampleFrame())));
+  f.mutable_detections(0)->set_y(std::nan(""));
+  EXPECT_FALSE(DecodeZoneFrame(f.SerializeAsString(), &why));
+  EXPECT_NE(why.find("tag 101 has a non-finite pose"), std::string::npos) << why;
+
+  pb::WorldState w;
+  ASSERT_TRUE(w.ParseFromString(Encode(SampleWorld())));
+  w.mutable_tracks(1)->mutable_cov_xy()->RemoveLast();
+  EXPECT_FALSE(DecodeWorldState(w.SerializeAsString(), &why));
+  EXPECT_NE(why.find("track r2: cov_xy needs 4 numbers"), std::string::npos) << why;
 }
 
 }  // namespace
