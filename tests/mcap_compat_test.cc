@@ -1,10 +1,18 @@
 // birdseye's MCAP files read by the reference reader, @mcap/core (tests/js, installed by
 // `quickstart.sh test`): a closed segment by both its stream and indexed readers, and a segment
-// whose writer died (flushed chunks, no summary) by its stream reader.
+// whose writer died (flushed chunks, no summary) by its stream reader; and every message type
+// decoded by protobufjs through the schema embedded in the file alone, as Foxglove does.
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <memory>
+#include <vector>
 
+#include <google/protobuf/descriptor.h>
+#include <google/protobuf/dynamic_message.h>
+#include <google/protobuf/message.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -18,8 +26,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::optional<nlohmann::json> CheckWithMcapCore(const std::string& path) {
-  FILE* p = popen(("node tests/js/mcap_check.mjs '" + path + "' 2>&1").c_str(), "r");
+std::optional<nlohmann::json> RunScript(const std::string& script, const std::string& path) {
+  FILE* p = popen(("node tests/js/" + script + " '" + path + "' 2>&1").c_str(), "r");
   if (!p) return std::nullopt;
   std::string out;
   char buf[4096];
@@ -29,10 +37,12 @@ std::optional<nlohmann::json> CheckWithMcapCore(const std::string& path) {
   try {
     return nlohmann::json::parse(out);
   } catch (const std::exception&) {
-    ADD_FAILURE() << "mcap_check printed: " << out;
+    ADD_FAILURE() << script << " printed: " << out;
     return std::nullopt;
   }
 }
+
+std::optional<nlohmann::json> CheckWithMcapCore(const std::string& path) { return RunScript("mcap_check.mjs", path); }
 
 class McapCompat : public testing::Test {
  protected:
@@ -43,6 +53,7 @@ class McapCompat : public testing::Test {
   }
 };
 
+// The channel of a birdseye message type, its schema from core/wire.
 int AddWireChannel(record::Recorder* r, const std::string& topic, wire::SchemaId type) {
   const auto s = wire::SchemaFor(type);
   return r->AddChannel(topic, s.name, s.encoding, s.data);
@@ -97,6 +108,191 @@ TEST_F(McapCompat, ClosedAndCrashedSegmentsAreReadableByTheReferenceReader) {
   EXPECT_TRUE((*died)["error"].is_null()) << died->dump();
   EXPECT_EQ((*died)["stream"]["messages"], 610) << died->dump();
   EXPECT_EQ((*died)["stream"]["topics"]["birdseye/world"], 300);
+}
+
+// A message as protobufjs' toObject({longs: String, enums: String, defaults: true, arrays: true})
+// shows it, built with C++ protobuf's reflection from the bytes birdseye wrote: every field by its
+// .proto name, 64-bit integers as decimal strings, enums by name, unset sub-messages null.
+nlohmann::json ToObject(const google::protobuf::Message& m);
+
+nlohmann::json FieldValue(const google::protobuf::Message& m, const google::protobuf::FieldDescriptor* f, int k) {
+  using F = google::protobuf::FieldDescriptor;
+  const auto* r = m.GetReflection();
+  const bool rep = f->is_repeated();
+  switch (f->cpp_type()) {
+    case F::CPPTYPE_INT32: return rep ? r->GetRepeatedInt32(m, f, k) : r->GetInt32(m, f);
+    case F::CPPTYPE_UINT32: return rep ? r->GetRepeatedUInt32(m, f, k) : r->GetUInt32(m, f);
+    case F::CPPTYPE_INT64: return std::to_string(rep ? r->GetRepeatedInt64(m, f, k) : r->GetInt64(m, f));
+    case F::CPPTYPE_UINT64: return std::to_string(rep ? r->GetRepeatedUInt64(m, f, k) : r->GetUInt64(m, f));
+    case F::CPPTYPE_DOUBLE: return rep ? r->GetRepeatedDouble(m, f, k) : r->GetDouble(m, f);
+    case F::CPPTYPE_FLOAT: return static_cast<double>(rep ? r->GetRepeatedFloat(m, f, k) : r->GetFloat(m, f));
+    case F::CPPTYPE_BOOL: return rep ? r->GetRepeatedBool(m, f, k) : r->GetBool(m, f);
+    case F::CPPTYPE_STRING: return rep ? r->GetRepeatedString(m, f, k) : r->GetString(m, f);
+    case F::CPPTYPE_ENUM: return (rep ? r->GetRepeatedEnum(m, f, k) : r->GetEnum(m, f))->name();
+    case F::CPPTYPE_MESSAGE:
+      if (rep) return ToObject(r->GetRepeatedMessage(m, f, k));
+      return r->HasField(m, f) ? ToObject(r->GetMessage(m, f)) : nlohmann::json();
+  }
+  return nullptr;
+}
+
+nlohmann::json ToObject(const google::protobuf::Message& m) {
+  nlohmann::json o = nlohmann::json::object();
+  const auto* d = m.GetDescriptor();
+  for (int i = 0; i < d->field_count(); ++i) {
+    const auto* f = d->field(i);
+    if (!f->is_repeated()) {
+      o[f->name()] = FieldValue(m, f, 0);
+      continue;
+    }
+    nlohmann::json a = nlohmann::json::array();
+    for (int k = 0; k < m.GetReflection()->FieldSize(m, f); ++k) a.push_back(FieldValue(m, f, k));
+    o[f->name()] = a;
+  }
+  return o;
+}
+
+// What was written, decoded by the generated C++ classes (the reference for the JS side).
+nlohmann::json Expected(const std::string& full_name, const std::string& bytes) {
+  const auto* d = google::protobuf::DescriptorPool::generated_pool()->FindMessageTypeByName(full_name);
+  if (!d) {
+    ADD_FAILURE() << full_name << " is not a generated type";
+    return nullptr;
+  }
+  std::unique_ptr<google::protobuf::Message> m(google::protobuf::MessageFactory::generated_factory()->GetPrototype(d)->New());
+  EXPECT_TRUE(m->ParseFromString(bytes)) << full_name;
+  return ToObject(*m);
+}
+
+struct Written {
+  std::string topic, schema;
+  int64_t t_ns;
+  std::string bytes;
+};
+
+TEST_F(McapCompat, EveryMessageTypeDecodesThroughItsEmbeddedSchemaAsWritten) {
+  if (!fs::exists("tests/js/node_modules/protobufjs")) GTEST_SKIP() << "protobufjs is not installed (quickstart.sh test installs it into tests/js)";
+  const std::string dir = testing::TempDir() + "mcap_decode";
+  fs::remove_all(dir);
+  record::RecorderOptions o;
+  o.dir = dir;
+  o.segment_seconds = 100;
+  record::Recorder r(o);
+  std::string why;
+  ASSERT_TRUE(r.Start(&why)) << why;
+  std::vector<Written> written;
+  std::map<std::string, int> channels;
+  auto write = [&](const std::string& topic, wire::SchemaId type, int64_t t_ns, const std::string& bytes) {
+    if (!channels.count(topic)) channels[topic] = AddWireChannel(&r, topic, type);
+    r.Write(channels[topic], t_ns, t_ns, bytes);
+    written.push_back({topic, wire::SchemaFor(type).name, t_ns, bytes});
+  };
+
+  constexpr int64_t kT0 = 1'700'000'000'123'456'789;
+  field::FieldLayout layout;
+  layout.width = 4;
+  layout.length = 3;
+  layout.floor_tags.push_back({0, 0.2, 1.0, 2.0, M_PI / 2});
+  layout.robots = {{"r1", 100, 0.1, 0.12, 0, 0.10}};
+  for (int i = 0; i < 3; ++i) {
+    const int64_t t = kT0 + i * 33'333'333;
+    messages::ZoneFrame f;
+    f.node_id = "zone1";
+    f.seq = 10 + i;
+    f.t_capture_ns = t - 9'000'000;
+    f.t_sent_ns = t - 1'000'000;
+    f.image_width = 1280;
+    f.image_height = 720;
+    messages::Detection d;
+    d.tag = 100;
+    d.robot = "r1";
+    for (int k = 0; k < 4; ++k) d.corners_px[k] = Eigen::Vector2d(100.25 + k, 200.5 - k);
+    d.decision_margin = 87.25f;
+    d.hamming = 1;
+    d.x = 1.0 / 3 + i;  // not a short decimal: the doubles must come through bit for bit
+    d.y = -0.5;
+    d.yaw = 3.1;
+    d.cov_xy << 1e-8, 2e-9, 5e-9, 3e-8;
+    d.yaw_var = 4e-6;
+    d.tag_height = 0.12;
+    f.detections = {d};
+    f.known_tags = {0, 3};
+    f.detect_ms = 12.5;
+    f.map_ms = 0.25;
+    write(wire::kTopicFrame, wire::SchemaId::kZoneFrame, t, wire::Encode(f));
+
+    messages::NodeStatus s;
+    s.node_id = "zone1";
+    s.t_sent_ns = t;
+    s.fps = 29.9;
+    s.frames = 1000 + i;
+    s.dropped_frames = 3;
+    s.cpu_temperature_c = 61.5;
+    s.load_1m = 0.42;
+    s.camera_state = messages::CameraState::kOk;
+    s.calibration_id = "abc";
+    s.clock_offset_ns = -1234567;
+    write(wire::kTopicStatus, wire::SchemaId::kNodeStatus, t, wire::Encode(s));
+
+    messages::Track tr;
+    tr.robot = "r1";
+    tr.tag = 100;
+    tr.x = 1.5 + 0.1 * i;
+    tr.y = 1.0;
+    tr.yaw = 0.3;
+    tr.vx = 0.9;
+    tr.cov_xy << 1e-6, 0, 0, 2e-6;
+    tr.state = messages::TrackState::kConfirmed;
+    tr.last_seen_ns = t - 9'000'000;
+    tr.zones = {"zone1"};
+    messages::WorldState w;
+    w.t_ns = t;
+    w.seq = i;
+    w.tracks = {tr};
+    w.zones = {{"zone1", false, 29.9, t - 9'000'000, -1234567, "abc", 1000u + i, 12.5, 0.4}};
+    write(wire::kTopicWorld, wire::SchemaId::kWorldState, t, wire::Encode(w));
+    write("/robots/r1/pose", wire::SchemaId::kPoseInFrame, t, wire::EncodePoseInFrame(tr, t));
+    write("/tf", wire::SchemaId::kFrameTransform, t, wire::EncodeFrameTransform(tr, t));
+    write("/map", wire::SchemaId::kSceneUpdate, t, wire::EncodeSceneUpdate(layout, w));
+    write(wire::kTopicEvent, wire::SchemaId::kEvent, t,
+          wire::Encode(messages::Event{t, messages::kAllEventKinds[i], "r1", "detail " + std::to_string(i), "parking", 2.5}));
+    messages::Belief b;
+    b.robot = "r1";
+    b.t_ns = t;
+    b.t_received_ns = t + 1000;
+    b.has_pose = true;
+    b.x = 1.4;
+    b.y = 1.1;
+    b.yaw = 0.25;
+    b.objects = {{"ball", 2.0, 0.5}};
+    write(wire::kTopicBelief, wire::SchemaId::kBelief, t, wire::Encode(b));
+    write(wire::kTopicPing, wire::SchemaId::kPing, t, wire::Encode(wire::Ping{"zone1", static_cast<uint64_t>(i), t, t + 10, t + 20}));
+  }
+  r.Close();
+  EXPECT_EQ(channels.size(), wire::kAllSchemaIds.size());
+
+  const auto got = RunScript("mcap_decode.mjs", r.segments().back());
+  ASSERT_TRUE(got);
+  ASSERT_TRUE((*got)["error"].is_null()) << (*got)["error"];
+  const auto& messages = (*got)["messages"];
+  ASSERT_EQ(messages.size(), written.size());
+  for (size_t i = 0; i < written.size(); ++i) {
+    const auto& m = messages[i];
+    const auto& w = written[i];
+    EXPECT_EQ(m["topic"], w.topic) << i;
+    EXPECT_EQ(m["schema"], w.schema) << i;
+    EXPECT_EQ(m["log_time"], std::to_string(w.t_ns)) << i;
+    EXPECT_EQ(m["message"], Expected(w.schema, w.bytes)) << i << " " << w.schema << "\n got " << m["message"].dump() << "\n want " << Expected(w.schema, w.bytes).dump();
+  }
+  // And the decoded values mean what was meant (not only what the C++ side also reads).
+  EXPECT_EQ(messages[0]["message"]["detections"][0]["x"], 1.0 / 3);
+  EXPECT_EQ(messages[0]["message"]["t_capture_ns"], std::to_string(kT0 - 9'000'000));
+  EXPECT_EQ(messages[2]["message"]["tracks"][0]["state"], "TRACK_STATE_CONFIRMED");
+  EXPECT_EQ(messages[3]["message"]["timestamp"]["seconds"], "1700000000");
+  EXPECT_EQ(messages[3]["message"]["timestamp"]["nanos"], 123456789);
+  EXPECT_NEAR(messages[3]["message"]["pose"]["orientation"]["z"].get<double>(), std::sin(0.15), 1e-15);
+  EXPECT_EQ(messages[6]["message"]["kind"], "zone_stale");
+  EXPECT_EQ(messages[9 + 6]["message"]["kind"], "zone_back");
 }
 
 }  // namespace
