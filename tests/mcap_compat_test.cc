@@ -51,6 +51,22 @@ class McapCompat : public testing::Test {
       GTEST_SKIP() << "@mcap/core is not installed (quickstart.sh test installs it into tests/js)";
     }
   }
+  // A recorder writing one long segment into a fresh folder of that name under the test's
+  // temporary folder; null (and a failure) when it cannot start.
+  static std::unique_ptr<record::Recorder> StartRecorder(const std::string& name) {
+    const std::string dir = testing::TempDir() + name;
+    fs::remove_all(dir);
+    record::RecorderOptions o;
+    o.dir = dir;
+    o.segment_seconds = 100;
+    auto r = std::make_unique<record::Recorder>(o);
+    std::string why;
+    if (!r->Start(&why)) {
+      ADD_FAILURE() << dir << ": " << why;
+      return nullptr;
+    }
+    return r;
+  }
 };
 
 // The channel of a birdseye message type, its schema from core/wire.
@@ -60,14 +76,9 @@ int AddWireChannel(record::Recorder* r, const std::string& topic, wire::SchemaId
 }
 
 TEST_F(McapCompat, ClosedAndCrashedSegmentsAreReadableByTheReferenceReader) {
-  const std::string dir = testing::TempDir() + "mcap_compat";
-  fs::remove_all(dir);
-  record::RecorderOptions o;
-  o.dir = dir;
-  o.segment_seconds = 100;
-  record::Recorder r(o);
-  std::string why;
-  ASSERT_TRUE(r.Start(&why)) << why;
+  const auto recorder = StartRecorder("mcap_compat");
+  ASSERT_TRUE(recorder);
+  record::Recorder& r = *recorder;
   const int world = AddWireChannel(&r, wire::kTopicWorld, wire::SchemaId::kWorldState);
   const int pose = AddWireChannel(&r, "/robots/r1/pose", wire::SchemaId::kPoseInFrame);
   const int scene = AddWireChannel(&r, "/map", wire::SchemaId::kSceneUpdate);
@@ -172,14 +183,9 @@ struct Written {
 
 TEST_F(McapCompat, EveryMessageTypeDecodesThroughItsEmbeddedSchemaAsWritten) {
   if (!fs::exists("tests/js/node_modules/protobufjs")) GTEST_SKIP() << "protobufjs is not installed (quickstart.sh test installs it into tests/js)";
-  const std::string dir = testing::TempDir() + "mcap_decode";
-  fs::remove_all(dir);
-  record::RecorderOptions o;
-  o.dir = dir;
-  o.segment_seconds = 100;
-  record::Recorder r(o);
-  std::string why;
-  ASSERT_TRUE(r.Start(&why)) << why;
+  const auto recorder = StartRecorder("mcap_decode");
+  ASSERT_TRUE(recorder);
+  record::Recorder& r = *recorder;
   std::vector<Written> written;
   std::map<std::string, int> channels;
   auto write = [&](const std::string& topic, wire::SchemaId type, int64_t t_ns, const std::string& bytes) {

@@ -42,6 +42,15 @@ void ExpectEveryFieldSet(const std::string& bytes) {
   ExpectEveryFieldSet(p);
 }
 
+// m comes back whole (every field equal) from Encode and decode.
+template <typename M>
+void ExpectRoundTripsWhole(const M& m, std::optional<M> (*decode)(const std::string&, std::string*), const std::string& label = "") {
+  std::string why;
+  const auto back = decode(Encode(m), &why);
+  ASSERT_TRUE(back) << label << ": " << why;
+  EXPECT_EQ(*back, m) << label;
+}
+
 // Distinct non-default values everywhere, so that a forgotten or swapped field fails.
 messages::Detection SampleDetection(int tag) {
   messages::Detection d;
@@ -139,15 +148,19 @@ messages::Belief SampleBelief() {
   return b;
 }
 
+// An event as another sender (or an older birdseye) might write it: only version and kind.
+std::string RawEvent(const std::string& kind, int version = pb::SCHEMA_VERSION_1) {
+  pb::Event p;
+  p.set_schema_version(static_cast<pb::SchemaVersion>(version));
+  p.set_kind(kind);
+  return p.SerializeAsString();
+}
+
 messages::Event SampleEvent(messages::EventKind kind) { return {9'000'000'001, kind, "r1", "left parking after 2.5 s", "parking", 2.5}; }
 
 TEST(Wire, ZoneFrameRoundTripsWhole) {
-  const auto f = SampleFrame();
-  ExpectEveryFieldSet<pb::ZoneFrame>(Encode(f));
-  std::string why;
-  const auto g = DecodeZoneFrame(Encode(f), &why);
-  ASSERT_TRUE(g) << why;
-  EXPECT_EQ(*g, f);
+  ExpectEveryFieldSet<pb::ZoneFrame>(Encode(SampleFrame()));
+  ExpectRoundTripsWhole(SampleFrame(), &DecodeZoneFrame);
 }
 
 TEST(Wire, NodeStatusRoundTripsWholeInEveryCameraState) {
@@ -156,10 +169,7 @@ TEST(Wire, NodeStatusRoundTripsWholeInEveryCameraState) {
   for (const auto state : {messages::CameraState::kUnknown, messages::CameraState::kOk, messages::CameraState::kNoFrames, messages::CameraState::kEnded}) {
     auto t = s;
     t.camera_state = state;
-    std::string why;
-    const auto u = DecodeNodeStatus(Encode(t), &why);
-    ASSERT_TRUE(u) << why;
-    EXPECT_EQ(*u, t) << static_cast<int>(state);
+    ExpectRoundTripsWhole(t, &DecodeNodeStatus, std::to_string(static_cast<int>(state)));
   }
 }
 
@@ -184,22 +194,13 @@ TEST(Wire, WorldStateRoundTripsWholeInEveryTrackState) {
   for (const auto state : {messages::TrackState::kTentative, messages::TrackState::kConfirmed, messages::TrackState::kCoasting, messages::TrackState::kLost}) {
     auto v = w;
     v.tracks[0].state = state;
-    std::string why;
-    const auto u = DecodeWorldState(Encode(v), &why);
-    ASSERT_TRUE(u) << why;
-    EXPECT_EQ(*u, v) << messages::ToString(state);
+    ExpectRoundTripsWhole(v, &DecodeWorldState, messages::ToString(state));
   }
 }
 
 TEST(Wire, EventRoundTripsWholeForEveryKind) {
   ExpectEveryFieldSet<pb::Event>(Encode(SampleEvent(messages::EventKind::kRegionLeave)));
-  for (const auto kind : messages::kAllEventKinds) {
-    const auto e = SampleEvent(kind);
-    std::string why;
-    const auto f = DecodeEvent(Encode(e), &why);
-    ASSERT_TRUE(f) << why;
-    EXPECT_EQ(*f, e) << messages::ToString(kind);
-  }
+  for (const auto kind : messages::kAllEventKinds) ExpectRoundTripsWhole(SampleEvent(kind), &DecodeEvent, messages::ToString(kind));
 }
 
 // The wire keeps the strings recordings made before the enum hold.
@@ -213,11 +214,8 @@ TEST(Wire, EventKindsAreTheirRecordedStrings) {
       {"contact_end", messages::EventKind::kContactEnd}};
   EXPECT_EQ(std::size(recorded), messages::kAllEventKinds.size());
   for (const auto& [name, kind] : recorded) {
-    pb::Event p;
-    p.set_schema_version(pb::SCHEMA_VERSION_1);
-    p.set_kind(name);
     std::string why;
-    const auto e = DecodeEvent(p.SerializeAsString(), &why);
+    const auto e = DecodeEvent(RawEvent(name), &why);
     ASSERT_TRUE(e) << name << ": " << why;
     EXPECT_EQ(e->kind, kind) << name;
     pb::Event q;
@@ -228,11 +226,8 @@ TEST(Wire, EventKindsAreTheirRecordedStrings) {
 
 TEST(Wire, EventOfAnUnknownKindIsRejectedWithItsName) {
   for (const char* name : {"teleport", "", "Zone_Stale", "contact "}) {
-    pb::Event p;
-    p.set_schema_version(pb::SCHEMA_VERSION_1);
-    p.set_kind(name);
     std::string why;
-    EXPECT_FALSE(DecodeEvent(p.SerializeAsString(), &why)) << name;
+    EXPECT_FALSE(DecodeEvent(RawEvent(name), &why)) << name;
     EXPECT_NE(why.find("'" + std::string(name) + "'"), std::string::npos) << why;
     EXPECT_NE(why.find("zone_stale"), std::string::npos) << why;  // says what is accepted
   }
@@ -241,11 +236,9 @@ TEST(Wire, EventOfAnUnknownKindIsRejectedWithItsName) {
 TEST(Wire, BeliefRoundTripsWhole) {
   const auto b = SampleBelief();
   ExpectEveryFieldSet<pb::Belief>(Encode(b));
+  ExpectRoundTripsWhole(b, &DecodeBelief);
   std::string why;
-  const auto d = DecodeBelief(Encode(b), &why);
-  ASSERT_TRUE(d) << why;
-  EXPECT_EQ(*d, b);
-  EXPECT_EQ(d->Time(), 123456789);
+  EXPECT_EQ(DecodeBelief(Encode(b), &why)->Time(), 123456789);
   auto untimed = b;
   untimed.t_ns = 0;
   EXPECT_EQ(DecodeBelief(Encode(untimed), &why)->Time(), 123456999);
@@ -272,10 +265,7 @@ TEST(Wire, BeliefWithoutNameOrFiniteCoordinatesIsRejected) {
 TEST(Wire, PingRoundTripsWhole) {
   const Ping p{"zone1", 5, 1'700'000'000'000'000'010, 1'700'000'000'000'000'020, 1'700'000'000'000'000'030};
   ExpectEveryFieldSet<pb::Ping>(Encode(p));
-  std::string why;
-  const auto q = DecodePing(Encode(p), &why);
-  ASSERT_TRUE(q) << why;
-  EXPECT_EQ(*q, p);
+  ExpectRoundTripsWhole(p, &DecodePing);
 }
 
 // A sender that gives no corners and no covariance: both decode as zeros.
@@ -303,10 +293,7 @@ TEST(Wire, GarbageTruncatedAndWrongVersionAreRejectedWithAReason) {
   // An empty message parses but has version 0.
   EXPECT_FALSE(DecodeWorldState("", &why));
   EXPECT_NE(why.find("schema version 0"), std::string::npos);
-  pb::Event two;
-  two.set_schema_version(static_cast<pb::SchemaVersion>(2));
-  two.set_kind("zone_stale");
-  EXPECT_FALSE(DecodeEvent(two.SerializeAsString(), &why));
+  EXPECT_FALSE(DecodeEvent(RawEvent("zone_stale", 2), &why));
   EXPECT_NE(why.find("schema version 2, expected 1"), std::string::npos) << why;
   messages::ZoneFrame nameless = SampleFrame();
   nameless.node_id.clear();
