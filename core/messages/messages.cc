@@ -1,5 +1,7 @@
 #include "core/messages/messages.h"
 
+#include <ostream>
+
 namespace birdseye::messages {
 
 static_assert(static_cast<size_t>(EventKind::kContactEnd) + 1 == kAllEventKinds.size(), "kAllEventKinds must list every EventKind");
@@ -37,5 +39,9 @@ std::optional<EventKind> EventKindFromString(std::string_view name) {
   }
   return std::nullopt;
 }
+
+std::ostream& operator<<(std::ostream& os, TrackState s) { return os << ToString(s); }
+
+std::ostream& operator<<(std::ostream& os, EventKind k) { return os << ToString(k); }
 
 }  // namespace birdseye::messages

@@ -4,6 +4,7 @@
 // (core/wire converts). Units: metres, radians, nanoseconds; polygon frame.
 #include <array>
 #include <cstdint>
+#include <iosfwd>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -71,6 +72,8 @@ struct NodeStatus {
 enum class TrackState { kTentative, kConfirmed, kCoasting, kLost };
 // "tentative", "confirmed", "coasting", "lost".
 std::string ToString(TrackState s);
+// Writes ToString(s) (so test failures name states).
+std::ostream& operator<<(std::ostream& os, TrackState s);
 
 // What an Event reports. On the wire and in CSV exports each kind is its ToString name, so
 // recordings made before the enum stay readable.
@@ -96,6 +99,8 @@ inline constexpr std::array<EventKind, 11> kAllEventKinds = {
 std::string ToString(EventKind k);
 // The kind of a wire name; nullopt for any other string (exact, case-sensitive).
 std::optional<EventKind> EventKindFromString(std::string_view name);
+// Writes ToString(k) (so test failures name kinds).
+std::ostream& operator<<(std::ostream& os, EventKind k);
 
 // One fused robot track (see proto Track).
 struct Track {

@@ -1,6 +1,7 @@
 #include "core/messages/messages.h"
 
 #include <set>
+#include <sstream>
 
 #include <gtest/gtest.h>
 
@@ -24,6 +25,12 @@ TEST(EventKind, OtherStringsAreNotKinds) {
   for (const char* bad : {"", "unknown", "Zone_Stale", "zone-stale", "contact ", " contact", "contactend"}) {
     EXPECT_FALSE(EventKindFromString(bad)) << "'" << bad << "'";
   }
+}
+
+TEST(EventKind, PrintsAsItsName) {
+  std::ostringstream os;
+  os << EventKind::kLineCross << " " << TrackState::kCoasting;
+  EXPECT_EQ(os.str(), "line_cross coasting");
 }
 
 TEST(TrackState, Names) {
