@@ -83,7 +83,7 @@ void BM_RouterHandle(benchmark::State& state) {
   auto traffic = Traffic();
   aggregator::IngestSinks sinks;
   size_t bytes_out = 0;
-  sinks.record = [&](const std::string&, const std::string&, int64_t, int64_t, const std::string& b) { bytes_out += b.size(); };
+  sinks.record = [&](const std::string&, wire::SchemaId, int64_t, int64_t, const std::string& b) { bytes_out += b.size(); };
   sinks.publish = [&](const std::string&, const std::string& b) { bytes_out += b.size(); };
   aggregator::IngestRouter router(Layout(640), {}, {}, std::move(sinks));
   // Each second of traffic again, re-encoded with times one second on.

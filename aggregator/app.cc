@@ -78,7 +78,7 @@ int RunAggregator(const AppOptions& o, std::atomic<bool>* stop, AppSummary* summ
       return 2;
     }
     recorder_sink = std::make_unique<RecorderSink>(recorder.get());
-    sinks.record = [&sink = *recorder_sink](const std::string& topic, const std::string& schema, int64_t log_ns, int64_t pub_ns,
+    sinks.record = [&sink = *recorder_sink](const std::string& topic, wire::SchemaId schema, int64_t log_ns, int64_t pub_ns,
                                             const std::string& bytes) { sink(topic, schema, log_ns, pub_ns, bytes); };
   }
   sinks.publish = [&pub](const std::string& topic, const std::string& bytes) {

@@ -5,6 +5,7 @@
 
 #include "core/record/recorder.h"
 #include "core/util/logging.h"
+#include "core/wire/foxglove.h"
 #include "core/wire/wire.h"
 
 namespace birdseye::aggregator {
@@ -25,7 +26,7 @@ IngestRouter::IngestRouter(const field::FieldLayout& layout, const AggregatorOpt
   if (!router_options.Check()) std::abort();
 }
 
-void IngestRouter::Record(const std::string& topic, const char* schema, int64_t t_ns, const std::string& bytes) {
+void IngestRouter::Record(const std::string& topic, wire::SchemaId schema, int64_t t_ns, const std::string& bytes) {
   if (!sinks_.record) return;
   sinks_.record(topic, schema, t_ns, t_ns, bytes);
   ++summary_.recorded;
@@ -39,10 +40,10 @@ void IngestRouter::Publish(const std::string& topic, const std::string& bytes) {
 
 void IngestRouter::EmitEvents(const std::vector<messages::Event>& events) {
   for (const auto& e : events) {
-    BE_LOG_INFO("event {} {}: {}", e.kind, e.subject, e.detail);
+    BE_LOG_INFO("event {} {}: {}", messages::ToString(e.kind), e.subject, e.detail);
     const std::string bytes = wire::Encode(e);
     Publish(wire::kTopicEvent, bytes);
-    Record(wire::kTopicEvent, "Event", e.t_ns, bytes);
+    Record(wire::kTopicEvent, wire::SchemaId::kEvent, e.t_ns, bytes);
   }
 }
 
@@ -63,7 +64,7 @@ void IngestRouter::Handle(const std::string& topic, const std::string& bytes, in
     const auto f = wire::DecodeZoneFrame(bytes, &why);
     if (!f) return Malformed(why, t);
     ++summary_.frames;
-    Record(wire::kTopicFrame, "ZoneFrame", t, bytes);
+    Record(wire::kTopicFrame, wire::SchemaId::kZoneFrame, t, bytes);
     EmitEvents(aggregator_.Feed(*f, t));
     // Low latency: the tracks this frame touched, right away, at the frame's capture time
     // (aggregator clock), so a robot gets its pose for a stated instant.
@@ -77,7 +78,7 @@ void IngestRouter::Handle(const std::string& topic, const std::string& bytes, in
       const std::string track_bytes = wire::Encode(touched);
       Publish(wire::kTopicTrack, track_bytes);
       // Logged too: the ground truth at capture instants, which belief evaluation uses.
-      Record(wire::kTopicTrack, "WorldState", touched.t_ns, track_bytes);
+      Record(wire::kTopicTrack, wire::SchemaId::kWorldState, touched.t_ns, track_bytes);
     }
   } else if (topic == wire::kTopicBelief) {
     auto b = wire::DecodeBelief(bytes, &why);
@@ -85,13 +86,13 @@ void IngestRouter::Handle(const std::string& topic, const std::string& bytes, in
     ++summary_.beliefs;
     b->t_received_ns = t;
     const std::string stamped = wire::Encode(*b);
-    Record(wire::kTopicBelief, "Belief", t, stamped);
+    Record(wire::kTopicBelief, wire::SchemaId::kBelief, t, stamped);
     Publish(wire::kTopicBelief, stamped);  // viewers may draw beliefs beside the truth
   } else if (topic == wire::kTopicStatus) {
     const auto s = wire::DecodeNodeStatus(bytes, &why);
     if (!s) return Malformed(why, t);
     ++summary_.statuses;
-    Record(wire::kTopicStatus, "NodeStatus", t, bytes);
+    Record(wire::kTopicStatus, wire::SchemaId::kNodeStatus, t, bytes);
     Publish(wire::kTopicStatus, bytes);  // for viewers' node panels
     aggregator_.FeedStatus(*s, t);
     if (s->clock_offset_ns != 0) {
@@ -126,14 +127,14 @@ messages::WorldState IngestRouter::Tick(int64_t now) {
   const std::string bytes = wire::Encode(w);
   Publish(wire::kTopicWorld, bytes);
   ++summary_.world_published;
-  Record(wire::kTopicWorld, "WorldState", now, bytes);
+  Record(wire::kTopicWorld, wire::SchemaId::kWorldState, now, bytes);
   if (sinks_.record) {  // the Foxglove topics exist for the log only: not encoded when nothing records
     for (const auto& t : w.tracks) {
-      Record("/robots/" + t.robot + "/pose", "PoseInFrame", now, wire::EncodePoseInFrame(t, now));
-      Record("/tf", "FrameTransform", now, wire::EncodeFrameTransform(t, now));
+      Record("/robots/" + t.robot + "/pose", wire::SchemaId::kPoseInFrame, now, wire::EncodePoseInFrame(t, now));
+      Record("/tf", wire::SchemaId::kFrameTransform, now, wire::EncodeFrameTransform(t, now));
     }
     if (!scene_recorded_ || now >= next_scene_ns_) {
-      Record("/map", "SceneUpdate", now, wire::EncodeSceneUpdate(layout_, w));
+      Record("/map", wire::SchemaId::kSceneUpdate, now, wire::EncodeSceneUpdate(layout_, w));
       next_scene_ns_ = now + static_cast<int64_t>(1e9 / options_.scene_rate_hz);
       scene_recorded_ = true;
     }
@@ -148,13 +149,12 @@ IngestSummary IngestRouter::summary() const {
   return s;
 }
 
-void RecorderSink::operator()(const std::string& topic, const std::string& schema, int64_t log_time_ns, int64_t publish_time_ns,
+void RecorderSink::operator()(const std::string& topic, wire::SchemaId schema, int64_t log_time_ns, int64_t publish_time_ns,
                               const std::string& bytes) {
   auto it = channels_.find(topic);
   if (it == channels_.end()) {
     const auto s = wire::SchemaFor(schema);
-    if (!s) std::abort();  // a schema name the router uses and wire does not know: a broken invariant
-    it = channels_.emplace(topic, recorder_->AddChannel(topic, s->name, s->encoding, s->data)).first;
+    it = channels_.emplace(topic, recorder_->AddChannel(topic, s.name, s.encoding, s.data)).first;
   }
   recorder_->Write(it->second, log_time_ns, publish_time_ns, bytes);
 }

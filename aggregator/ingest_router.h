@@ -29,6 +29,7 @@
 #include "core/field/field_layout.h"
 #include "core/messages/messages.h"
 #include "core/util/rate_limiter.h"
+#include "core/wire/schemas.h"
 
 namespace birdseye::record {
 class Recorder;
@@ -38,9 +39,9 @@ namespace birdseye::aggregator {
 
 // Where the router's output goes; an empty function drops that output.
 struct IngestSinks {
-  // Logs one message: topic, schema short name for wire::SchemaFor ("ZoneFrame", "WorldState",
-  // ...), log and publish time (aggregator clock, ns), serialized bytes.
-  std::function<void(const std::string& topic, const std::string& schema, int64_t log_time_ns, int64_t publish_time_ns,
+  // Logs one message: topic, its schema (wire::SchemaFor), log and publish time (aggregator
+  // clock, ns), serialized bytes.
+  std::function<void(const std::string& topic, wire::SchemaId schema, int64_t log_time_ns, int64_t publish_time_ns,
                      const std::string& bytes)>
       record;
   // Sends one message to subscribers: topic (the first ZeroMQ frame), serialized bytes.
@@ -98,7 +99,7 @@ class IngestRouter {
   const Aggregator& aggregator() const { return aggregator_; }
 
  private:
-  void Record(const std::string& topic, const char* schema, int64_t t_ns, const std::string& bytes);
+  void Record(const std::string& topic, wire::SchemaId schema, int64_t t_ns, const std::string& bytes);
   void Publish(const std::string& topic, const std::string& bytes);
   void EmitEvents(const std::vector<messages::Event>& events);
   void Malformed(const std::string& why, int64_t t_ns);
@@ -122,7 +123,7 @@ class RecorderSink {
   explicit RecorderSink(record::Recorder* recorder) : recorder_(recorder) {}
   RecorderSink(const RecorderSink&) = delete;
   RecorderSink& operator=(const RecorderSink&) = delete;
-  void operator()(const std::string& topic, const std::string& schema, int64_t log_time_ns, int64_t publish_time_ns,
+  void operator()(const std::string& topic, wire::SchemaId schema, int64_t log_time_ns, int64_t publish_time_ns,
                   const std::string& bytes);
 
  private:

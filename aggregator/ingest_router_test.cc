@@ -28,8 +28,8 @@ struct Capture {
   std::vector<std::pair<std::string, std::string>> published;
   IngestSinks Sinks() {
     IngestSinks s;
-    s.record = [this](const std::string& topic, const std::string& schema, int64_t log_ns, int64_t pub_ns, const std::string& b) {
-      recorded.push_back({topic, schema, log_ns, pub_ns, b});
+    s.record = [this](const std::string& topic, wire::SchemaId schema, int64_t log_ns, int64_t pub_ns, const std::string& b) {
+      recorded.push_back({topic, wire::ToString(schema), log_ns, pub_ns, b});
     };
     s.publish = [this](const std::string& topic, const std::string& b) { published.emplace_back(topic, b); };
     return s;
@@ -101,7 +101,7 @@ TEST(IngestRouter, AFrameIsRecordedFusedAndItsTrackPublished) {
   // The first sighting is an event, logged and sent.
   ASSERT_EQ(c.On(wire::kTopicEvent).size(), 1u);
   std::string why;
-  EXPECT_EQ(wire::DecodeEvent(c.Sent(wire::kTopicEvent).at(0), &why)->kind, "track_new");
+  EXPECT_EQ(wire::DecodeEvent(c.Sent(wire::kTopicEvent).at(0), &why)->kind, messages::EventKind::kTrackNew);
   const auto s = router.summary();
   EXPECT_EQ(s.messages, 1u);
   EXPECT_EQ(s.frames, 1u);
@@ -256,7 +256,7 @@ TEST(IngestRouter, ATicksEventsAreRecordedAtTheirTime) {
   for (const auto& r : c.On(wire::kTopicEvent)) {
     const auto e = wire::DecodeEvent(r.bytes, &why);
     ASSERT_TRUE(e) << why;
-    kinds[e->kind] = r.log_ns;
+    kinds[messages::ToString(e->kind)] = r.log_ns;
   }
   EXPECT_EQ(kinds, (std::map<std::string, int64_t>{{"track_lost", 2'500'000'000}, {"zone_stale", 2'500'000'000}}));
 }

@@ -118,7 +118,7 @@ bool Refuse(const RefuseOptions& o, RefuseReport* report, std::string* why) {
   aggregator::RecorderSink sink(&recorder);
   std::map<PoseKey, Pose> recorded, refused;
   aggregator::IngestSinks sinks;
-  sinks.record = [&](const std::string& topic, const std::string& schema, int64_t log_ns, int64_t pub_ns, const std::string& bytes) {
+  sinks.record = [&](const std::string& topic, wire::SchemaId schema, int64_t log_ns, int64_t pub_ns, const std::string& bytes) {
     sink(topic, schema, log_ns, pub_ns, bytes);
     if (topic == wire::kTopicTrack) AddTrackPoses(bytes, &refused);
   };

@@ -110,7 +110,7 @@ void RecordSession(const std::string& dir, const field::FieldLayout& layout) {
   ASSERT_TRUE(recorder.Start(&why)) << why;
   aggregator::RecorderSink sink(&recorder);
   aggregator::IngestSinks sinks;
-  sinks.record = [&sink](const std::string& topic, const std::string& schema, int64_t log_ns, int64_t pub_ns, const std::string& b) {
+  sinks.record = [&sink](const std::string& topic, wire::SchemaId schema, int64_t log_ns, int64_t pub_ns, const std::string& b) {
     sink(topic, schema, log_ns, pub_ns, b);
   };
   aggregator::IngestRouter router(layout, {}, {}, std::move(sinks));

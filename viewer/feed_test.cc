@@ -9,6 +9,7 @@
 
 #include "core/record/recorder.h"
 #include "core/util/config_error.h"
+#include "core/wire/schemas.h"
 #include "core/wire/wire.h"
 #include "viewer/aggregator_feed.h"
 #include "viewer/node_feed.h"
@@ -202,7 +203,7 @@ TEST(AggregatorFeed, PublishedMessagesReachTheModel) {
   w.tracks.push_back(t);
   messages::Event e;
   e.t_ns = w.t_ns;
-  e.kind = "line_cross";
+  e.kind = messages::EventKind::kLineCross;
   e.subject = "r7";
   messages::NodeStatus s;
   s.node_id = "zone2";
@@ -229,7 +230,7 @@ TEST(AggregatorFeed, PublishedMessagesReachTheModel) {
   EXPECT_EQ(model.state().tracks[0].robot, "r7");
   EXPECT_EQ(model.state().tracks[0].x, 1.5);
   EXPECT_EQ(model.state().tracks[0].y, 2.25);
-  EXPECT_EQ(model.events().back().kind, "line_cross");
+  EXPECT_EQ(model.events().back().kind, messages::EventKind::kLineCross);
   EXPECT_EQ(model.statuses().at("zone2").fps, 29.5);
   EXPECT_EQ(model.CurrentBeliefs()[0].x, 1.6);
   EXPECT_GE(feed.malformed(), 1u);
@@ -259,10 +260,11 @@ class ReplayFeedTest : public testing::Test {
     record::Recorder r(o);
     std::string why;
     ASSERT_TRUE(r.Start(&why)) << why;
-    const auto ws = wire::SchemaFor("WorldState"), es = wire::SchemaFor("Event"), bs = wire::SchemaFor("Belief");
-    const int wch = r.AddChannel(wire::kTopicWorld, ws->name, ws->encoding, ws->data);
-    const int ech = r.AddChannel(wire::kTopicEvent, es->name, es->encoding, es->data);
-    const int bch = r.AddChannel(wire::kTopicBelief, bs->name, bs->encoding, bs->data);
+    const auto ws = wire::SchemaFor(wire::SchemaId::kWorldState), es = wire::SchemaFor(wire::SchemaId::kEvent),
+               bs = wire::SchemaFor(wire::SchemaId::kBelief);
+    const int wch = r.AddChannel(wire::kTopicWorld, ws.name, ws.encoding, ws.data);
+    const int ech = r.AddChannel(wire::kTopicEvent, es.name, es.encoding, es.data);
+    const int bch = r.AddChannel(wire::kTopicBelief, bs.name, bs.encoding, bs.data);
     for (int k = 0; k <= 30; ++k) {
       messages::WorldState w;
       w.t_ns = kT0 + k * kStep;
@@ -275,7 +277,8 @@ class ReplayFeedTest : public testing::Test {
       if (k == 5 || k == 15) {
         messages::Event e;
         e.t_ns = w.t_ns;
-        e.kind = "at_" + std::to_string(k);
+        // Two kinds, so the test sees which of the two the seek kept.
+        e.kind = k == 5 ? messages::EventKind::kRegionEnter : messages::EventKind::kRegionLeave;
         e.subject = "r1";
         r.Write(ech, e.t_ns, e.t_ns, wire::Encode(e));
       }
@@ -316,7 +319,7 @@ TEST_F(ReplayFeedTest, SeekHoldsTheTrailWindowsStates) {
   EXPECT_DOUBLE_EQ(trail.front().x, 1.0);
   EXPECT_DOUBLE_EQ(trail.back().x, 2.0);
   ASSERT_EQ(model.events().size(), 1u);
-  EXPECT_EQ(model.events()[0].kind, "at_15");
+  EXPECT_EQ(model.events()[0].kind, messages::EventKind::kRegionLeave);  // the event at 1.5 s
   const auto beliefs = model.CurrentBeliefs();
   ASSERT_EQ(beliefs.size(), 1u);
   EXPECT_EQ(beliefs[0].x, 10);

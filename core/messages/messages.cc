@@ -1,6 +1,10 @@
 #include "core/messages/messages.h"
 
+#include <ostream>
+
 namespace birdseye::messages {
+
+static_assert(static_cast<size_t>(EventKind::kContactEnd) + 1 == kAllEventKinds.size(), "kAllEventKinds must list every EventKind");
 
 std::string ToString(TrackState s) {
   switch (s) {
@@ -11,5 +15,33 @@ std::string ToString(TrackState s) {
   }
   return "unknown";
 }
+
+std::string ToString(EventKind k) {
+  switch (k) {
+    case EventKind::kZoneStale: return "zone_stale";
+    case EventKind::kZoneBack: return "zone_back";
+    case EventKind::kTrackNew: return "track_new";
+    case EventKind::kTrackLost: return "track_lost";
+    case EventKind::kHandover: return "handover";
+    case EventKind::kDropped: return "dropped";
+    case EventKind::kRegionEnter: return "region_enter";
+    case EventKind::kRegionLeave: return "region_leave";
+    case EventKind::kLineCross: return "line_cross";
+    case EventKind::kContact: return "contact";
+    case EventKind::kContactEnd: return "contact_end";
+  }
+  return "unknown";
+}
+
+std::optional<EventKind> EventKindFromString(std::string_view name) {
+  for (const EventKind k : kAllEventKinds) {
+    if (ToString(k) == name) return k;
+  }
+  return std::nullopt;
+}
+
+std::ostream& operator<<(std::ostream& os, TrackState s) { return os << ToString(s); }
+
+std::ostream& operator<<(std::ostream& os, EventKind k) { return os << ToString(k); }
 
 }  // namespace birdseye::messages
