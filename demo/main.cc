@@ -1,11 +1,16 @@
-// birdseye-demo: the multi-zone demo (see demo.h).
+// birdseye-demo: the multi-zone demo (see demo.h). Flags -> DemoOptions -> RunDemo.
+#include <cstdio>
+#include <exception>
+
 #include <CLI/CLI.hpp>
 
 #include "core/util/logging.h"
 #include "demo/demo.h"
 
 int main(int argc, char** argv) {
-  birdseye::demo::DemoOptions o;
+  using namespace birdseye;
+  demo::DemoOptions o;
+  std::string log_level = "info";
   CLI::App app{"birdseye-demo: simulated zones -> nodes -> aggregator on loopback, scored against truth"};
   app.add_option("--out", o.out, "output folder")->capture_default_str();
   app.add_option("--seconds", o.seconds, "how long the robots drive, s")->capture_default_str();
@@ -17,7 +22,27 @@ int main(int argc, char** argv) {
   app.add_option("--base-port", o.base_port, "first of three loopback ports (0: pick)")->capture_default_str();
   app.add_option("--bin-dir", o.bin_dir, "folder of birdseye-node and birdseye-aggregator");
   app.add_option("--viewer", o.viewer, "open the viewer on the live run: auto (when DISPLAY is set), on, off")->capture_default_str();
-  CLI11_PARSE(app, argc, argv);
-  birdseye::util::InitLogging("warn");
-  return birdseye::demo::RunDemo(o);
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off")->capture_default_str();
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help
+    std::fprintf(stderr, "birdseye-demo: error: %s (see --help)\n", e.what());
+    return 2;
+  }
+  try {
+    try {
+      util::InitLogging(log_level);
+    } catch (const std::invalid_argument& e) {
+      std::fprintf(stderr, "birdseye-demo: error: --log-level: %s\n", e.what());
+      return 2;
+    }
+    return demo::RunDemo(o);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "birdseye-demo: error: %s\n", e.what());
+    return 2;
+  } catch (...) {
+    std::fprintf(stderr, "birdseye-demo: error: unknown exception\n");
+    return 2;
+  }
 }
