@@ -1,10 +1,7 @@
 // The whole chain on loopback with real processes: simulated zones -> birdseye-node ->
 // birdseye-aggregator -> a subscriber; and its faults: the aggregator restarted under running
 // nodes, a node killed, the aggregator killed with SIGKILL while recording, garbage on the socket.
-#include <fcntl.h>
 #include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
 
 #include <chrono>
 #include <cmath>
@@ -18,11 +15,10 @@
 #include <nlohmann/json.hpp>
 #include <zmq.hpp>
 
+#include "core/util/clock.h"
+#include "core/util/process.h"
 #include "core/wire/wire.h"
 #include "sim/world.h"
-#include "core/util/clock.h"
-
-extern char** environ;
 
 namespace {
 
@@ -34,25 +30,21 @@ std::string Bin(const std::string& sub, const std::string& name) {
   return (fs::path(dir ? dir : "build") / sub / name).string();
 }
 
+// Starts a program with its output appended to log (several runs share one log).
 pid_t Spawn(const std::vector<std::string>& args, const std::string& log) {
-  std::vector<char*> argv;
-  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-  posix_spawn_file_actions_adddup2(&fa, 1, 2);
-  pid_t pid = -1;
-  EXPECT_EQ(posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ), 0) << args[0];
-  posix_spawn_file_actions_destroy(&fa);
-  return pid;
+  return birdseye::util::Spawn(args, log, birdseye::util::LogMode::kAppend);
 }
 
-int Wait(pid_t pid) {
-  int status = 0;
-  waitpid(pid, &status, 0);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+// Its exit status; a program still running after timeout is killed and fails the test rather
+// than hanging it.
+int Wait(pid_t pid, std::chrono::seconds timeout = std::chrono::seconds(120)) {
+  if (const auto status = birdseye::util::WaitFor(pid, timeout)) return *status;
+  ADD_FAILURE() << "process " << pid << " still running after " << timeout.count() << " s: killed";
+  return birdseye::util::Terminate(pid, std::chrono::milliseconds(1000));
 }
+
+// Stops a program that runs until told (SIGTERM, then SIGKILL after 5 s).
+void Stop(pid_t pid) { birdseye::util::Terminate(pid, std::chrono::milliseconds(5000)); }
 
 // The demo builds the world, registers its zones and runs it: the end-to-end test, and the
 // zone files the fault tests reuse.
@@ -212,10 +204,8 @@ TEST_F(Loopback, AKilledNodesZoneGoesStaleWithinTwoSecondsOthersUnaffected) {
   ASSERT_NE(stale_at, 0) << "zone2 never went stale";
   EXPECT_LT((stale_at - killed) * 1e-9, 2.4);
   EXPECT_FALSE(zone1_stale);
-  kill(n1, SIGTERM);
-  Wait(n1);
-  kill(agg, SIGTERM);
-  Wait(agg);
+  Stop(n1);
+  Stop(agg);
 }
 
 TEST_F(Loopback, SigkilledAggregatorLeavesAReadableLogLosingUnderOneSecond) {
@@ -231,8 +221,7 @@ TEST_F(Loopback, SigkilledAggregatorLeavesAReadableLogLosingUnderOneSecond) {
   kill(agg, SIGKILL);
   const int64_t killed = birdseye::util::WallNs();
   Wait(agg);
-  kill(node, SIGTERM);
-  Wait(node);
+  Stop(node);
   std::vector<fs::path> files;
   for (const auto& f : fs::directory_iterator(rec)) files.push_back(f.path());
   ASSERT_EQ(files.size(), 1u);
