@@ -1,6 +1,7 @@
 birdseye_add_library(birdseye_calib
-  SOURCES intrinsics.cc zone_calib.cc
+  SOURCES intrinsics.cc zone_calib.cc commands.cc
   DEPS birdseye_vision opencv_aruco opencv_calib3d opencv_imgproc opencv_imgcodecs)
 add_executable(birdseye-calib main.cc)
 target_link_libraries(birdseye-calib PRIVATE birdseye_calib CLI11::CLI11)
 birdseye_add_test(calib/intrinsics_test SOURCES intrinsics_test.cc DEPS birdseye_calib birdseye_sim)
+birdseye_add_test(calib/commands_test SOURCES commands_test.cc DEPS birdseye_calib)

@@ -12,13 +12,15 @@
 
 namespace birdseye::calib {
 
+// The calibration board: its kind and geometry.
 struct BoardOptions {
-  enum class Kind { kChessboard, kCharuco } kind = Kind::kChessboard;
+  enum class Kind { kChessboard, kCharuco } kind = Kind::kChessboard;  // the pattern printed
   int cols = 9;           // chessboard: inner corners across; ChArUco: squares across
   int rows = 6;           // chessboard: inner corners down;   ChArUco: squares down
   double square = 0.04;   // m
   double marker = 0.02;   // ChArUco marker edge, m
   int dictionary = 10;    // ChArUco cv::aruco dictionary id (10: DICT_6X6_250)
+  // False with *why naming the field out of range (cols, rows, square, marker, dictionary).
   bool Check(std::string* why) const;
 };
 

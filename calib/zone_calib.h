@@ -17,10 +17,12 @@
 namespace birdseye::calib {
 
 struct ZoneCalibOptions {
-  vision::TagDetectorOptions detector;
-  vision::CornerRefinerOptions refiner;
-  vision::RegistrationOptions registration;
-  std::string name = "zone";
+  vision::TagDetectorOptions detector;        // libapriltag on the raw frame
+  vision::CornerRefinerOptions refiner;       // corners refined on undistorted edges
+  vision::RegistrationOptions registration;   // pose solve, inlier threshold in px
+  std::string name = "zone";                  // the zone's name in the zone file
+  // False with *why naming the part out of range (name, detector, refiner, registration).
+  bool Check(std::string* why) const;
 };
 
 struct ZoneCalibResult {
@@ -30,6 +32,9 @@ struct ZoneCalibResult {
   std::vector<int> ignored;                   // tags seen that are not floor/landmark tags
 };
 
+// Registers the camera from the floor and landmark tags it sees in gray (the raw frame, the
+// camera's size). nullopt with *why for options out of range, an image of another size, or a
+// failed registration (too few tags, no inliers).
 std::optional<ZoneCalibResult> CalibrateZone(const geometry::CameraModel& camera, const field::FieldLayout& layout,
                                              const cv::Mat& gray, const ZoneCalibOptions& options, std::string* why);
 

@@ -1,0 +1,238 @@
+#include "calib/commands.h"
+
+#include <algorithm>
+#include <cstdarg>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+#include <stdexcept>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "core/field/field_layout.h"
+#include "core/geometry/camera_io.h"
+#include "core/util/config_error.h"
+#include "core/util/logging.h"
+
+namespace birdseye::calib {
+namespace {
+
+namespace fs = std::filesystem;
+
+// printf onto the end of *s.
+void Appendf(std::string* s, const char* format, ...) __attribute__((format(printf, 2, 3)));
+void Appendf(std::string* s, const char* format, ...) {
+  va_list args;
+  va_start(args, format);
+  va_list again;
+  va_copy(again, args);
+  const int n = std::vsnprintf(nullptr, 0, format, args);
+  va_end(args);
+  if (n > 0) {
+    const size_t at = s->size();
+    s->resize(at + n + 1);
+    std::vsnprintf(s->data() + at, n + 1, format, again);
+    s->resize(at + n);
+  }
+  va_end(again);
+}
+
+// A number as a person would type it (0.04, not 0.040000).
+std::string Num(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+cv::Mat ReadGray(const std::string& path) {
+  if (!fs::is_regular_file(path)) throw util::ConfigError(path, "", "image not found");
+  cv::Mat m = cv::imread(path, cv::IMREAD_GRAYSCALE);
+  if (m.empty()) throw util::ConfigError(path, "", "unreadable image (not a decodable image file)");
+  return m;
+}
+
+}  // namespace
+
+bool IntrinsicsOptions::Check(std::string* why) const {
+  auto fail = [&](const std::string& s) {
+    if (why) *why = s;
+    return false;
+  };
+  const BoardOptions& b = board_geometry;
+  if (images.empty()) return fail("--images must name a folder of board views");
+  if (out.empty()) return fail("--out must name the camera file to write");
+  if (board != "chessboard" && board != "charuco") return fail("--board must be chessboard or charuco, not '" + board + "'");
+  if (!geometry::ParseLensModel(model)) return fail("--model: unknown lens model '" + model + "', expected pinhole or fisheye");
+  if (format != "opencv" && format != "ros") return fail("--format must be opencv or ros, not '" + format + "'");
+  if (b.cols < 2 || b.cols > 100) return fail("--cols must be 2..100 (chessboard: inner corners across; charuco: squares across)");
+  if (b.rows < 2 || b.rows > 100) return fail("--rows must be 2..100 (chessboard: inner corners down; charuco: squares down)");
+  if (!(b.square > 0 && b.square <= 1)) return fail("--square must be within (0, 1] m, got " + Num(b.square));
+  if (board == "charuco") {
+    if (!(b.marker > 0 && b.marker < b.square)) return fail("--marker must be within (0, --square) m for a ChArUco board");
+    const auto dict = ParseDictionary(dictionary);
+    if (!dict || *dict > 20) return fail("--dictionary: unknown ArUco dictionary '" + dictionary + "' (DICT_6X6_250 style, or an id 0..20)");
+  }
+  return BoardFor(*this).Check(why);
+}
+
+BoardOptions BoardFor(const IntrinsicsOptions& o) {
+  BoardOptions b = o.board_geometry;
+  b.kind = o.board == "charuco" ? BoardOptions::Kind::kCharuco : BoardOptions::Kind::kChessboard;
+  if (b.kind == BoardOptions::Kind::kCharuco) {
+    if (const auto dict = ParseDictionary(o.dictionary)) b.dictionary = *dict;
+  }
+  return b;
+}
+
+std::string ToString(const IntrinsicsOptions& o) {
+  std::ostringstream s;
+  s << "images=" << o.images << " out=" << o.out << " board=" << o.board << " cols=" << o.board_geometry.cols
+    << " rows=" << o.board_geometry.rows << " square=" << o.board_geometry.square;
+  if (o.board == "charuco") s << " marker=" << o.board_geometry.marker << " dictionary=" << o.dictionary;
+  s << " model=" << o.model << " format=" << o.format;
+  return s.str();
+}
+
+std::vector<std::string> ListImages(const std::string& folder) {
+  if (!fs::is_directory(folder)) throw util::ConfigError(folder, "", "images folder not found");
+  std::vector<std::string> files;
+  for (const auto& e : fs::directory_iterator(folder)) {
+    if (!e.is_regular_file()) continue;
+    std::string ext = e.path().extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
+    if (ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".bmp" || ext == ".tif" || ext == ".tiff" || ext == ".pgm") {
+      files.push_back(e.path().string());
+    }
+  }
+  std::sort(files.begin(), files.end());
+  if (files.empty()) throw util::ConfigError(folder, "", "no images in the folder");
+  return files;
+}
+
+std::string IntrinsicsReport(const IntrinsicsResult& r) {
+  std::string s;
+  for (const auto& [name, reason] : r.rejected) Appendf(&s, "dropped %s: %s\n", name.c_str(), reason.c_str());
+  Appendf(&s, "per-view RMS (px):\n");
+  for (const auto& [name, e] : r.view_rms_px) Appendf(&s, "  %-28s %.4f\n", name.c_str(), e);
+  const auto& c = r.camera;
+  Appendf(&s, "%s model, %dx%d, %zu views, RMS %.4f px\n", geometry::ToString(c.model).c_str(), c.width, c.height,
+          r.view_rms_px.size(), r.rms_px);
+  Appendf(&s, "fx %.3f fy %.3f cx %.3f cy %.3f distortion", c.fx, c.fy, c.cx, c.cy);
+  for (double d : c.distortion) Appendf(&s, " %.6g", d);
+  Appendf(&s, "\n");
+  if (r.uncovered_cells > 0) {
+    Appendf(&s, "warning: the views leave %d of 16 image cells without corners (%s); add views there\n", r.uncovered_cells,
+            r.uncovered.c_str());
+  }
+  return s;
+}
+
+int RunIntrinsics(const IntrinsicsOptions& o) {
+  std::string why;
+  if (!o.Check(&why)) throw std::invalid_argument(why);
+  BE_LOG_INFO("birdseye-calib intrinsics: {}", ToString(o));
+  const auto model = *geometry::ParseLensModel(o.model);
+  const BoardOptions board = BoardFor(o);
+  const std::vector<std::string> files = ListImages(o.images);
+  std::vector<ViewCorners> views;
+  cv::Size size;
+  for (size_t i = 0; i < files.size(); ++i) {
+    const std::string name = fs::path(files[i]).filename().string();
+    cv::Mat gray = cv::imread(files[i], cv::IMREAD_GRAYSCALE);
+    std::string reason;
+    if (gray.empty()) {
+      reason = "unreadable image";
+    } else if (size.area() && gray.size() != size) {
+      reason = "image size " + std::to_string(gray.cols) + "x" + std::to_string(gray.rows) + " differs from the first view's";
+    } else {
+      if (!size.area()) size = gray.size();
+      auto v = DetectBoard(gray, board, &reason);
+      if (v) {
+        v->name = name;
+        std::printf("[%zu/%zu] %s: %zu corners\n", i + 1, files.size(), name.c_str(), v->image.size());
+        views.push_back(*v);
+        continue;
+      }
+    }
+    std::printf("[%zu/%zu] %s: not used: %s\n", i + 1, files.size(), name.c_str(), reason.c_str());
+  }
+  std::fflush(stdout);
+  const auto r = CalibrateIntrinsics(views, size, model, &why);
+  if (!r) throw util::ConfigError(o.images, "", "calibration failed: " + why);
+  std::fputs(IntrinsicsReport(*r).c_str(), stdout);
+  geometry::SaveCamera(o.out, r->camera, o.format == "ros" ? geometry::CameraFileFormat::kRos : geometry::CameraFileFormat::kOpenCv);
+  std::printf("wrote %s\n", o.out.c_str());
+  return 0;
+}
+
+bool ZoneOptions::Check(std::string* why) const {
+  auto fail = [&](const std::string& s) {
+    if (why) *why = s;
+    return false;
+  };
+  if (camera.empty()) return fail("--camera must name a camera file");
+  if (field.empty()) return fail("--field must name a field layout file");
+  if (image.empty()) return fail("--image must name an image of the floor");
+  if (out.empty()) return fail("--out must name the zone file to write");
+  if (calib.name.empty()) return fail("--name must not be empty");
+  if (!(calib.registration.inlier_px > 0 && calib.registration.inlier_px <= 50)) {
+    return fail("--inlier-px must be within (0, 50] px, got " + Num(calib.registration.inlier_px));
+  }
+  if (!(calib.detector.decimate >= 1 && calib.detector.decimate <= 16)) {
+    return fail("--decimate must be within [1, 16] (1: full resolution), got " + Num(calib.detector.decimate));
+  }
+  return calib.Check(why);
+}
+
+std::string ToString(const ZoneOptions& o) {
+  std::ostringstream s;
+  s << "camera=" << o.camera << " field=" << o.field << " image=" << o.image << " out=" << o.out
+    << " overlay=" << (o.overlay.empty() ? "(none)" : o.overlay) << " name=" << o.calib.name
+    << " inlier-px=" << o.calib.registration.inlier_px << " decimate=" << o.calib.detector.decimate;
+  return s.str();
+}
+
+std::string ZoneReport(const ZoneCalibResult& r) {
+  std::string s;
+  Appendf(&s, "%-6s %10s %10s  %s\n", "tag", "rms_px", "rms_mm", "used");
+  for (const auto& t : r.registration.tags) {
+    Appendf(&s, "%-6d %10.4f %10.3f  %s\n", t.id, t.rms_px, t.rms_mm, t.inlier ? "yes" : "no (outlier)");
+  }
+  if (!r.ignored.empty()) {
+    Appendf(&s, "ignored %zu tags that are not floor or landmark tags:", r.ignored.size());
+    for (int id : r.ignored) Appendf(&s, " %d", id);
+    Appendf(&s, "\n");
+  }
+  const auto& z = r.zone;
+  const Eigen::Vector3d t = z.polygon_from_camera.translation();
+  Appendf(&s, "camera at (%.4f, %.4f, %.4f) m in the polygon; %zu tags used, RMS %.4f px, %.3f mm; calibration %s\n", t.x(),
+          t.y(), t.z(), z.tags_used.size(), z.residual_px, z.residual_mm, z.calibration_id.c_str());
+  if (!z.polygon_from_image) Appendf(&s, "note: fewer than 4 floor tags: no floor homography for --mapping homography\n");
+  return s;
+}
+
+int RunZone(const ZoneOptions& o) {
+  std::string why;
+  if (!o.Check(&why)) throw std::invalid_argument(why);
+  BE_LOG_INFO("birdseye-calib zone: {}", ToString(o));
+  const geometry::CameraModel camera = geometry::LoadCamera(o.camera);
+  const field::FieldLayout layout = field::LoadFieldLayout(o.field);
+  const cv::Mat gray = ReadGray(o.image);
+  if (gray.cols != camera.width || gray.rows != camera.height) {
+    throw util::ConfigError(o.camera, "image_width, image_height",
+                            "camera is calibrated for " + std::to_string(camera.width) + "x" + std::to_string(camera.height) +
+                                " but " + o.image + " is " + std::to_string(gray.cols) + "x" + std::to_string(gray.rows));
+  }
+  const auto r = CalibrateZone(camera, layout, gray, o.calib, &why);
+  if (!r) throw util::ConfigError(o.image, "", "zone registration failed: " + why);
+  std::fputs(ZoneReport(*r).c_str(), stdout);
+  vision::SaveZone(o.out, r->zone);
+  std::printf("wrote %s\n", o.out.c_str());
+  if (!o.overlay.empty()) {
+    if (!cv::imwrite(o.overlay, DrawOverlay(gray, layout, *r))) throw util::ConfigError(o.overlay, "", "cannot write image");
+    std::printf("wrote %s\n", o.overlay.c_str());
+  }
+  return 0;
+}
+
+}  // namespace birdseye::calib

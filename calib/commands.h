@@ -1,0 +1,71 @@
+#pragma once
+// birdseye-calib's two commands as functions of their options: `intrinsics` (a camera from a
+// folder of board views) and `zone` (a camera's pose in the polygon from one floor image). Each
+// Run checks its options, echoes them at info level, reads its files, prints its report on
+// stdout and writes its result; calib/main.cc only turns flags into these options.
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "calib/intrinsics.h"
+#include "calib/zone_calib.h"
+
+namespace birdseye::calib {
+
+// `birdseye-calib intrinsics`.
+struct IntrinsicsOptions {
+  std::string images;                     // --images: folder of board views (png, jpg, bmp, tif, pgm)
+  std::string out;                        // --out: camera file to write
+  std::string board = "chessboard";       // --board: chessboard or charuco
+  std::string dictionary = "DICT_6X6_250";  // --dictionary: ChArUco ArUco dictionary (name or id)
+  std::string model = "pinhole";          // --model: lens model, pinhole or fisheye
+  std::string format = "opencv";          // --format: camera file format, opencv or ros
+  BoardOptions board_geometry;            // --cols, --rows, --square (m), --marker (m); kind and dictionary from the names above
+  // False with *why naming the option as typed (--square, ...) and its accepted range.
+  bool Check(std::string* why) const;
+};
+
+// The board to detect: board_geometry with the kind and dictionary the names select. Call after
+// Check (unknown names fall back to the chessboard and to board_geometry.dictionary).
+BoardOptions BoardFor(const IntrinsicsOptions& options);
+
+// The options on one line, "images=... out=... board=...", names as the flags without dashes.
+std::string ToString(const IntrinsicsOptions& options);
+
+// The board views in a folder: regular files with an image extension (any case), sorted by
+// name.
+// Throws util::ConfigError naming the folder when it is missing or holds no images.
+std::vector<std::string> ListImages(const std::string& folder);
+
+// What `intrinsics` prints after the per-view progress: views dropped, per-view RMS, the camera
+// and a coverage warning. Pure.
+std::string IntrinsicsReport(const IntrinsicsResult& result);
+
+// Runs `intrinsics`: 0 when the camera file was written. Throws util::ConfigError naming the
+// option, folder or file for bad options, missing or unusable views and failed calibrations.
+int RunIntrinsics(const IntrinsicsOptions& options);
+
+// `birdseye-calib zone`.
+struct ZoneOptions {
+  std::string camera;    // --camera: camera file (OpenCV or ROS YAML)
+  std::string field;     // --field: field layout YAML
+  std::string image;     // --image: image of the floor from this camera
+  std::string out;       // --out: zone file to write
+  std::string overlay;   // --overlay: also write an overlay image here ("": none)
+  ZoneCalibOptions calib;  // --name, --inlier-px (px), --decimate; the rest at their defaults
+  // False with *why naming the option as typed (--inlier-px, ...) and its accepted range.
+  bool Check(std::string* why) const;
+};
+
+// The options on one line, "camera=... field=... image=...", names as the flags without dashes.
+std::string ToString(const ZoneOptions& options);
+
+// What `zone` prints: per-tag residuals, ignored tags, the camera's position and the fit. Pure.
+std::string ZoneReport(const ZoneCalibResult& result);
+
+// Runs `zone`: 0 when the zone file (and the overlay) were written. Throws util::ConfigError
+// naming the option or file for bad options, unreadable files, an image of another size than
+// the camera's, and a failed registration.
+int RunZone(const ZoneOptions& options);
+
+}  // namespace birdseye::calib
