@@ -6,7 +6,7 @@ birdseye_add_test(tests/full_chain_test SOURCES full_chain_test.cc scene_scoring
   DEPS birdseye_calib birdseye_sim birdseye_pipeline LABELS golden)
 birdseye_add_test(tests/cli_test SOURCES cli_test.cc shell.cc
   DEPS birdseye_util nlohmann_json::nlohmann_json opencv_imgcodecs opencv_core LABELS e2e)
-add_dependencies(tests_cli_test birdseye-node birdseye-calib birdseye-sim)
+add_dependencies(tests_cli_test birdseye-node birdseye-calib birdseye-sim birdseye-demo)
 birdseye_add_test(tests/mcap_compat_test SOURCES mcap_compat_test.cc
   DEPS birdseye_record birdseye_wire nlohmann_json::nlohmann_json LABELS e2e)
 birdseye_add_test(tests/loopback_test SOURCES loopback_test.cc

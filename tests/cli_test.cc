@@ -1,7 +1,7 @@
 // The command-line tools as a user runs them: the one-zone chain end to end, and bad input
 // (missing files, malformed YAML, unknown lens model, a tag id listed twice, an unreadable image,
 // a zone whose image size differs from the frames), each a clear error naming the file and
-// field, a non-zero exit status, and no crash.
+// field, a non-zero exit status, and no crash; bad options exit 2 naming the option.
 
 #include <cstdio>
 #include <cstdlib>
@@ -26,7 +26,7 @@ using testing_util::Shell;
 std::string Bin(const std::string& name) {
   const char* dir = std::getenv("BIRDSEYE_BUILD_DIR");
   const std::string build = dir ? dir : "build";
-  for (const char* sub : {"node", "calib", "sim"}) {
+  for (const char* sub : {"node", "calib", "sim", "demo"}) {
     const fs::path p = fs::path(build) / sub / name;
     if (fs::exists(p)) return p.string();
   }
@@ -162,6 +162,52 @@ TEST_F(Cli, CalibAndSimBadInput) {
   Write(dir_ / "bad.jsonl", "{\"frame\": 0}\n{not json\n");
   ExpectError(Shell(Bin("birdseye-sim") + " score --truth " + D("truth/robots.jsonl") + " --detections " + D("bad.jsonl")), 2,
               {D("bad.jsonl"), "line 2", "not valid JSON"});
+}
+
+// Options out of range: exit 2 at once with "PROGRAM: error:" and the option as typed, before
+// any file is read or process started.
+TEST_F(Cli, CalibAndDemoBadOptionsExitTwoNamingTheOption) {
+  const std::string intr = Bin("birdseye-calib") + " intrinsics --images " + D("calib") + " --out " + D("c.yaml");
+  ExpectError(Shell(intr + " --square -0.04"), 2, {"birdseye-calib: error: --square must be within (0, 1] m, got -0.04"});
+  ExpectError(Shell(intr + " --cols 1"), 2, {"birdseye-calib: error:", "--cols", "2..100"});
+  ExpectError(Shell(intr + " --format xml"), 2, {"birdseye-calib: error:", "--format", "opencv or ros"});
+  ExpectError(Shell(intr + " --board charuco --square 0.04 --marker 0.05"), 2, {"birdseye-calib: error:", "--marker"});
+  ExpectError(Shell(intr + " --board charuco --dictionary DICT_9X9_1"), 2, {"--dictionary", "DICT_9X9_1"});
+  ExpectError(Shell(intr + " --square abc"), 2, {"birdseye-calib: error:", "--square"});  // not a number
+  ExpectError(Shell(Bin("birdseye-calib") + " --log-level loud intrinsics --images " + D("calib") + " --out " + D("c.yaml")), 2,
+              {"birdseye-calib: error: --log-level", "loud"});
+  const std::string zone = Bin("birdseye-calib") + " zone --camera " + D("truth/camera.yaml") + " --field " + D("field.yaml") +
+                           " --image " + D("floor.png") + " --out " + D("z.yaml");
+  ExpectError(Shell(zone + " --inlier-px 0"), 2, {"birdseye-calib: error: --inlier-px must be within (0, 50] px, got 0"});
+  ExpectError(Shell(zone + " --decimate 0"), 2, {"birdseye-calib: error:", "--decimate"});
+  ExpectError(Shell(zone + " --name ''"), 2, {"birdseye-calib: error:", "--name"});
+  EXPECT_FALSE(fs::exists(D("z.yaml"))) << "nothing written";
+  const std::string demo = Bin("birdseye-demo") + " --out " + D("demo_never");
+  ExpectError(Shell(demo + " --zones 0"), 2, {"birdseye-demo: error: --zones must be 1..16"});
+  ExpectError(Shell(demo + " --seconds -1"), 2, {"birdseye-demo: error: --seconds must be within (0, 3600]"});
+  ExpectError(Shell(demo + " --fps 0"), 2, {"birdseye-demo: error:", "--fps"});
+  ExpectError(Shell(demo + " --base-port 80"), 2, {"birdseye-demo: error:", "--base-port", "1024..65533"});
+  ExpectError(Shell(demo + " --viewer maybe"), 2, {"birdseye-demo: error:", "--viewer", "'maybe'"});
+  ExpectError(Shell(demo + " --log-level loud"), 2, {"birdseye-demo: error: --log-level", "loud"});
+  ExpectError(Shell(demo + " --robots many"), 2, {"birdseye-demo: error:", "--robots"});
+  EXPECT_FALSE(fs::exists(D("demo_never"))) << "nothing written";
+}
+
+// Good options are echoed once at start-up, at info level, naming each.
+TEST_F(Cli, CalibEchoesItsOptionsOnce) {
+  const Outcome o = Shell(Bin("birdseye-calib") + " zone --camera " + D("truth/camera.yaml") + " --field " + D("field.yaml") +
+                          " --image " + D("floor.png") + " --out " + D("echo_zone.yaml") + " --inlier-px 1.5");
+  ASSERT_EQ(o.status, 0) << o.output;
+  const std::string echo = "birdseye-calib zone: camera=" + D("truth/camera.yaml");
+  const size_t at = o.output.find(echo);
+  ASSERT_NE(at, std::string::npos) << o.output;
+  EXPECT_EQ(o.output.find(echo, at + 1), std::string::npos) << "echoed once";
+  EXPECT_NE(o.output.find("inlier-px=1.5 decimate=1"), std::string::npos) << o.output;
+  EXPECT_EQ(Shell(Bin("birdseye-calib") + " --log-level warn zone --camera " + D("truth/camera.yaml") + " --field " +
+                  D("field.yaml") + " --image " + D("floor.png") + " --out " + D("echo_zone.yaml"))
+                .output.find(echo),
+            std::string::npos)
+      << "not at --log-level warn";
 }
 
 }  // namespace
