@@ -1,8 +1,8 @@
 #include "tests/scene_scoring.h"
 
-#include <algorithm>
 #include <cmath>
-#include <filesystem>
+
+#include "core/util/statistics.h"
 
 namespace birdseye::testing_util {
 
@@ -39,15 +39,11 @@ ErrorStats MeasureScene(const sim::ZoneScene& scene, const vision::Zone& zone,
       }
     }
   }
-  if (!errors.empty()) {
-    std::sort(errors.begin(), errors.end());
-    double sum = 0;
-    for (double e : errors) sum += e;
-    stats.mean_mm = sum / errors.size();
-    stats.p95_mm = errors[static_cast<size_t>(0.95 * (errors.size() - 1))];
-    stats.max_mm = errors.back();
-    stats.mean_yaw_deg = yaw_sum / errors.size();
-  }
+  const util::Summary summary = util::Summarise(errors);
+  stats.mean_mm = summary.mean;
+  stats.p95_mm = util::Percentile(errors, 0.95);
+  stats.max_mm = summary.max;
+  if (!errors.empty()) stats.mean_yaw_deg = yaw_sum / errors.size();
   return stats;
 }
 
