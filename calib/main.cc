@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   using namespace birdseye;
   CLI::App app{"birdseye-calib: camera intrinsics and zone registration"};
   app.require_subcommand(1);
+  app.fallthrough();  // --log-level before or after the command
   std::string log_level = "info";
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off")->capture_default_str();
 
