@@ -163,20 +163,38 @@ bool Figure::Save(const std::string& path, std::string* why) {
   return ok;
 }
 
-bool SaveHistogram(const std::vector<double>& values, int bins, const std::string& title, const std::string& x_label,
-                   const std::string& path, std::string* why) {
-  Figure f(800, 450, title, x_label, "count");
+Histogram MakeHistogram(const std::vector<double>& values, int bins, double lo, double hi) {
+  Histogram h;
+  h.lo = lo;
+  h.hi = hi;
+  h.counts.assign(std::max(1, bins), 0);
+  const double w = h.BinWidth();
+  const int last = static_cast<int>(h.counts.size()) - 1;
+  for (double v : values) {
+    if (std::isnan(v)) continue;
+    const double k = w > 0 ? std::floor((v - lo) / w) : 0;
+    h.counts[static_cast<size_t>(std::clamp<double>(k, 0, last))]++;
+  }
+  return h;
+}
+
+Histogram MakeHistogram(const std::vector<double>& values, int bins) {
   double lo = 0, hi = 1;
   if (!values.empty()) {
     lo = std::min(0.0, *std::min_element(values.begin(), values.end()));
     hi = *std::max_element(values.begin(), values.end());
     if (!(hi > lo)) hi = lo + 1;
   }
-  std::vector<int> counts(std::max(1, bins), 0);
-  const double w = (hi - lo) / counts.size();
-  for (double v : values) counts[std::min<size_t>(counts.size() - 1, static_cast<size_t>((v - lo) / w))]++;
-  f.SetRange(lo, hi, 0, *std::max_element(counts.begin(), counts.end()) * 1.1 + 1);
-  for (size_t i = 0; i < counts.size(); ++i) f.Bar(lo + (i + 0.5) * w, w * 0.92, counts[i], kBlue);
+  return MakeHistogram(values, bins, lo, hi);
+}
+
+bool SaveHistogram(const std::vector<double>& values, int bins, const std::string& title, const std::string& x_label,
+                   const std::string& path, std::string* why) {
+  Figure f(800, 450, title, x_label, "count");
+  const Histogram h = MakeHistogram(values, bins);
+  const double w = h.BinWidth();
+  f.SetRange(h.lo, h.hi, 0, *std::max_element(h.counts.begin(), h.counts.end()) * 1.1 + 1);
+  for (size_t i = 0; i < h.counts.size(); ++i) f.Bar(h.lo + (i + 0.5) * w, w * 0.92, h.counts[i], kBlue);
   return f.Save(path, why);
 }
 

@@ -43,7 +43,20 @@ class Figure {
   std::vector<std::pair<std::string, cv::Scalar>> legend_;
 };
 
-// A histogram of values (bins over [min, max]) as a figure.
+// Counts of values in equal bins over [lo, hi].
+struct Histogram {
+  double lo = 0, hi = 1;    // the binned range, the values' units
+  std::vector<int> counts;  // per bin, from lo up
+  double BinWidth() const { return counts.empty() ? 0 : (hi - lo) / counts.size(); }
+};
+// bins (at least 1) over [lo, hi]: a value below lo counts in the first bin, one at or above hi
+// in the last; NaN values are not counted.
+Histogram MakeHistogram(const std::vector<double>& values, int bins, double lo, double hi);
+// The range from the values: [min(0, smallest), largest] ([0, 1] when empty; one unit wide
+// when every value is the same), so every value is counted and the largest is in the last bin.
+Histogram MakeHistogram(const std::vector<double>& values, int bins);
+
+// A histogram of values (MakeHistogram(values, bins)) as a figure.
 bool SaveHistogram(const std::vector<double>& values, int bins, const std::string& title, const std::string& x_label,
                    const std::string& path, std::string* why);
 

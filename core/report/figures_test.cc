@@ -1,5 +1,6 @@
 #include "core/report/figures.h"
 
+#include <cmath>
 #include <filesystem>
 
 #include <gtest/gtest.h>
@@ -41,10 +42,27 @@ TEST(Figure, DrawnMarksLandWhereTheDataSaysAndThePngIsWritten) {
 }
 
 TEST(Figure, HistogramCountsEveryValue) {
+  // Range [0, 3] from the values, bins [0, 1), [1, 2), [2, 3]: the largest value is in the last.
+  Histogram h = MakeHistogram({1, 2, 2, 3, 3, 3}, 3);
+  EXPECT_EQ(h.lo, 0);
+  EXPECT_EQ(h.hi, 3);
+  EXPECT_EQ(h.counts, (std::vector<int>{0, 1, 5}));
+  // A negative value widens the range below 0: [-2, 4] in 3 bins of 2.
+  h = MakeHistogram({-2, -0.5, 0, 1.5, 2, 4}, 3);
+  EXPECT_EQ(h.lo, -2);
+  EXPECT_EQ(h.counts, (std::vector<int>{2, 2, 2}));
+  // A stated range: values outside it land in the edge bins, NaN is not counted.
+  h = MakeHistogram({-1, 0, 1.99, 2, 9.99, 10, 42, std::nan("")}, 5, 0, 10);
+  EXPECT_EQ(h.counts, (std::vector<int>{3, 1, 0, 0, 3}));
+  EXPECT_EQ(MakeHistogram({}, 10).counts, std::vector<int>(10, 0));
+  EXPECT_EQ(MakeHistogram({5, 5}, 2).counts, (std::vector<int>{0, 2})) << "[0, 5]: 5 is the largest, in the last bin";
+  h = MakeHistogram({-3, -3}, 2);
+  EXPECT_EQ(h.hi, -2) << "one value below 0: a range one unit wide";
+  EXPECT_EQ(h.counts, (std::vector<int>{2, 0}));
   const auto path = (std::filesystem::temp_directory_path() / "hist_test.png").string();
   std::string why;
-  EXPECT_TRUE(SaveHistogram({1, 2, 2, 3, 3, 3}, 3, "h", "v", path, &why)) << why;
-  EXPECT_TRUE(SaveHistogram({}, 10, "empty", "v", path, &why)) << why;
+  ASSERT_TRUE(SaveHistogram({1, 2, 2, 3, 3, 3}, 3, "h", "v", path, &why)) << why;
+  EXPECT_EQ(cv::imread(path).cols, 800);
 }
 
 }  // namespace
