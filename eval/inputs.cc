@@ -2,12 +2,12 @@
 
 #include <algorithm>
 #include <filesystem>
-#include <fstream>
 
 #include <nlohmann/json.hpp>
 
 #include "core/record/log_reader.h"
 #include "core/util/config_error.h"
+#include "core/util/delimited.h"
 #include "core/wire/wire.h"
 
 namespace birdseye::eval {
@@ -76,16 +76,14 @@ void AddFrames(const std::string& input, FrameLog* log) {
   namespace fs = std::filesystem;
   if (fs::path(file).extension() == ".jsonl") {
     if (zone.empty()) zone = fs::path(file).stem().string();
-    std::ifstream in(file);
-    if (!in) throw util::ConfigError(file, "", "node output (JSON lines) not found or unreadable");
-    std::string line;
-    int n = 0;
+    util::DelimitedOptions options;
+    options.split = util::Split::kNone;  // a JSON object per line
+    options.comment = '\0';
+    const auto lines = util::ReadDelimited(file, options, "node output (JSON lines)");
     auto& frames = log->frames[zone];
-    while (std::getline(in, line)) {
-      ++n;
-      if (line.empty()) continue;
+    for (const auto& row : lines.rows) {
       try {
-        const auto j = nlohmann::json::parse(line);
+        const auto j = nlohmann::json::parse(row.text);
         const double t = Seconds(j.at("t_capture_ns").get<int64_t>());
         const uint64_t seq = j.at("seq").get<uint64_t>();
         frames.push_back(t);
@@ -94,7 +92,7 @@ void AddFrames(const std::string& input, FrameLog* log) {
                                     d.at("y").get<double>(), d.at("yaw").get<double>()});
         }
       } catch (const nlohmann::json::exception& e) {
-        throw util::ConfigError(file, "line " + std::to_string(n),
+        throw util::ConfigError(file, row.Where(),
                                 std::string("expected a node frame (t_capture_ns, seq, detections[tag, x, y, yaw]): ") + e.what());
       }
     }

@@ -86,6 +86,22 @@ TEST(Trajectory, ReadsTumAndCsvAndNamesBadLines) {
   } catch (const util::ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("line 1: expected 8 TUM columns"), std::string::npos) << e.what();
   }
+  // Comments, blank lines and a header anywhere before the first pose; a bad cell is named by
+  // line and column.
+  const std::string commented = testing::TempDir() + "c.csv", bad_cell = testing::TempDir() + "bad_cell.csv";
+  std::ofstream(commented) << "# exported by hand\n\nt,x,y,yaw\n2.0, 1.0 ,0.5,0.25\n1.0,0,0,0\n";
+  std::ofstream(bad_cell) << "t,x,y,yaw\n1.0,0,0,0\n2.0,1.0,oops,0\n";
+  const auto c = LoadTrajectory(commented);
+  ASSERT_EQ(c.size(), 2u);
+  EXPECT_EQ(c[0].t, 1.0);  // sorted by time
+  EXPECT_EQ(c[1].x, 1.0);
+  EXPECT_EQ(c[1].yaw, 0.25);
+  try {
+    LoadTrajectory(bad_cell);
+    FAIL();
+  } catch (const util::ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()), bad_cell + ": line 3 column y: expected a number, got 'oops'");
+  }
   const std::string md = SelflocMarkdown({EvaluateSelfloc("r9", a, a, {})});
   EXPECT_NE(md.find("| r9 | 2 |"), std::string::npos) << md;
 }

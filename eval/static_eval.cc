@@ -2,63 +2,37 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <map>
 #include <set>
 #include <sstream>
 
 #include "core/util/config_error.h"
+#include "core/util/delimited.h"
 #include "core/report/figures.h"
 
 namespace birdseye::eval {
 
 std::vector<SurveyedPosition> LoadPositions(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw util::ConfigError(path, "", "positions file not found or unreadable");
+  util::DelimitedOptions options;
+  options.split = util::Split::kComma;  // empty cells kept: "p1,100,1,1,,," has 7
+  options.header_column = 1;            // a first row whose tag is not a number ("name,tag,...") is the header
+  const auto file = util::ReadDelimited(path, options, "positions file");
   std::vector<SurveyedPosition> out;
-  std::string line;
-  int n = 0;
-  bool seen_header = false;
-  while (std::getline(in, line)) {
-    ++n;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.empty() || line[0] == '#') continue;
-    // Cells split at every comma, trailing empty ones kept ("p1,100,1,1,,," has 7).
-    std::vector<std::string> c(1);
-    for (char ch : line) {
-      if (ch == ',') {
-        c.emplace_back();
-      } else {
-        c.back() += ch;
-      }
-    }
-    const std::string where = "line " + std::to_string(n);
-    if (out.empty() && !seen_header && c.size() >= 2 && c[1] == "tag") {  // the header: the first row that is not a comment
-      seen_header = true;
-      continue;
-    }
+  for (const auto& row : file.rows) {
+    const auto& c = row.cells;
     if (c.size() < 4 || c.size() > 7 || c.size() == 6) {
-      throw util::ConfigError(path, where, "expected name,tag,x,y[,group[,t_from,t_to]]");
+      throw util::ConfigError(path, row.Where(), "expected name,tag,x,y[,group[,t_from,t_to]]");
     }
     SurveyedPosition p;
     p.name = c[0];
-    auto number = [&](size_t i, const char* column) {
-      try {
-        size_t used = 0;
-        const double v = std::stod(c[i], &used);
-        if (used != c[i].size() || !std::isfinite(v)) throw std::invalid_argument("");
-        return v;
-      } catch (const std::exception&) {
-        throw util::ConfigError(path, where + " column " + column, "expected a number, got '" + c[i] + "'");
-      }
-    };
+    auto number = [&](size_t i, const char* column) { return util::NumberCell(file, row, i, column); };
     p.tag = static_cast<int>(number(1, "tag"));
     p.x = number(2, "x");
     p.y = number(3, "y");
     if (c.size() >= 5) {
       p.group = c[4];
       if (!p.group.empty() && p.group != "central" && p.group != "dispersed") {
-        throw util::ConfigError(path, where + " column group", "expected central, dispersed or empty, got '" + p.group + "'");
+        throw util::ConfigError(path, row.Where() + " column group", "expected central, dispersed or empty, got '" + p.group + "'");
       }
     }
     if (c.size() == 7) {

@@ -2,12 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <limits>
 #include <sstream>
 
 #include "core/report/figures.h"
 #include "core/util/config_error.h"
+#include "core/util/delimited.h"
 
 namespace birdseye::plan {
 
@@ -35,28 +35,19 @@ double DetectionModel::MeanError(double edge_px) const {
 }
 
 DetectionModel LoadDetectionModel(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw util::ConfigError(path, "", "detection model not found (birdseye-sim sweep --out DIR writes DIR/detection_model.csv)");
+  util::DelimitedOptions options;
+  options.split = util::Split::kComma;
+  options.header_column = 0;  // "edge_px,..."
+  const auto file = util::ReadDelimited(path, options, "detection model (birdseye-sim sweep --out DIR writes DIR/detection_model.csv)");
   DetectionModel m;
   m.source = path;
-  std::string line;
-  int n = 0;
-  while (std::getline(in, line)) {
-    ++n;
-    if (line.empty() || (n == 1 && line.rfind("edge_px", 0) == 0)) continue;
-    std::vector<double> v;
-    std::stringstream s(line);
-    bool ok = true;
-    for (std::string c; std::getline(s, c, ',');) {
-      try {
-        v.push_back(std::stod(c));
-      } catch (const std::exception&) {
-        ok = false;
-      }
-    }
+  for (const auto& row : file.rows) {
     // edge_px,trials,detected,probability,mean_error_m
-    if (!ok || v.size() != 5 || !(v[3] >= 0 && v[3] <= 1)) {
-      throw util::ConfigError(path, "line " + std::to_string(n), "expected edge_px,trials,detected,probability,mean_error_m");
+    std::vector<double> v(row.cells.size());
+    bool ok = v.size() == 5;
+    for (size_t i = 0; ok && i < v.size(); ++i) ok = util::ParseNumber(row.cells[i], &v[i]);
+    if (!ok || !(v[3] >= 0 && v[3] <= 1)) {
+      throw util::ConfigError(path, row.Where(), "expected edge_px,trials,detected,probability,mean_error_m");
     }
     m.points.push_back({v[0], v[3], v[4]});
   }

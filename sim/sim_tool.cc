@@ -16,6 +16,7 @@
 #include "core/geometry/camera_io.h"
 #include "core/report/figures.h"
 #include "core/util/config_error.h"
+#include "core/util/delimited.h"
 #include "core/util/number_lists.h"
 #include "core/util/logging.h"
 #include "core/vision/zone.h"
@@ -106,18 +107,15 @@ int RunZone(ZoneArgs a) {
 
 // Reads a JSON-lines file; throws ConfigError naming the line that does not parse.
 std::vector<json> ReadJsonLines(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw util::ConfigError(path, "", "file not found or unreadable");
+  util::DelimitedOptions options;
+  options.split = util::Split::kNone;  // a JSON object per line
+  options.comment = '\0';
   std::vector<json> lines;
-  std::string text;
-  int n = 0;
-  while (std::getline(in, text)) {
-    ++n;
-    if (text.empty()) continue;
+  for (const auto& row : util::ReadDelimited(path, options).rows) {
     try {
-      lines.push_back(json::parse(text));
+      lines.push_back(json::parse(row.text));
     } catch (const json::exception& e) {
-      throw util::ConfigError(path, "line " + std::to_string(n), std::string("not valid JSON: ") + e.what());
+      throw util::ConfigError(path, row.Where(), std::string("not valid JSON: ") + e.what());
     }
   }
   return lines;

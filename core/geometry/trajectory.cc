@@ -2,38 +2,33 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
-#include <sstream>
 
 #include "core/geometry/pose.h"
 #include "core/util/config_error.h"
+#include "core/util/delimited.h"
 
 namespace birdseye::geometry {
 
 std::vector<Pose2> LoadTrajectory(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw util::ConfigError(path, "", "trajectory file not found or unreadable");
+  util::DelimitedOptions options;
+  options.header_column = 0;  // a first row whose t is not a number ("t,x,y,yaw") is a header
+  const auto file = util::ReadDelimited(path, options, "trajectory file");
   std::vector<Pose2> out;
-  std::string line;
-  int n = 0;
-  while (std::getline(in, line)) {
-    ++n;
-    if (line.empty() || line[0] == '#') continue;
-    const bool csv = line.find(',') != std::string::npos;
-    std::string text = line;
-    if (csv) std::replace(text.begin(), text.end(), ',', ' ');
-    std::istringstream s(text);
+  for (const auto& row : file.rows) {
     Pose2 p;
-    if (csv) {
-      if (!(s >> p.t >> p.x >> p.y >> p.yaw)) {
-        if (out.empty() && n == 1) continue;  // a header row
-        throw util::ConfigError(path, "line " + std::to_string(n), "expected t,x,y,yaw");
-      }
+    auto number = [&](size_t i, const char* column) { return util::NumberCell(file, row, i, column); };
+    if (row.text.find(',') != std::string::npos) {
+      if (row.cells.size() < 4) throw util::ConfigError(path, row.Where(), "expected t,x,y,yaw");
+      p.t = number(0, "t");
+      p.x = number(1, "x");
+      p.y = number(2, "y");
+      p.yaw = number(3, "yaw");
     } else {
-      double z, qx, qy, qz, qw;
-      if (!(s >> p.t >> p.x >> p.y >> z >> qx >> qy >> qz >> qw)) {
-        throw util::ConfigError(path, "line " + std::to_string(n), "expected 8 TUM columns: t x y z qx qy qz qw");
-      }
+      if (row.cells.size() < 8) throw util::ConfigError(path, row.Where(), "expected 8 TUM columns: t x y z qx qy qz qw");
+      p.t = number(0, "t");
+      p.x = number(1, "x");
+      p.y = number(2, "y");
+      const double qx = number(4, "qx"), qy = number(5, "qy"), qz = number(6, "qz"), qw = number(7, "qw");
       p.yaw = std::atan2(2 * (qw * qz + qx * qy), 1 - 2 * (qy * qy + qz * qz));
     }
     out.push_back(p);

@@ -2,41 +2,27 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
-#include <sstream>
+#include <tuple>
 
 #include "core/util/config_error.h"
+#include "core/util/delimited.h"
 
 namespace birdseye::messages {
 
 std::vector<TimedObservation> LoadObservations(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw util::ConfigError(path, "", "observation file not found or unreadable");
+  util::DelimitedOptions options;
+  options.split = util::Split::kComma;
+  options.header_column = 0;  // "t,label,x,y"
+  const auto file = util::ReadDelimited(path, options, "observation file");
   std::vector<TimedObservation> out;
-  std::string line;
-  int n = 0;
-  while (std::getline(in, line)) {
-    ++n;
-    if (line.empty() || line[0] == '#') continue;
-    std::vector<std::string> cells;
-    std::stringstream s(line);
-    for (std::string c; std::getline(s, c, ',');) cells.push_back(c);
+  for (const auto& row : file.rows) {
+    if (row.cells.size() != 4) throw util::ConfigError(path, row.Where(), "expected t,label,x,y");
     TimedObservation o;
-    bool ok = cells.size() == 4;
-    if (ok) {
-      try {
-        size_t used = 0;
-        o.t = std::stod(cells[0], &used);
-        o.object.label = cells[1];
-        o.object.x = std::stod(cells[2]);
-        o.object.y = std::stod(cells[3]);
-      } catch (const std::exception&) {
-        ok = false;
+    o.object.label = row.cells[1];
+    for (const auto& [i, column, value] : {std::tuple{0, "t", &o.t}, {2, "x", &o.object.x}, {3, "y", &o.object.y}}) {
+      if (!util::ParseNumber(row.cells[i], value)) {
+        throw util::ConfigError(path, row.Where() + " column " + column, "expected t,label,x,y; got '" + row.cells[i] + "'");
       }
-    }
-    if (!ok || !std::isfinite(o.t) || !std::isfinite(o.object.x) || !std::isfinite(o.object.y)) {
-      if (out.empty() && n == 1) continue;  // a header row
-      throw util::ConfigError(path, "line " + std::to_string(n), "expected t,label,x,y");
     }
     out.push_back(o);
   }
