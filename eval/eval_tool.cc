@@ -5,14 +5,17 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <stdexcept>
 
 #include <CLI/CLI.hpp>
 
 #include "core/field/field_layout.h"
 #include "core/util/config_error.h"
+#include "core/util/logging.h"
 #include "core/util/number_lists.h"
 #include "core/messages/belief_files.h"
 #include "core/report/figures.h"
+#include "eval/eval_tool.h"
 #include "eval/inputs.h"
 #include "eval/lanes.h"
 #include "eval/objects.h"
@@ -140,7 +143,7 @@ int Selfloc(const std::vector<std::string>& pairs, const std::string& log, const
 }
 
 int Lanes(const std::string& field_path, const std::vector<std::string>& robots, const std::string& lane_name,
-          const std::string& reference, double turn_curvature, const std::string& out) {
+          const std::string& reference, const PathOptions& po, const std::string& out) {
   const auto layout = field::LoadFieldLayout(field_path);
   if (layout.lanes.empty()) throw util::ConfigError(field_path, "lanes", "the field file has no lanes");
   std::vector<LaneResult> results;
@@ -170,7 +173,7 @@ int Lanes(const std::string& field_path, const std::vector<std::string>& robots,
       for (const auto& p : LoadTrajectory(reference)) ref.push_back({p.x, p.y});
       if (ref.size() < 2) throw util::ConfigError(reference, "", "a reference path needs at least 2 poses");
     }
-    for (const auto& [name, tr] : trajectories) paths.push_back(EvaluatePath(name, tr, ref_name, ref, turn_curvature));
+    for (const auto& [name, tr] : trajectories) paths.push_back(EvaluatePath(name, tr, ref_name, ref, po.turn_curvature));
   }
   std::string md = LanesMarkdown(results);
   if (!paths.empty()) md += "\n" + PathsMarkdown(paths);
@@ -265,7 +268,9 @@ int Robustness(const std::map<Experiment, std::pair<std::vector<std::string>, st
 int RunEval(int argc, char** argv) {
   CLI::App app{"birdseye-eval: robots measured against birdseye's ground truth"};
   app.require_subcommand(1);
-  std::string out;
+  app.fallthrough();  // --log-level also after the subcommand
+  std::string out, log_level = "info";
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off")->capture_default_str();
 
   std::vector<std::string> pairs, only, objects, extra_truth;
   std::string log;
@@ -292,10 +297,10 @@ int RunEval(int argc, char** argv) {
   lanes->add_option("--robot", lane_robots, "NAME=TRAJECTORY.(tum|csv), repeat per robot")->required();
   lanes->add_option("--lane", lane_name, "only this lane (default: every lane)");
   std::string reference;
-  double turn_curvature = 0.5;
+  PathOptions po;
   lanes->add_option("--reference", reference, "reference path: a trajectory file (TUM or CSV) or lane:NAME; reports the "
                                               "deviation from it overall and in turns");
-  lanes->add_option("--turn-curvature", turn_curvature, "reference path turns faster than this are turns, rad/m")->capture_default_str();
+  lanes->add_option("--turn-curvature", po.turn_curvature, "reference path turns faster than this are turns, rad/m")->capture_default_str();
   lanes->add_option("--out", out, "folder for lanes.md, lanes.csv, paths.csv and lanes.png");
 
   std::string positions;
@@ -318,17 +323,52 @@ int RunEval(int argc, char** argv) {
   robust->add_option("--visit-gap", ro.visit_gap_s, "dynamic: a longer gap between detections ends a visit, s")->capture_default_str();
   robust->add_option("--out", out, "folder for robustness.md, robustness.csv and robustness.png");
 
-  CLI11_PARSE(app, argc, argv);
   try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+  try {
+    util::InitLogging(log_level);
+    std::string why;
+    auto check = [&](const auto& options) {
+      if (!options.Check(&why)) throw std::invalid_argument(why);
+    };
     if (*selfloc) {
+      oo.max_gap_s = so.max_gap_s;
+      check(so);
+      check(oo);
+      BE_LOG_INFO("birdseye-eval: selfloc log={} robots={} truth={} objects={} only={} max_gap_s={} time_offset_s={} radius_m={} "
+                  "view_radius_m={} out={}", log.empty() ? "-" : log, pairs.size(), extra_truth.size(), objects.size(), only.size(),
+                  so.max_gap_s, so.time_offset_s, oo.radius_m, oo.view_radius_m, out.empty() ? "-" : out);
       if (log.empty() && pairs.empty()) throw util::ConfigError("birdseye-eval selfloc", "", "give --log or --robot");
       return Selfloc(pairs, log, only, objects, extra_truth, so, oo, out);
     }
-    if (*lanes) return Lanes(field_path, lane_robots, lane_name, reference, turn_curvature, out);
-    if (*stat) return Static(positions, static_inputs, sto, out);
-    if (*robust) return Robustness(experiments, ro, out);
-  } catch (const util::ConfigError& e) {
+    if (*lanes) {
+      check(po);
+      BE_LOG_INFO("birdseye-eval: lanes field={} robots={} lane={} reference={} turn_curvature={} out={}", field_path, lane_robots.size(),
+                  lane_name.empty() ? "(every)" : lane_name, reference.empty() ? "-" : reference, po.turn_curvature,
+                  out.empty() ? "-" : out);
+      return Lanes(field_path, lane_robots, lane_name, reference, po, out);
+    }
+    if (*stat) {
+      check(sto);
+      BE_LOG_INFO("birdseye-eval: static positions={} inputs={} samples={} out={}", positions, static_inputs.size(), sto.samples,
+                  out.empty() ? "-" : out);
+      return Static(positions, static_inputs, sto, out);
+    }
+    if (*robust) {
+      check(ro);
+      BE_LOG_INFO("birdseye-eval: robustness static={} removed={} dynamic={} visit_gap_s={} out={}",
+                  experiments[Experiment::kStatic].first.size(), experiments[Experiment::kRemoved].first.size(),
+                  experiments[Experiment::kDynamic].first.size(), ro.visit_gap_s, out.empty() ? "-" : out);
+      return Robustness(experiments, ro, out);
+    }
+  } catch (const std::exception& e) {
     std::fprintf(stderr, "birdseye-eval: error: %s\n", e.what());
+    return 2;
+  } catch (...) {
+    std::fprintf(stderr, "birdseye-eval: error: unknown exception\n");
     return 2;
   }
   return 0;

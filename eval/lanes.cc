@@ -1,10 +1,9 @@
 #include "eval/lanes.h"
 
 #include <cmath>
-#include <cstdio>
-#include <sstream>
 
 #include "core/geometry/polyline.h"
+#include "core/report/table.h"
 
 namespace birdseye::eval {
 
@@ -29,33 +28,34 @@ LaneResult EvaluateLane(const std::string& robot, const std::vector<Pose2>& tr, 
   if (tr.size() > 1) r.duration_s = tr.back().t - tr.front().t;
   r.average_speed = r.duration_s > 0 ? r.path_length_m / r.duration_s : 0;
   // Signed statistics: Summarise works on values, so min/max/mean keep their signs.
-  r.offset_m = Summarise(offsets);
+  r.offset_m = util::Summarise(offsets);
   return r;
 }
 
 std::string LanesMarkdown(const std::vector<LaneResult>& results) {
-  std::ostringstream s;
-  s << "| robot | lane | inside s | inside % | offset mean mm | offset std mm | max abs offset mm | avg speed m/s | path m |\n";
-  s << "|---|---|---|---|---|---|---|---|---|\n";
-  char row[400];
+  report::Table t({{"robot"}, {"lane"}, {"inside s", "%.2f"}, {"inside %", "%.1f"}, {"offset mean mm", "%.1f"}, {"offset std mm", "%.1f"},
+                   {"max abs offset mm", "%.1f"}, {"avg speed m/s", "%.3f"}, {"path m", "%.2f"}});
   for (const auto& r : results) {
-    std::snprintf(row, sizeof(row), "| %s | %s | %.2f | %.1f | %.1f | %.1f | %.1f | %.3f | %.2f |\n", r.robot.c_str(), r.lane.c_str(),
-                  r.inside_s, r.duration_s > 0 ? 100 * r.inside_s / r.duration_s : 0.0, 1000 * r.offset_m.mean,
-                  1000 * r.offset_m.std, 1000 * r.max_abs_offset_m, r.average_speed, r.path_length_m);
-    s << row;
+    t.AddRow({r.robot, r.lane, r.inside_s, r.duration_s > 0 ? 100 * r.inside_s / r.duration_s : 0.0, 1000 * r.offset_m.mean,
+              1000 * r.offset_m.std, 1000 * r.max_abs_offset_m, r.average_speed, r.path_length_m});
   }
-  return s.str();
+  return t.ToMarkdown();
 }
 
 std::string LanesCsv(const std::vector<LaneResult>& results) {
-  std::ostringstream s;
-  s << "robot,lane,duration_s,inside_s,offset_mean_m,offset_std_m,max_abs_offset_m,average_speed_mps,path_length_m\n";
-  s.precision(9);
+  report::Table t({{"robot"}, {"lane"}, {"duration_s"}, {"inside_s"}, {"offset_mean_m"}, {"offset_std_m"}, {"max_abs_offset_m"},
+                   {"average_speed_mps"}, {"path_length_m"}});
   for (const auto& r : results) {
-    s << r.robot << "," << r.lane << "," << r.duration_s << "," << r.inside_s << "," << r.offset_m.mean << "," << r.offset_m.std
-      << "," << r.max_abs_offset_m << "," << r.average_speed << "," << r.path_length_m << "\n";
+    t.AddRow({r.robot, r.lane, r.duration_s, r.inside_s, r.offset_m.mean, r.offset_m.std, r.max_abs_offset_m, r.average_speed,
+              r.path_length_m});
   }
-  return s.str();
+  return t.ToCsv();
+}
+
+bool PathOptions::Check(std::string* why) const {
+  if (turn_curvature > 0 && std::isfinite(turn_curvature)) return true;
+  if (why) *why = "--turn-curvature must be a positive curvature, rad/m";
+  return false;
 }
 
 PathResult EvaluatePath(const std::string& robot, const std::vector<Pose2>& tr, const std::string& name,
@@ -77,37 +77,30 @@ PathResult EvaluatePath(const std::string& robot, const std::vector<Pose2>& tr, 
     all.push_back(q.distance);
     if (q.segment < turning.size() && turning[q.segment]) turns.push_back(q.distance);
   }
-  r.deviation_m = Summarise(all);
-  r.turn_deviation_m = Summarise(turns);
+  r.deviation_m = util::Summarise(all);
+  r.turn_deviation_m = util::Summarise(turns);
   r.turn_poses = turns.size();
   return r;
 }
 
 std::string PathsMarkdown(const std::vector<PathResult>& results) {
-  std::ostringstream s;
-  s << "Deviation from the reference path, mm\n\n";
-  s << "| robot | reference | poses | mean | RMS | max | turn poses | turn mean | turn RMS | turn max |\n";
-  s << "|---|---|---|---|---|---|---|---|---|---|\n";
-  char row[400];
+  report::Table t({{"robot"}, {"reference"}, {"poses"}, {"mean", "%.1f"}, {"RMS", "%.1f"}, {"max", "%.1f"}, {"turn poses"},
+                   {"turn mean", "%.1f"}, {"turn RMS", "%.1f"}, {"turn max", "%.1f"}});
   for (const auto& r : results) {
-    std::snprintf(row, sizeof(row), "| %s | %s | %zu | %.1f | %.1f | %.1f | %zu | %.1f | %.1f | %.1f |\n", r.robot.c_str(),
-                  r.reference.c_str(), r.deviation_m.n, 1000 * r.deviation_m.mean, 1000 * r.deviation_m.rmse, 1000 * r.deviation_m.max,
-                  r.turn_poses, 1000 * r.turn_deviation_m.mean, 1000 * r.turn_deviation_m.rmse, 1000 * r.turn_deviation_m.max);
-    s << row;
+    t.AddRow({r.robot, r.reference, r.deviation_m.n, 1000 * r.deviation_m.mean, 1000 * r.deviation_m.rmse, 1000 * r.deviation_m.max,
+              r.turn_poses, 1000 * r.turn_deviation_m.mean, 1000 * r.turn_deviation_m.rmse, 1000 * r.turn_deviation_m.max});
   }
-  return s.str();
+  return "Deviation from the reference path, mm\n\n" + t.ToMarkdown();
 }
 
 std::string PathsCsv(const std::vector<PathResult>& results) {
-  std::ostringstream s;
-  s.precision(9);
-  s << "robot,reference,poses,mean_m,rms_m,max_m,turn_poses,turn_mean_m,turn_rms_m,turn_max_m\n";
+  report::Table t({{"robot"}, {"reference"}, {"poses"}, {"mean_m"}, {"rms_m"}, {"max_m"}, {"turn_poses"}, {"turn_mean_m"},
+                   {"turn_rms_m"}, {"turn_max_m"}});
   for (const auto& r : results) {
-    s << r.robot << "," << r.reference << "," << r.deviation_m.n << "," << r.deviation_m.mean << "," << r.deviation_m.rmse << ","
-      << r.deviation_m.max << "," << r.turn_poses << "," << r.turn_deviation_m.mean << "," << r.turn_deviation_m.rmse << ","
-      << r.turn_deviation_m.max << "\n";
+    t.AddRow({r.robot, r.reference, r.deviation_m.n, r.deviation_m.mean, r.deviation_m.rmse, r.deviation_m.max, r.turn_poses,
+              r.turn_deviation_m.mean, r.turn_deviation_m.rmse, r.turn_deviation_m.max});
   }
-  return s.str();
+  return t.ToCsv();
 }
 
 }  // namespace birdseye::eval

@@ -37,6 +37,12 @@ struct PathResult {
   Stats turn_deviation_m;  // poses in turns
   size_t turn_poses = 0;
 };
+// Options of the reference-path comparison.
+struct PathOptions {
+  double turn_curvature = 0.5;  // reference path turns faster than this are turns, rad/m
+  // False with *why naming the option (--turn-curvature > 0).
+  bool Check(std::string* why) const;
+};
 PathResult EvaluatePath(const std::string& robot, const std::vector<Pose2>& trajectory, const std::string& reference_name,
                         const std::vector<Eigen::Vector2d>& reference, double turn_curvature = 0.5);
 std::string PathsMarkdown(const std::vector<PathResult>& results);

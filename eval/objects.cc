@@ -4,7 +4,20 @@
 #include <cmath>
 #include <sstream>
 
+#include "core/report/table.h"
+
 namespace birdseye::eval {
+
+bool ObjectOptions::Check(std::string* why) const {
+  auto fail = [&](const std::string& s) {
+    if (why) *why = s;
+    return false;
+  };
+  if (!(radius_m > 0 && std::isfinite(radius_m))) return fail("--radius must be a positive distance, m");
+  if (!(view_radius_m >= 0 && std::isfinite(view_radius_m))) return fail("--view-radius must be 0 (all) or a positive distance, m");
+  if (!(max_gap_s > 0 && std::isfinite(max_gap_s))) return fail("--max-gap must be a positive number of seconds");
+  return true;
+}
 
 ObjectResult EvaluateObjects(const std::string& robot, const std::vector<ObjectBelief>& beliefs,
                              const std::map<std::string, std::vector<Pose2>>& truth, const ObjectOptions& o) {
@@ -70,34 +83,30 @@ ObjectResult EvaluateObjects(const std::string& robot, const std::vector<ObjectB
     r.hallucinations += std::count(used_b.begin(), used_b.end(), false);
     r.oversights += std::count(used_t.begin(), used_t.end(), false);
   }
-  r.match_error_m = Summarise(errors);
+  r.match_error_m = util::Summarise(errors);
   return r;
 }
 
 std::string ObjectsMarkdown(const std::vector<ObjectResult>& results, double radius_m) {
   std::ostringstream s;
   s << "Observed objects (match radius " << radius_m << " m)\n\n";
-  s << "| robot | beliefs | believed | true | matched | hallucinations | hallucinated % | oversights | overseen % | matched error mm | unverifiable |\n";
-  s << "|---|---|---|---|---|---|---|---|---|---|---|\n";
-  char row[512];
+  report::Table t({{"robot"}, {"beliefs"}, {"believed"}, {"true"}, {"matched"}, {"hallucinations"}, {"hallucinated %", "%.1f"},
+                   {"oversights"}, {"overseen %", "%.1f"}, {"matched error mm", "%.1f"}, {"unverifiable"}});
   for (const auto& r : results) {
-    std::snprintf(row, sizeof(row), "| %s | %zu | %zu | %zu | %zu | %zu | %.1f | %zu | %.1f | %.1f | %zu |\n", r.robot.c_str(), r.beliefs,
-                  r.believed, r.truth, r.matched, r.hallucinations, 100 * r.HallucinationRate(), r.oversights,
-                  100 * r.OversightRate(), 1000 * r.match_error_m.mean, r.unverifiable);
-    s << row;
+    t.AddRow({r.robot, r.beliefs, r.believed, r.truth, r.matched, r.hallucinations, 100 * r.HallucinationRate(), r.oversights,
+              100 * r.OversightRate(), 1000 * r.match_error_m.mean, r.unverifiable});
   }
-  return s.str();
+  return s.str() + t.ToMarkdown();
 }
 
 std::string ObjectsCsv(const std::vector<ObjectResult>& results) {
-  std::ostringstream s;
-  s << "robot,beliefs,believed,true,matched,hallucinations,hallucination_rate,oversights,oversight_rate,matched_error_mean_m,unverifiable\n";
-  s.precision(9);
+  report::Table t({{"robot"}, {"beliefs"}, {"believed"}, {"true"}, {"matched"}, {"hallucinations"}, {"hallucination_rate"},
+                   {"oversights"}, {"oversight_rate"}, {"matched_error_mean_m"}, {"unverifiable"}});
   for (const auto& r : results) {
-    s << r.robot << "," << r.beliefs << "," << r.believed << "," << r.truth << "," << r.matched << "," << r.hallucinations << ","
-      << r.HallucinationRate() << "," << r.oversights << "," << r.OversightRate() << "," << r.match_error_m.mean << "," << r.unverifiable << "\n";
+    t.AddRow({r.robot, r.beliefs, r.believed, r.truth, r.matched, r.hallucinations, r.HallucinationRate(), r.oversights,
+              r.OversightRate(), r.match_error_m.mean, r.unverifiable});
   }
-  return s.str();
+  return t.ToCsv();
 }
 
 }  // namespace birdseye::eval

@@ -24,7 +24,9 @@ struct ObjectBelief {
 struct ObjectOptions {
   double radius_m = 0.3;       // match radius, m
   double view_radius_m = 0;    // ground-truth objects farther than this from the observer are ignored (0: all), m
-  double max_gap_s = 0.2;      // truth interpolation, as selfloc
+  double max_gap_s = 0.2;      // truth interpolation, as selfloc, s
+  // False with *why naming the option (--radius > 0, --view-radius >= 0, --max-gap > 0).
+  bool Check(std::string* why) const;
 };
 
 struct ObjectResult {

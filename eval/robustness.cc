@@ -1,11 +1,12 @@
 #include "eval/robustness.h"
 
 #include <algorithm>
+#include <cmath>
 #include <map>
 #include <set>
-#include <sstream>
 
 #include "core/report/figures.h"
+#include "core/report/table.h"
 
 namespace birdseye::eval {
 
@@ -16,6 +17,12 @@ std::string ToString(Experiment e) {
     case Experiment::kDynamic: return "dynamic";
   }
   return "?";
+}
+
+bool RobustnessOptions::Check(std::string* why) const {
+  if (visit_gap_s > 0 && std::isfinite(visit_gap_s)) return true;
+  if (why) *why = "--visit-gap must be a positive number of seconds";
+  return false;
 }
 
 double ExperimentResult::MeanRate() const {
@@ -70,40 +77,28 @@ std::string RobustnessMarkdown(const std::vector<ExperimentResult>& results) {
   for (const auto& r : results) {
     for (const auto& m : r.markers) tags.insert(m.tag);
   }
-  std::ostringstream s;
-  s << "Marker detection robustness (Table 1 of the AGILO paper), % of frames\n\n| experiment | frames |";
-  for (int t : tags) s << " tag " << t << " |";
-  s << " mean |\n|---|---|";
-  for (size_t i = 0; i <= tags.size(); ++i) s << "---|";
-  s << "\n";
-  char cell[64];
+  std::vector<report::Column> columns = {{"experiment"}, {"frames"}};
+  for (int t : tags) columns.push_back({"tag " + std::to_string(t), "%.1f"});
+  columns.push_back({"mean", "%.1f"});
+  report::Table table(columns);
   for (const auto& r : results) {
-    s << "| " << ToString(r.experiment) << " | " << r.frames << " |";
+    std::vector<report::Cell> row = {ToString(r.experiment), r.frames};
     for (int t : tags) {
       const auto it = std::find_if(r.markers.begin(), r.markers.end(), [&](const MarkerRate& m) { return m.tag == t; });
-      if (it == r.markers.end()) {
-        s << " - |";
-      } else {
-        std::snprintf(cell, sizeof(cell), " %.1f |", 100 * it->Rate());
-        s << cell;
-      }
+      row.push_back(it == r.markers.end() ? report::Cell("-") : report::Cell(100 * it->Rate()));
     }
-    std::snprintf(cell, sizeof(cell), " %.1f |\n", 100 * r.MeanRate());
-    s << cell;
+    row.push_back(100 * r.MeanRate());
+    table.AddRow(row);
   }
-  return s.str();
+  return "Marker detection robustness (Table 1 of the AGILO paper), % of frames\n\n" + table.ToMarkdown();
 }
 
 std::string RobustnessCsv(const std::vector<ExperimentResult>& results) {
-  std::ostringstream s;
-  s.precision(9);
-  s << "experiment,tag,zone,frames,detected,rate\n";
+  report::Table t({{"experiment"}, {"tag"}, {"zone"}, {"frames"}, {"detected"}, {"rate"}});
   for (const auto& r : results) {
-    for (const auto& m : r.markers) {
-      s << ToString(r.experiment) << "," << m.tag << "," << m.zone << "," << m.frames << "," << m.detected << "," << m.Rate() << "\n";
-    }
+    for (const auto& m : r.markers) t.AddRow({ToString(r.experiment), m.tag, m.zone, m.frames, m.detected, m.Rate()});
   }
-  return s.str();
+  return t.ToCsv();
 }
 
 bool RobustnessFigure(const std::vector<ExperimentResult>& results, const std::string& path, std::string* why) {

@@ -33,6 +33,8 @@ struct ExperimentResult {
 
 struct RobustnessOptions {
   double visit_gap_s = 1.0;  // dynamic: a longer gap ends a visit, s
+  // False with *why naming the option (--visit-gap > 0).
+  bool Check(std::string* why) const;
 };
 ExperimentResult EvaluateRobustness(Experiment experiment, const std::vector<int>& tags, const FrameLog& frames,
                                     const RobustnessOptions& options);

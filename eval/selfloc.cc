@@ -2,29 +2,20 @@
 
 #include <algorithm>
 #include <cmath>
-#include <sstream>
 
 #include "core/geometry/pose.h"
+#include "core/report/table.h"
 
 namespace birdseye::eval {
 
-Stats Summarise(std::vector<double> v) {
-  Stats s;
-  s.n = v.size();
-  if (v.empty()) return s;
-  std::sort(v.begin(), v.end());
-  double sum = 0, sq = 0;
-  for (double x : v) {
-    sum += x;
-    sq += x * x;
-  }
-  s.mean = sum / v.size();
-  s.rmse = std::sqrt(sq / v.size());
-  s.std = std::sqrt(std::max(0.0, sq / v.size() - s.mean * s.mean));
-  s.median = v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
-  s.min = v.front();
-  s.max = v.back();
-  return s;
+bool SelflocOptions::Check(std::string* why) const {
+  auto fail = [&](const std::string& s) {
+    if (why) *why = s;
+    return false;
+  };
+  if (!(max_gap_s > 0 && std::isfinite(max_gap_s))) return fail("--max-gap must be a positive number of seconds");
+  if (!std::isfinite(time_offset_s)) return fail("--time-offset must be a finite number of seconds");
+  return true;
 }
 
 namespace {
@@ -65,10 +56,10 @@ SelflocResult EvaluateSelfloc(const std::string& robot, const std::vector<Pose2>
   }
   r.matched = pairs.size();
   r.position_errors_m = pos;
-  r.position_m = Summarise(pos);
-  r.heading_deg = Summarise(head);
-  r.rpe_trans_m = Summarise(rpe_t);
-  r.rpe_rot_deg = Summarise(rpe_r);
+  r.position_m = util::Summarise(pos);
+  r.heading_deg = util::Summarise(head);
+  r.rpe_trans_m = util::Summarise(rpe_t);
+  r.rpe_rot_deg = util::Summarise(rpe_r);
   if (!pairs.empty()) {
     r.bias_x_m = bx / pairs.size();
     r.bias_y_m = by / pairs.size();
@@ -77,32 +68,25 @@ SelflocResult EvaluateSelfloc(const std::string& robot, const std::vector<Pose2>
 }
 
 std::string SelflocMarkdown(const std::vector<SelflocResult>& results) {
-  std::ostringstream s;
-  s << "| robot | poses | pos RMSE mm | pos std mm | heading RMSE deg | heading std deg | APE mean mm | APE max mm | RPE trans mm | RPE rot deg | bias x mm | bias y mm |\n";
-  s << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
-  char row[512];
+  report::Table t({{"robot"}, {"poses"}, {"pos RMSE mm", "%.1f"}, {"pos std mm", "%.1f"}, {"heading RMSE deg", "%.2f"},
+                   {"heading std deg", "%.2f"}, {"APE mean mm", "%.1f"}, {"APE max mm", "%.1f"}, {"RPE trans mm", "%.1f"},
+                   {"RPE rot deg", "%.2f"}, {"bias x mm", "%.1f"}, {"bias y mm", "%.1f"}});
   for (const auto& r : results) {
-    std::snprintf(row, sizeof(row), "| %s | %zu | %.1f | %.1f | %.2f | %.2f | %.1f | %.1f | %.1f | %.2f | %.1f | %.1f |\n", r.robot.c_str(),
-                  r.matched, 1000 * r.position_m.rmse, 1000 * r.position_m.std, r.heading_deg.rmse, r.heading_deg.std,
-                  1000 * r.position_m.mean, 1000 * r.position_m.max, 1000 * r.rpe_trans_m.rmse, r.rpe_rot_deg.rmse, 1000 * r.bias_x_m,
-                  1000 * r.bias_y_m);
-    s << row;
+    t.AddRow({r.robot, r.matched, 1000 * r.position_m.rmse, 1000 * r.position_m.std, r.heading_deg.rmse, r.heading_deg.std,
+              1000 * r.position_m.mean, 1000 * r.position_m.max, 1000 * r.rpe_trans_m.rmse, r.rpe_rot_deg.rmse, 1000 * r.bias_x_m,
+              1000 * r.bias_y_m});
   }
-  return s.str();
+  return t.ToMarkdown();
 }
 
 std::string SelflocCsv(const std::vector<SelflocResult>& results) {
-  std::ostringstream s;
-  s << "robot,poses,unmatched,pos_rmse_m,pos_std_m,pos_mean_m,pos_median_m,pos_max_m,heading_rmse_deg,heading_std_deg,"
-       "rpe_trans_rmse_m,rpe_rot_rmse_deg,bias_x_m,bias_y_m\n";
-  s.precision(9);
+  report::Table t({{"robot"}, {"poses"}, {"unmatched"}, {"pos_rmse_m"}, {"pos_std_m"}, {"pos_mean_m"}, {"pos_median_m"}, {"pos_max_m"},
+                   {"heading_rmse_deg"}, {"heading_std_deg"}, {"rpe_trans_rmse_m"}, {"rpe_rot_rmse_deg"}, {"bias_x_m"}, {"bias_y_m"}});
   for (const auto& r : results) {
-    s << r.robot << "," << r.matched << "," << r.unmatched << "," << r.position_m.rmse << "," << r.position_m.std << ","
-      << r.position_m.mean << "," << r.position_m.median << "," << r.position_m.max << "," << r.heading_deg.rmse << ","
-      << r.heading_deg.std << "," << r.rpe_trans_m.rmse << "," << r.rpe_rot_deg.rmse << "," << r.bias_x_m << "," << r.bias_y_m
-      << "\n";
+    t.AddRow({r.robot, r.matched, r.unmatched, r.position_m.rmse, r.position_m.std, r.position_m.mean, r.position_m.median,
+              r.position_m.max, r.heading_deg.rmse, r.heading_deg.std, r.rpe_trans_m.rmse, r.rpe_rot_deg.rmse, r.bias_x_m, r.bias_y_m});
   }
-  return s.str();
+  return t.ToCsv();
 }
 
 }  // namespace birdseye::eval

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "core/geometry/trajectory.h"
+#include "core/util/statistics.h"
 
 namespace birdseye::eval {
 
@@ -15,11 +16,8 @@ using geometry::Interpolate;
 using geometry::LoadTrajectory;
 using geometry::Pose2;
 
-struct Stats {
-  double rmse = 0, mean = 0, median = 0, std = 0, min = 0, max = 0;
-  size_t n = 0;
-};
-Stats Summarise(std::vector<double> values);
+// Summary statistics of errors (n, mean, RMSE, population std, min, median, p95, max).
+using Stats = util::Summary;
 
 struct SelflocResult {
   std::string robot;
@@ -33,8 +31,10 @@ struct SelflocResult {
 };
 
 struct SelflocOptions {
-  double max_gap_s = 0.2;  // truth gaps longer than this are not interpolated across, s
+  double max_gap_s = 0.2;    // truth gaps longer than this are not interpolated across, s
   double time_offset_s = 0;  // added to belief times (a robot clock offset), s
+  // False with *why naming the option (--max-gap > 0, --time-offset finite).
+  bool Check(std::string* why) const;
 };
 
 SelflocResult EvaluateSelfloc(const std::string& robot, const std::vector<Pose2>& truth, const std::vector<Pose2>& belief,
@@ -43,8 +43,5 @@ SelflocResult EvaluateSelfloc(const std::string& robot, const std::vector<Pose2>
 // Markdown table and CSV of results, one row per robot.
 std::string SelflocMarkdown(const std::vector<SelflocResult>& results);
 std::string SelflocCsv(const std::vector<SelflocResult>& results);
-
-// birdseye-eval's command line (eval/eval_tool.cc).
-int RunEval(int argc, char** argv);
 
 }  // namespace birdseye::eval

@@ -4,11 +4,11 @@
 #include <cmath>
 #include <map>
 #include <set>
-#include <sstream>
 
 #include "core/util/config_error.h"
 #include "core/util/delimited.h"
 #include "core/report/figures.h"
+#include "core/report/table.h"
 
 namespace birdseye::eval {
 
@@ -54,6 +54,12 @@ std::vector<SurveyedPosition> LoadPositions(const std::string& path) {
     if (out[i].group.empty()) out[i].group = d[i] < median ? "central" : "dispersed";
   }
   return out;
+}
+
+bool StaticOptions::Check(std::string* why) const {
+  if (samples >= 0) return true;
+  if (why) *why = "--samples must be 0 (all) or a positive count, got " + std::to_string(samples);
+  return false;
 }
 
 namespace {
@@ -111,9 +117,9 @@ StaticResult EvaluateStatic(const std::vector<SurveyedPosition>& positions, cons
     std::map<std::string, std::vector<const Sighting*>> zone_samples;
     for (const auto& s : frames.sightings) {
       if (s.tag != p.tag || s.t < p.t_from || s.t > p.t_to) continue;
-      if (o.samples == 0 || samples.size() < o.samples) samples.push_back(&s);
+      if (o.samples == 0 || samples.size() < static_cast<size_t>(o.samples)) samples.push_back(&s);
       auto& z = zone_samples[s.zone];
-      if (o.samples == 0 || z.size() < o.samples) z.push_back(&s);
+      if (o.samples == 0 || z.size() < static_cast<size_t>(o.samples)) z.push_back(&s);
     }
     out.positions.push_back(Measure(p, samples));
     if (samples.empty()) ++out.missing;
@@ -132,51 +138,44 @@ StaticResult EvaluateStatic(const std::vector<SurveyedPosition>& positions, cons
 }
 
 std::string StaticMarkdown(const StaticResult& r) {
-  std::ostringstream s;
-  char row[512];
-  s << "Per position (mean +- std of the samples; errors are |mean - surveyed|), mm\n\n";
-  s << "| position | tag | group | zones | samples | real x | x | real y | y | error x | error y | error |\n";
-  s << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  report::Table positions({{"position"}, {"tag"}, {"group"}, {"zones"}, {"samples"}, {"real x", "%.1f"}, {"x"}, {"real y", "%.1f"},
+                           {"y"}, {"error x", "%.3f"}, {"error y", "%.3f"}, {"error", "%.3f"}});
   for (const auto& p : r.positions) {
     std::string zones;
     for (const auto& z : p.zones) zones += (zones.empty() ? "" : " ") + z;
     if (p.samples == 0) {
-      std::snprintf(row, sizeof(row), "| %s | %d | %s | - | 0 | %.1f | - | %.1f | - | - | - | - |\n", p.position.name.c_str(),
-                    p.position.tag, p.position.group.c_str(), 1000 * p.position.x, 1000 * p.position.y);
+      positions.AddRow({p.position.name, p.position.tag, p.position.group, "-", 0, 1000 * p.position.x, "-", 1000 * p.position.y, "-",
+                        "-", "-", "-"});
     } else {
-      std::snprintf(row, sizeof(row),
-                    "| %s | %d | %s | %s | %zu | %.1f | %.2f +- %.3f | %.1f | %.2f +- %.3f | %.3f | %.3f | %.3f |\n",
-                    p.position.name.c_str(), p.position.tag, p.position.group.c_str(), zones.c_str(), p.samples,
-                    1000 * p.position.x, 1000 * p.x.mean, 1000 * p.x.std, 1000 * p.position.y, 1000 * p.y.mean, 1000 * p.y.std,
-                    1000 * p.error_x, 1000 * p.error_y, 1000 * p.error);
+      positions.AddRow({p.position.name, p.position.tag, p.position.group, zones, p.samples, 1000 * p.position.x,
+                        report::Format("%.2f +- %.3f", 1000 * p.x.mean, 1000 * p.x.std), 1000 * p.position.y,
+                        report::Format("%.2f +- %.3f", 1000 * p.y.mean, 1000 * p.y.std), 1000 * p.error_x, 1000 * p.error_y,
+                        1000 * p.error});
     }
-    s << row;
   }
+  std::string s = "Per position (mean +- std of the samples; errors are |mean - surveyed|), mm\n\n" + positions.ToMarkdown();
   auto table = [&](const char* title, const std::vector<GroupSummary>& gs) {
-    s << "\n" << title << ", mm\n\n| set | positions | mean error x | mean error y | mean error | mean std x | mean std y |\n";
-    s << "|---|---|---|---|---|---|---|\n";
+    report::Table t({{"set"}, {"positions"}, {"mean error x", "%.3f"}, {"mean error y", "%.3f"}, {"mean error", "%.3f"},
+                     {"mean std x", "%.3f"}, {"mean std y", "%.3f"}});
     for (const auto& g : gs) {
-      std::snprintf(row, sizeof(row), "| %s | %zu | %.3f | %.3f | %.3f | %.3f | %.3f |\n", g.name.c_str(), g.positions,
-                    1000 * g.error_x, 1000 * g.error_y, 1000 * g.error, 1000 * g.std_x, 1000 * g.std_y);
-      s << row;
+      t.AddRow({g.name, g.positions, 1000 * g.error_x, 1000 * g.error_y, 1000 * g.error, 1000 * g.std_x, 1000 * g.std_y});
     }
+    s += "\n" + std::string(title) + ", mm\n\n" + t.ToMarkdown();
   };
   table("All, centralised and dispersed positions (Table III of the SSL paper)", r.groups);
   table("Per zone, from each zone's own samples (Tables IV-V)", r.zones);
-  if (r.missing) s << "\n" << r.missing << " position(s) had no samples.\n";
-  return s.str();
+  if (r.missing) s += "\n" + std::to_string(r.missing) + " position(s) had no samples.\n";
+  return s;
 }
 
 std::string StaticCsv(const StaticResult& r) {
-  std::ostringstream s;
-  s.precision(9);
-  s << "position,tag,group,samples,real_x_m,mean_x_m,std_x_m,real_y_m,mean_y_m,std_y_m,error_x_m,error_y_m,error_m\n";
+  report::Table t({{"position"}, {"tag"}, {"group"}, {"samples"}, {"real_x_m"}, {"mean_x_m"}, {"std_x_m"}, {"real_y_m"}, {"mean_y_m"},
+                   {"std_y_m"}, {"error_x_m"}, {"error_y_m"}, {"error_m"}});
   for (const auto& p : r.positions) {
-    s << p.position.name << "," << p.position.tag << "," << p.position.group << "," << p.samples << "," << p.position.x << ","
-      << p.x.mean << "," << p.x.std << "," << p.position.y << "," << p.y.mean << "," << p.y.std << "," << p.error_x << ","
-      << p.error_y << "," << p.error << "\n";
+    t.AddRow({p.position.name, p.position.tag, p.position.group, p.samples, p.position.x, p.x.mean, p.x.std, p.position.y, p.y.mean,
+              p.y.std, p.error_x, p.error_y, p.error});
   }
-  return s.str();
+  return t.ToCsv();
 }
 
 bool StaticFigure(const StaticResult& r, const std::string& path, std::string* why) {

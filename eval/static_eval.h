@@ -52,7 +52,9 @@ struct StaticResult {
 };
 
 struct StaticOptions {
-  size_t samples = 200;  // first N samples per position (0: all)
+  int samples = 200;  // first N samples per position (0: all)
+  // False with *why naming the option (--samples >= 0).
+  bool Check(std::string* why) const;
 };
 StaticResult EvaluateStatic(const std::vector<SurveyedPosition>& positions, const FrameLog& frames, const StaticOptions& options);
 
