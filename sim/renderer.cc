@@ -11,6 +11,18 @@
 
 namespace birdseye::sim {
 
+bool RenderOptions::Check(std::string* why) const {
+  auto fail = [&](const std::string& s) {
+    if (why) *why = s;
+    return false;
+  };
+  if (supersample < 1 || supersample > 16) return fail("--supersample (supersample) must be within 1..16, got " + std::to_string(supersample));
+  if (!(blur_sigma_px >= 0)) return fail("--blur (blur_sigma_px) must not be negative, px");
+  if (!(noise_sigma >= 0)) return fail("--noise (noise_sigma) must not be negative, grey levels");
+  if (!(black >= 0 && black < white && white <= 255)) return fail("render black and white grey levels must satisfy 0 <= black < white <= 255");
+  return true;
+}
+
 RayMap::RayMap(const geometry::CameraModel& camera)
     : camera_(camera), w_(camera.width), h_(camera.height) {
   rays_.resize(static_cast<size_t>(w_ + 1) * (h_ + 1));

@@ -26,7 +26,8 @@ struct RenderOptions {
   uint32_t seed = 1;          // noise seed; frame k uses seed and k
   double black = 25;          // grey level of tag black
   double white = 230;         // grey level of tag white and paper
-  bool Check() const { return supersample >= 1 && supersample <= 16 && blur_sigma_px >= 0 && noise_sigma >= 0; }
+  // False with *why naming the option as birdseye-sim's flag and the scene file's key.
+  bool Check(std::string* why) const;
 };
 
 // Pose of one robot in the field layout's convention: the tag centre projected to the floor and

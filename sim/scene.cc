@@ -1,6 +1,7 @@
 #include "sim/scene.h"
 
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <random>
 
@@ -16,14 +17,24 @@ bool ZoneSceneOptions::Check(std::string* why) const {
     if (why) *why = s;
     return false;
   };
-  if (width < 64 || height < 64) return fail("image size must be at least 64x64");
-  if (!(hfov_deg > 10 && hfov_deg < 170)) return fail("hfov_deg must be within 10..170");
-  if (model == geometry::LensModel::kPinhole && hfov_deg > 120) return fail("pinhole hfov_deg must be below 120");
-  if (!(camera_height > 0.5)) return fail("camera_height must exceed 0.5 m");
-  if (robots < 0 || robots > 20) return fail("robots must be within 0..20");
-  if (!(fps > 0) || !(max_speed >= 0)) return fail("fps must be positive, max_speed non-negative");
-  if (!render.Check()) return fail("render options out of range");
-  return true;
+  const auto got = [](double v) {
+    char text[64];
+    std::snprintf(text, sizeof(text), ", got %g", v);
+    return std::string(text);
+  };
+  if (width < 64 || height < 64) {
+    return fail("--width, --height (width, height) must be at least 64 px, got " + std::to_string(width) + "x" + std::to_string(height));
+  }
+  if (!(hfov_deg > 10 && hfov_deg < 170)) return fail("--hfov (hfov_deg) must be within (10, 170) degrees" + got(hfov_deg));
+  if (model == geometry::LensModel::kPinhole && hfov_deg > 120) return fail("--hfov (hfov_deg) of a pinhole lens must be at most 120 degrees" + got(hfov_deg));
+  if (!(camera_height > 0.5)) return fail("--camera-height (camera_height) must exceed 0.5 m" + got(camera_height));
+  if (!(std::abs(tilt_deg) < 90)) return fail("--tilt (tilt_deg) must be within (-90, 90) degrees" + got(tilt_deg));
+  if (!(floor_tag_size > 0)) return fail("--floor-tag (floor_tag_size) must be positive, m" + got(floor_tag_size));
+  if (!(robot_tag_size > 0)) return fail("--robot-tag (robot_tag_size) must be positive, m" + got(robot_tag_size));
+  if (robots < 0 || robots > 20) return fail("--robots (robots) must be within 0..20, got " + std::to_string(robots));
+  if (!(fps > 0)) return fail("--fps (fps) must be positive, Hz" + got(fps));
+  if (!(max_speed >= 0)) return fail("--max-speed (max_speed) must not be negative, m/s" + got(max_speed));
+  return render.Check(why);
 }
 
 ZoneScene MakeZoneScene(const ZoneSceneOptions& o) {

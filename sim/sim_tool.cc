@@ -8,6 +8,7 @@
 #include <iostream>
 #include <map>
 #include <sstream>
+#include <stdexcept>
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -15,10 +16,12 @@
 
 #include "core/geometry/camera_io.h"
 #include "core/report/figures.h"
+#include "core/report/table.h"
 #include "core/util/config_error.h"
 #include "core/util/delimited.h"
 #include "core/util/number_lists.h"
 #include "core/util/logging.h"
+#include "core/util/statistics.h"
 #include "core/vision/zone.h"
 #include "sim/scene.h"
 #include "sim/sweep.h"
@@ -30,14 +33,27 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 struct ZoneArgs {
-  std::string out;
-  ZoneSceneOptions scene;
-  std::string model = "pinhole";
-  int frames = 60;
-  int views = 20;
-  std::string board = "chessboard";
-  int board_cols = 9, board_rows = 6;
-  double board_square = 0.04;
+  std::string out;                  // output folder
+  ZoneSceneOptions scene;           // camera, tags, robots, rendering
+  std::string model = "pinhole";    // lens model name, parsed into scene.model
+  int frames = 60;                  // robot frames to render
+  int views = 20;                   // calibration board views
+  std::string board = "chessboard";  // chessboard or charuco
+  int board_cols = 9, board_rows = 6;  // inner corners (charuco: squares)
+  double board_square = 0.04;       // m
+  // False with *why naming the option (the scene's own options through ZoneSceneOptions::Check).
+  bool Check(std::string* why) const {
+    auto fail = [&](const std::string& s) {
+      if (why) *why = s;
+      return false;
+    };
+    if (frames < 0) return fail("--frames must not be negative, got " + std::to_string(frames));
+    if (views < 0) return fail("--views must not be negative, got " + std::to_string(views));
+    if (board != "chessboard" && board != "charuco") return fail("--board: expected chessboard or charuco, got '" + board + "'");
+    if (board_cols < 2 || board_rows < 2) return fail("--board-cols and --board-rows must be at least 2");
+    if (!(board_square > 0)) return fail("--board-square must be positive, m");
+    return scene.Check(why);
+  }
 };
 
 void WriteImage(const fs::path& path, const cv::Mat& image) {
@@ -49,7 +65,13 @@ int RunZone(ZoneArgs a) {
   if (!model) throw util::ConfigError("--model", "", "unknown lens model '" + a.model + "', expected pinhole or fisheye");
   a.scene.model = *model;
   std::string why;
-  if (!a.scene.Check(&why)) throw util::ConfigError("birdseye-sim zone", "", why);
+  if (!a.Check(&why)) throw std::invalid_argument(why);
+  BE_LOG_INFO("birdseye-sim: zone out={} width={} height={} model={} hfov_deg={} camera_height={} tilt_deg={} robots={} robot_tag={} "
+              "floor_tag={} max_speed={} fps={} frames={} views={} board={} {}x{} square={} seed={} noise={} blur={} supersample={}",
+              a.out, a.scene.width, a.scene.height, a.model, a.scene.hfov_deg, a.scene.camera_height, a.scene.tilt_deg, a.scene.robots,
+              a.scene.robot_tag_size, a.scene.floor_tag_size, a.scene.max_speed, a.scene.fps, a.frames, a.views, a.board, a.board_cols,
+              a.board_rows, a.board_square, a.scene.seed, a.scene.render.noise_sigma, a.scene.render.blur_sigma_px,
+              a.scene.render.supersample);
   const fs::path out(a.out);
   fs::create_directories(out / "truth");
   fs::create_directories(out / "calib");
@@ -66,9 +88,6 @@ int RunZone(ZoneArgs a) {
 
   BoardSpec board;
   board.kind = a.board == "charuco" ? BoardSpec::Kind::kCharuco : BoardSpec::Kind::kChessboard;
-  if (a.board != "charuco" && a.board != "chessboard") {
-    throw util::ConfigError("--board", "", "expected chessboard or charuco, got '" + a.board + "'");
-  }
   board.cols = a.board_cols;
   board.rows = a.board_rows;
   board.square = a.board_square;
@@ -122,6 +141,7 @@ std::vector<json> ReadJsonLines(const std::string& path) {
 }
 
 int RunScore(const std::string& truth_path, const std::string& detections_path, const std::string& json_out) {
+  BE_LOG_INFO("birdseye-sim: score truth={} detections={} json={}", truth_path, detections_path, json_out.empty() ? "-" : json_out);
   const auto truth = ReadJsonLines(truth_path);
   const auto detections = ReadJsonLines(detections_path);
   std::map<std::string, json> by_source;
@@ -150,30 +170,27 @@ int RunScore(const std::string& truth_path, const std::string& detections_path, 
     }
   }
   json summary{{"robots", json::object()}};
-  std::printf("%-8s %8s %8s %10s %10s %10s %10s\n", "robot", "in_view", "found", "mean_mm", "p95_mm", "max_mm", "yaw_deg");
+  using report::Align;
+  report::Table table({{"robot", "", Align::kLeft, 8}, {"in_view", "", Align::kRight, 8}, {"found", "", Align::kRight, 8},
+                       {"mean_mm", "%.4f", Align::kRight, 10}, {"p95_mm", "%.4f", Align::kRight, 10},
+                       {"max_mm", "%.4f", Align::kRight, 10}, {"yaw_deg", "%.4f", Align::kRight, 10}});
   std::vector<double> all;
   int in_view = 0, detected = 0;
-  for (auto& [name, pr] : robots) {
-    std::sort(pr.errors_mm.begin(), pr.errors_mm.end());
-    double mean = 0;
-    for (double e : pr.errors_mm) mean += e / pr.errors_mm.size();
-    const double p95 = pr.errors_mm.empty() ? 0 : pr.errors_mm[static_cast<size_t>(0.95 * (pr.errors_mm.size() - 1))];
-    const double mx = pr.errors_mm.empty() ? 0 : pr.errors_mm.back();
+  for (const auto& [name, pr] : robots) {
+    const auto e = util::Summarise(pr.errors_mm);
     const double yaw = pr.errors_mm.empty() ? 0 : pr.yaw_sum_deg / pr.errors_mm.size();
-    std::printf("%-8s %8d %8d %10.4f %10.4f %10.4f %10.4f\n", name.c_str(), pr.in_view, pr.detected, mean, p95, mx, yaw);
-    summary["robots"][name] = {{"in_view", pr.in_view}, {"detected", pr.detected}, {"mean_mm", mean}, {"p95_mm", p95},
-                               {"max_mm", mx}, {"mean_yaw_deg", yaw}};
+    table.AddRow({name, pr.in_view, pr.detected, e.mean, e.p95, e.max, yaw});
+    summary["robots"][name] = {{"in_view", pr.in_view}, {"detected", pr.detected}, {"mean_mm", e.mean}, {"p95_mm", e.p95},
+                               {"max_mm", e.max}, {"mean_yaw_deg", yaw}};
     all.insert(all.end(), pr.errors_mm.begin(), pr.errors_mm.end());
     in_view += pr.in_view;
     detected += pr.detected;
   }
-  std::sort(all.begin(), all.end());
-  double mean = 0;
-  for (double e : all) mean += e / all.size();
-  const double p95 = all.empty() ? 0 : all[static_cast<size_t>(0.95 * (all.size() - 1))];
+  const auto e = util::Summarise(all);
+  std::printf("%s", table.ToText().c_str());
   std::printf("all: %d of %d robot poses in view detected (%.1f %%), mean error %.4f mm, p95 %.4f mm\n", detected,
-              in_view, in_view ? 100.0 * detected / in_view : 0.0, mean, p95);
-  summary["all"] = {{"in_view", in_view}, {"detected", detected}, {"mean_mm", mean}, {"p95_mm", p95}};
+              in_view, in_view ? 100.0 * detected / in_view : 0.0, e.mean, e.p95);
+  summary["all"] = {{"in_view", in_view}, {"detected", detected}, {"mean_mm", e.mean}, {"p95_mm", e.p95}};
   if (!json_out.empty()) std::ofstream(json_out) << summary.dump(2) << "\n";
   return 0;
 }
@@ -200,7 +217,14 @@ int RunSweepTool(SweepOptions o, const std::string& resolutions, const std::stri
   if (!lens) throw util::ConfigError("--model", "", "unknown lens model '" + model + "', expected pinhole or fisheye");
   o.model = *lens;
   std::string why;
-  if (!o.Check(&why)) throw util::ConfigError("birdseye-sim sweep", "", why);
+  if (!o.Check(&why)) throw std::invalid_argument(why);
+  std::string res_list, tag_list;
+  for (const auto& [w, h] : o.resolutions) res_list += (res_list.empty() ? "" : ",") + std::to_string(w) + "x" + std::to_string(h);
+  for (double t : o.tag_sizes) tag_list += (tag_list.empty() ? "" : ",") + report::Format("%g", t);
+  BE_LOG_INFO("birdseye-sim: sweep resolutions={} tags={} error_tag={} camera_height={} hfov_deg={} model={} tilt_deg={} robots={} "
+              "frames={} blur={} noise={} supersample={} decimate={} seed={} out={}", res_list, tag_list, o.error_tag_size,
+              o.camera_height, o.hfov_deg, model, o.tilt_deg, o.robots, o.frames, o.render.blur_sigma_px, o.render.noise_sigma,
+              o.render.supersample, o.pipeline.detector.decimate, o.seed, out_dir.empty() ? "-" : out_dir);
   const auto r = RunSweep(o, [](int done, int total) { std::fprintf(stderr, "\rsweep: %d/%d cells", done, total); });
   std::fprintf(stderr, "\n");
   const std::string md = SweepMarkdown(r);
@@ -252,8 +276,9 @@ int RunSweepTool(SweepOptions o, const std::string& resolutions, const std::stri
 int RunSimTool(int argc, char** argv) {
   CLI::App app{"birdseye-sim: exact simulated zones (camera, floor tags, robots, calibration boards)"};
   app.require_subcommand(1);
+  app.fallthrough();  // --log-level also after the subcommand
   std::string log_level = "info";
-  app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off");
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off")->capture_default_str();
 
   ZoneArgs z;
   auto* zone = app.add_subcommand("zone", "render one zone: calibration views, a floor view, robot frames and truth");
@@ -309,7 +334,7 @@ int RunSimTool(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    return app.exit(e) == 0 ? 0 : 2;
   }
   try {
     util::InitLogging(log_level);
@@ -318,6 +343,9 @@ int RunSimTool(int argc, char** argv) {
     return RunScore(truth, detections, json_out);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "birdseye-sim: error: %s\n", e.what());
+    return 2;
+  } catch (...) {
+    std::fprintf(stderr, "birdseye-sim: error: unknown exception\n");
     return 2;
   }
 }

@@ -6,6 +6,7 @@
 #include <map>
 #include <sstream>
 
+#include "core/report/table.h"
 #include "sim/scene.h"
 
 namespace birdseye::sim {
@@ -15,17 +16,25 @@ bool SweepOptions::Check(std::string* why) const {
     if (why) *why = s;
     return false;
   };
-  if (resolutions.empty() || tag_sizes.empty()) return fail("give at least one resolution and one tag size");
+  if (resolutions.empty()) return fail("--resolutions: give at least one WIDTHxHEIGHT");
+  if (tag_sizes.empty()) return fail("--tags: give at least one tag size");
   for (const auto& [w, h] : resolutions) {
-    if (w < 64 || h < 64 || w > 8192 || h > 8192) return fail("resolutions must be within 64..8192 px");
+    if (w < 64 || h < 64 || w > 8192 || h > 8192) {
+      return fail("--resolutions must be within 64..8192 px, got " + std::to_string(w) + "x" + std::to_string(h));
+    }
   }
   for (double t : tag_sizes) {
-    if (!(t > 0.005 && t < 1)) return fail("tag sizes must be within (0.005, 1) m");
+    if (!(t > 0.005 && t < 1)) return fail("--tags must be within (0.005, 1) m");
   }
-  if (!(camera_height > 0.3)) return fail("camera height must exceed 0.3 m");
-  if (!(hfov_deg > 5 && hfov_deg < 200)) return fail("field of view must be within (5, 200) degrees");
-  if (robots < 1 || frames < 1) return fail("robots and frames must be at least 1");
-  if (!render.Check() || !pipeline.Check()) return fail("render or detector options out of range");
+  if (!(error_tag_size > 0.005 && error_tag_size < 1)) return fail("--error-tag must be within (0.005, 1) m");
+  if (!(camera_height > 0.3)) return fail("--camera-height must exceed 0.3 m");
+  if (!(hfov_deg > 5 && hfov_deg < 200)) return fail("--hfov must be within (5, 200) degrees");
+  if (!(std::abs(tilt_deg) < 90)) return fail("--tilt must be within (-90, 90) degrees");
+  if (robots < 1) return fail("--robots must be at least 1");
+  if (frames < 1) return fail("--frames must be at least 1");
+  if (!(max_speed >= 0)) return fail("max_speed must not be negative, m/s");
+  if (!render.Check(why)) return false;
+  if (!pipeline.Check()) return fail("--decimate: detector options out of range");
   return true;
 }
 
@@ -237,47 +246,43 @@ std::string SweepMarkdown(const SweepResult& r) {
                 o.frames, o.render.blur_sigma_px, o.render.noise_sigma, o.pipeline.detector.decimate);
   s << row;
   std::snprintf(row, sizeof(row), "Table II: position error vs resolution (tag %.1f cm; mean |error| per axis, m)\n\n", 100 * o.error_tag_size);
-  s << row << "| resolution | x, m | y, m | birdseye mean error, mm | detected | published x, m | published y, m |\n";
-  s << "|---|---|---|---|---|---|---|\n";
+  s << row;
+  report::Table errors({{"resolution"}, {"x, m", "%.6f"}, {"y, m", "%.6f"}, {"birdseye mean error, mm", "%.3f"}, {"detected"},
+                        {"published x, m"}, {"published y, m"}});
   for (const auto& [w, h] : o.resolutions) {
     const auto* c = r.Find(w, h, o.error_tag_size);
     if (!c) continue;
     const double px = PublishedErrorX(w, h), py = PublishedErrorY(w, h);
-    std::string pub_x = px < 0 ? "-" : std::to_string(px).substr(0, 6), pub_y = py < 0 ? "-" : std::to_string(py).substr(0, 6);
+    const std::string pub_x = px < 0 ? "-" : std::to_string(px).substr(0, 6), pub_y = py < 0 ? "-" : std::to_string(py).substr(0, 6);
+    const std::string resolution = std::to_string(w) + "x" + std::to_string(h);
     if (c->detected) {
-      std::snprintf(row, sizeof(row), "| %dx%d | %.6f | %.6f | %.3f | %d/%d | %s | %s |\n", w, h, c->mean_abs_x, c->mean_abs_y,
-                    1000 * c->mean_error, c->detected, c->trials, pub_x.c_str(), pub_y.c_str());
+      errors.AddRow({resolution, c->mean_abs_x, c->mean_abs_y, 1000 * c->mean_error, report::Format("%d/%d", c->detected, c->trials),
+                     pub_x, pub_y});
     } else {
-      std::snprintf(row, sizeof(row), "| %dx%d | - | - | - | 0/%d | %s | %s |\n", w, h, c->trials, pub_x.c_str(), pub_y.c_str());
+      errors.AddRow({resolution, "-", "-", "-", report::Format("0/%d", c->trials), pub_x, pub_y});
     }
-    s << row;
   }
-  s << "\nTable III: detection probability vs tag size and resolution (birdseye / published)\n\n| resolution |";
-  for (double t : o.tag_sizes) {
-    std::snprintf(row, sizeof(row), " %.1f cm |", 100 * t);
-    s << row;
-  }
-  s << "\n|---|";
-  for (size_t i = 0; i < o.tag_sizes.size(); ++i) s << "---|";
-  s << "\n";
+  s << errors.ToMarkdown();
+  s << "\nTable III: detection probability vs tag size and resolution (birdseye / published)\n\n";
+  std::vector<report::Column> columns = {{"resolution"}};
+  for (double t : o.tag_sizes) columns.push_back({report::Format("%.1f cm", 100 * t)});
+  report::Table detection(columns);
   for (const auto& [w, h] : o.resolutions) {
-    s << "| " << w << "x" << h << " |";
+    std::vector<report::Cell> cells = {std::to_string(w) + "x" + std::to_string(h)};
     for (double t : o.tag_sizes) {
       const auto* c = r.Find(w, h, t);
       const double p = PublishedDetection(w, h, t);
       if (!c || c->trials == 0) {
-        s << " - |";
-        continue;
-      }
-      if (p < 0) {
-        std::snprintf(row, sizeof(row), " %.3f (%.0f px) / - |", c->Probability(), c->min_edge_px);
+        cells.push_back("-");
+      } else if (p < 0) {
+        cells.push_back(report::Format("%.3f (%.0f px) / -", c->Probability(), c->min_edge_px));
       } else {
-        std::snprintf(row, sizeof(row), " %.3f (%.0f px) / %.3f |", c->Probability(), c->min_edge_px, p);
+        cells.push_back(report::Format("%.3f (%.0f px) / %.3f", c->Probability(), c->min_edge_px, p));
       }
-      s << row;
     }
-    s << "\n";
+    detection.AddRow(cells);
   }
+  s << detection.ToMarkdown();
   int occluded = 0, trials = 0;
   for (const auto& c : r.cells) occluded += c.occluded, trials += c.trials;
   std::snprintf(row, sizeof(row), "\n(px: the shortest projected tag edge over the trials of the cell. %d trials; %d poses where "
@@ -287,29 +292,21 @@ std::string SweepMarkdown(const SweepResult& r) {
 }
 
 std::string SweepCellsCsv(const SweepResult& r) {
-  std::ostringstream s;
-  s.precision(9);
-  s << "width,height,tag_size_m,trials,detected,occluded,probability,mean_abs_x_m,mean_abs_y_m,mean_error_m,min_edge_px,mean_edge_px,"
-       "published_probability,published_x_m,published_y_m\n";
+  report::Table t({{"width"}, {"height"}, {"tag_size_m"}, {"trials"}, {"detected"}, {"occluded"}, {"probability"}, {"mean_abs_x_m"},
+                   {"mean_abs_y_m"}, {"mean_error_m"}, {"min_edge_px"}, {"mean_edge_px"}, {"published_probability"}, {"published_x_m"},
+                   {"published_y_m"}});
   for (const auto& c : r.cells) {
-    s << c.width << "," << c.height << "," << c.tag_size << "," << c.trials << "," << c.detected << "," << c.occluded << ","
-      << c.Probability() << ","
-      << c.mean_abs_x << "," << c.mean_abs_y << "," << c.mean_error << "," << c.min_edge_px << "," << c.mean_edge_px << ","
-      << PublishedDetection(c.width, c.height, c.tag_size) << "," << PublishedErrorX(c.width, c.height) << ","
-      << PublishedErrorY(c.width, c.height) << "\n";
+    t.AddRow({c.width, c.height, c.tag_size, c.trials, c.detected, c.occluded, c.Probability(), c.mean_abs_x, c.mean_abs_y,
+              c.mean_error, c.min_edge_px, c.mean_edge_px, PublishedDetection(c.width, c.height, c.tag_size),
+              PublishedErrorX(c.width, c.height), PublishedErrorY(c.width, c.height)});
   }
-  return s.str();
+  return t.ToCsv();
 }
 
 std::string EdgeModelCsv(const std::vector<EdgeBin>& bins) {
-  std::ostringstream s;
-  s.precision(9);
-  s << "edge_px,trials,detected,probability,mean_error_m\n";
-  for (const auto& b : bins) {
-    s << b.edge_px << "," << b.trials << "," << b.detected << "," << (b.trials ? double(b.detected) / b.trials : 0) << "," << b.mean_error
-      << "\n";
-  }
-  return s.str();
+  report::Table t({{"edge_px"}, {"trials"}, {"detected"}, {"probability"}, {"mean_error_m"}});
+  for (const auto& b : bins) t.AddRow({b.edge_px, b.trials, b.detected, b.trials ? double(b.detected) / b.trials : 0.0, b.mean_error});
+  return t.ToCsv();
 }
 
 }  // namespace birdseye::sim

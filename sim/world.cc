@@ -20,7 +20,7 @@ bool WorldOptions::Check(std::string* why) const {
   if (!(zone_width > 0.5) || !(overlap >= 0 && overlap < zone_width)) return fail("zone_width > 0.5 m and 0 <= overlap < zone_width");
   if (width < 160 || height < 120) return fail("image at least 160x120");
   if (!(camera_height > 0.5) || robots < 0 || robots > 20 || !(fps > 0)) return fail("camera_height > 0.5, robots 0..20, fps > 0");
-  return render.Check() || fail("render options out of range");
+  return render.Check(why);
 }
 
 World MakeWorld(const WorldOptions& o) {
