@@ -2,11 +2,15 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
+#include <stdexcept>
 
 #include <CLI/CLI.hpp>
 
 #include "core/geometry/camera_io.h"
 #include "core/util/config_error.h"
+#include "core/util/logging.h"
+#include "plan/plan_tool.h"
 #include "plan/planner.h"
 
 namespace birdseye::plan {
@@ -14,8 +18,9 @@ namespace birdseye::plan {
 int RunPlan(int argc, char** argv) {
   CLI::App app{"birdseye-plan: cameras for a room (grid, overlap, pixels per tag, predicted detection and error, cost)"};
   PlanInput in;
-  std::string room = "6x4", resolution = "1280x720", lens = "pinhole", camera_file, model_file, out;
+  std::string room = "6x4", resolution = "1280x720", lens = "pinhole", camera_file, model_file, out, log_level = "info";
   double hfov = 70;
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off")->capture_default_str();
   app.add_option("--room", room, "room size WIDTHxLENGTH, m")->capture_default_str();
   app.add_option("--camera-height", in.camera_height, "lens above the floor, m")->capture_default_str();
   app.add_option("--hfov", hfov, "horizontal field of view, degrees")->capture_default_str();
@@ -24,18 +29,24 @@ int RunPlan(int argc, char** argv) {
   app.add_option("--camera", camera_file, "a calibrated camera file instead of --hfov/--lens/--resolution");
   app.add_option("--tag", in.tag_size, "robot tag size (black square), m")->capture_default_str();
   app.add_option("--tag-height", in.tag_height, "robot tags above the floor, m")->capture_default_str();
-  app.add_option("--overlap", in.overlap, "least overlap of neighbouring footprints, m (-1: 1.5 tag diagonals)")->capture_default_str();
+  app.add_option("--overlap", in.overlap, "least overlap of neighbouring usable regions, m (-1: half a tag diagonal)")->capture_default_str();
   app.add_option("--price", in.camera_price, "price of one zone (camera + computer)")->capture_default_str();
   app.add_option("--min-probability", in.min_probability, "a camera is used where tags are detected at least this often")
       ->capture_default_str();
   app.add_option("--model", model_file, "detection model CSV from birdseye-sim sweep --out DIR (DIR/detection_model.csv)");
   app.add_option("--out", out, "folder for plan.md, cameras.csv and coverage.png");
-  CLI11_PARSE(app, argc, argv);
   try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+  try {
+    util::InitLogging(log_level);
     char x = 0, extra = 0;
     if (std::sscanf(room.c_str(), "%lf%c%lf%c", &in.room_width, &x, &in.room_length, &extra) != 3 || x != 'x') {
       throw util::ConfigError("--room", room, "expected WIDTHxLENGTH in metres, e.g. 6x4");
     }
+    std::string camera_description = camera_file;
     if (!camera_file.empty()) {
       in.camera = geometry::LoadCamera(camera_file);
     } else {
@@ -49,9 +60,16 @@ int RunPlan(int argc, char** argv) {
         throw util::ConfigError("--hfov", std::to_string(hfov), "out of range for this lens");
       }
       in.camera = MakeCamera(*model, w, h, hfov);
+      std::ostringstream d;
+      d << lens << " " << resolution << " hfov " << hfov;
+      camera_description = d.str();
     }
     std::string why;
-    if (!in.Check(&why)) throw util::ConfigError("birdseye-plan", "", why);
+    if (!in.Check(&why)) throw std::invalid_argument(why);
+    BE_LOG_INFO("birdseye-plan: room={}x{} camera_height={} tag={} tag_height={} overlap={} price={} min_probability={} camera={} "
+                "model={} out={}", in.room_width, in.room_length, in.camera_height, in.tag_size, in.tag_height, in.overlap,
+                in.camera_price, in.min_probability, camera_description, model_file.empty() ? "(built in)" : model_file,
+                out.empty() ? "-" : out);
     const DetectionModel model = model_file.empty() ? DefaultDetectionModel() : LoadDetectionModel(model_file);
     const Plan p = MakePlan(in, model);
     const std::string md = PlanMarkdown(p, model);
@@ -63,8 +81,11 @@ int RunPlan(int argc, char** argv) {
       if (!CoverageFigure(p, (std::filesystem::path(out) / "coverage.png").string(), &why)) throw util::ConfigError("figure", "", why);
       std::printf("wrote %s: plan.md, cameras.csv, coverage.png\n", out.c_str());
     }
-  } catch (const util::ConfigError& e) {
+  } catch (const std::exception& e) {
     std::fprintf(stderr, "birdseye-plan: error: %s\n", e.what());
+    return 2;
+  } catch (...) {
+    std::fprintf(stderr, "birdseye-plan: error: unknown exception\n");
     return 2;
   }
   return 0;

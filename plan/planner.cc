@@ -3,9 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <sstream>
 
 #include "core/report/figures.h"
+#include "core/report/table.h"
 #include "core/util/config_error.h"
 #include "core/util/delimited.h"
 
@@ -61,12 +61,17 @@ bool PlanInput::Check(std::string* why) const {
     if (why) *why = s;
     return false;
   };
-  if (!(room_width > 0 && room_length > 0)) return fail("room size must be positive");
-  if (!(tag_height >= 0 && camera_height > tag_height + 0.2)) return fail("the camera must hang at least 0.2 m above the tags");
-  if (!(tag_size > 0.005)) return fail("tag size must exceed 5 mm");
-  if (!(camera_price >= 0)) return fail("camera price must not be negative");
+  if (!(room_width > 0 && room_length > 0 && std::isfinite(room_width) && std::isfinite(room_length))) {
+    return fail("--room: both sides must be positive, m");
+  }
+  if (!(tag_height >= 0)) return fail("--tag-height must not be negative, m");
+  if (!(camera_height > tag_height + 0.2)) return fail("--camera-height must be at least 0.2 m above --tag-height");
+  if (!(tag_size > 0.005)) return fail("--tag must exceed 0.005 m (5 mm)");
+  if (!(overlap == -1 || overlap >= 0)) return fail("--overlap must be -1 (half a tag diagonal) or at least 0 m");
+  if (!(camera_price >= 0)) return fail("--price must not be negative");
+  if (!(min_probability > 0 && min_probability <= 1)) return fail("--min-probability must be within (0, 1]");
   std::string c;
-  if (!camera.Check(&c)) return fail("camera: " + c);
+  if (!camera.Check(&c)) return fail("--camera/--resolution/--hfov: " + c);
   return true;
 }
 
@@ -229,45 +234,35 @@ Plan MakePlan(const PlanInput& in, const DetectionModel& model, double grid_step
 }
 
 std::string PlanMarkdown(const Plan& p, const DetectionModel& model) {
-  std::ostringstream s;
-  char row[400];
   const auto& in = p.input;
-  std::snprintf(row, sizeof(row), "Room %.2f x %.2f m; cameras %.2f m above the floor, %s lens %dx%d (fx %.1f px); tags %.1f cm at %.2f m.\n\n",
-                in.room_width, in.room_length, in.camera_height, in.camera.model == geometry::LensModel::kFisheye ? "fisheye" : "pinhole",
-                in.camera.width, in.camera.height, in.camera.fx, 100 * in.tag_size, in.tag_height);
-  s << row << "| figure | value |\n|---|---|\n";
-  auto line = [&](const char* name, const std::string& value) { s << "| " << name << " | " << value << " |\n"; };
-  auto f = [&](const char* fmt, double v) {
-    std::snprintf(row, sizeof(row), fmt, v);
-    return std::string(row);
-  };
-  std::snprintf(row, sizeof(row), "%d x %d = %zu", p.nx, p.ny, p.cameras.size());
-  line("zone grid (x by y)", row);
-  std::snprintf(row, sizeof(row), "%.2f x %.2f m", p.footprint_width, p.footprint_length);
-  line("footprint per camera at tag height", row);
-  std::snprintf(row, sizeof(row), "%.2f x %.2f m (tags whole in view, detected >= %.2f)", p.usable_width, p.usable_length, in.min_probability);
-  line("usable region per camera", row);
-  std::snprintf(row, sizeof(row), "%.2f m along x, %.2f m along y (least %.2f m)", p.overlap_x, p.overlap_y, in.overlap);
-  line("overlap of neighbours", row);
-  line("pixels per tag edge, worst point", f("%.1f px", p.worst_edge_px));
-  line("pixels per tag edge, room average", f("%.1f px", p.mean_edge_px));
-  line("room covered (a whole tag in some view)", f("%.1f %%", 100 * p.covered_fraction));
-  line("predicted detection probability, worst point", f("%.3f", p.worst_probability));
-  line("predicted detection probability, room average", f("%.3f", p.mean_probability));
-  line("predicted mean position error, worst point", std::isfinite(p.worst_error_m) ? f("%.3f mm", 1000 * p.worst_error_m) : "-");
-  line("predicted mean position error, room average", std::isfinite(p.mean_error_m) ? f("%.3f mm", 1000 * p.mean_error_m) : "-");
-  line("cost", f("%.0f", p.total_cost));
-  line("cost per m^2", f("%.1f (motion capture: about 700 $/m^2)", p.cost_per_m2));
-  s << "\nPredictions from the detection model " << model.source << ".\n";
-  return s.str();
+  using report::Format;
+  std::string s = Format("Room %.2f x %.2f m; cameras %.2f m above the floor, %s lens %dx%d (fx %.1f px); tags %.1f cm at %.2f m.\n\n",
+                         in.room_width, in.room_length, in.camera_height,
+                         in.camera.model == geometry::LensModel::kFisheye ? "fisheye" : "pinhole", in.camera.width, in.camera.height,
+                         in.camera.fx, 100 * in.tag_size, in.tag_height);
+  report::Table t({{"figure"}, {"value"}});
+  auto line = [&](const char* name, const std::string& value) { t.AddRow({name, value}); };
+  line("zone grid (x by y)", Format("%d x %d = %zu", p.nx, p.ny, p.cameras.size()));
+  line("footprint per camera at tag height", Format("%.2f x %.2f m", p.footprint_width, p.footprint_length));
+  line("usable region per camera",
+       Format("%.2f x %.2f m (tags whole in view, detected >= %.2f)", p.usable_width, p.usable_length, in.min_probability));
+  line("overlap of neighbours", Format("%.2f m along x, %.2f m along y (least %.2f m)", p.overlap_x, p.overlap_y, in.overlap));
+  line("pixels per tag edge, worst point", Format("%.1f px", p.worst_edge_px));
+  line("pixels per tag edge, room average", Format("%.1f px", p.mean_edge_px));
+  line("room covered (a whole tag in some view)", Format("%.1f %%", 100 * p.covered_fraction));
+  line("predicted detection probability, worst point", Format("%.3f", p.worst_probability));
+  line("predicted detection probability, room average", Format("%.3f", p.mean_probability));
+  line("predicted mean position error, worst point", std::isfinite(p.worst_error_m) ? Format("%.3f mm", 1000 * p.worst_error_m) : "-");
+  line("predicted mean position error, room average", std::isfinite(p.mean_error_m) ? Format("%.3f mm", 1000 * p.mean_error_m) : "-");
+  line("cost", Format("%.0f", p.total_cost));
+  line("cost per m^2", Format("%.1f (motion capture: about 700 $/m^2)", p.cost_per_m2));
+  return s + t.ToMarkdown() + "\nPredictions from the detection model " + model.source + ".\n";
 }
 
 std::string CamerasCsv(const Plan& p) {
-  std::ostringstream s;
-  s.precision(6);
-  s << "name,x_m,y_m,height_m\n";
-  for (const auto& c : p.cameras) s << c.name << "," << c.x << "," << c.y << "," << p.input.camera_height << "\n";
-  return s.str();
+  report::Table t({{"name"}, {"x_m", "%.6g"}, {"y_m", "%.6g"}, {"height_m", "%.6g"}});
+  for (const auto& c : p.cameras) t.AddRow({c.name, c.x, c.y, p.input.camera_height});
+  return t.ToCsv();
 }
 
 bool CoverageFigure(const Plan& p, const std::string& path, std::string* why) {

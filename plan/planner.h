@@ -41,6 +41,7 @@ struct PlanInput {
   double camera_price = 60;                // per zone: camera + computer, any currency
   double min_probability = 0.95;           // a camera's usable region: tags detected at least this often
   geometry::CameraModel camera;            // the lens; MakeCamera builds an ideal one
+  // False with *why naming birdseye-plan's option (--room, --camera-height, --tag, ...) and its range.
   bool Check(std::string* why) const;
 };
 
@@ -76,7 +77,5 @@ std::string CamerasCsv(const Plan& p);
 // The coverage picture: room points coloured by the best camera's pixels per tag edge, camera
 // footprints outlined, uncovered points red.
 bool CoverageFigure(const Plan& p, const std::string& path, std::string* why);
-
-int RunPlan(int argc, char** argv);
 
 }  // namespace birdseye::plan
