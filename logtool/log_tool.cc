@@ -8,6 +8,7 @@
 #include <fstream>
 #include <map>
 #include <set>
+#include <stdexcept>
 #include <thread>
 
 #include <CLI/CLI.hpp>
@@ -23,6 +24,30 @@ namespace birdseye::logtool {
 namespace fs = std::filesystem;
 
 std::vector<std::string> Segments(const std::string& path) { return record::Segments(path); }
+
+bool ReplayOptions::Check(std::string* why) const {
+  auto fail = [&](const std::string& s) {
+    if (why) *why = s;
+    return false;
+  };
+  if (!(speed > 0 && std::isfinite(speed))) return fail("--speed must be a positive factor");
+  if (endpoint.empty()) return fail("--publish: give an endpoint, e.g. tcp://*:5556");
+  return true;
+}
+
+bool ExportOptions::Check(std::string* why) const {
+  auto fail = [&](const std::string& s) {
+    if (why) *why = s;
+    return false;
+  };
+  if (format != "tum" && format != "euroc" && format != "csv") return fail("--format: expected tum, euroc or csv, got '" + format + "'");
+  if (source != "world" && source != "track" && source != "belief") {
+    return fail("--source: expected world, track or belief, got '" + source + "'");
+  }
+  if (format != "csv" && robot.empty()) return fail("--robot is required for " + format + " (one trajectory per file)");
+  if (out.empty()) return fail("--out: give the output file");
+  return true;
+}
 
 std::vector<PoseSample> ReadPoses(const std::vector<std::string>& segments, uint64_t* errors, const std::string& source) {
   // World states and track updates share a message type; beliefs carry one robot's own pose.
@@ -134,14 +159,12 @@ int Info(const std::string& path) {
   return 0;
 }
 
-int Replay(const std::string& path, double speed, const std::string& endpoint) {
+int Replay(const std::string& path, const ReplayOptions& o) {
+  const double speed = o.speed;
+  const std::string& endpoint = o.endpoint;
   const auto segments = Segments(path);
   if (segments.empty()) {
     std::fprintf(stderr, "birdseye-log: error: %s: no MCAP file or folder of them\n", path.c_str());
-    return 2;
-  }
-  if (!(speed > 0)) {
-    std::fprintf(stderr, "birdseye-log: error: --speed must be positive\n");
     return 2;
   }
   zmq::context_t ctx;
@@ -222,48 +245,67 @@ int Events(const std::vector<std::string>& segments, const std::vector<std::stri
 int RunLogTool(int argc, char** argv) {
   CLI::App app{"birdseye-log: inspect, replay and export birdseye MCAP recordings"};
   app.require_subcommand(1);
-  std::string file, format, robot, out, endpoint = "tcp://*:5556";
-  double speed = 1.0;
+  app.fallthrough();  // --log-level also after the subcommand
+  std::string file, log_level = "info";
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off")->capture_default_str();
   auto* info = app.add_subcommand("info", "segments, completeness, time span and messages per topic");
   info->add_option("file", file, "MCAP file or folder of segments")->required();
+  ReplayOptions ro;
   auto* replay = app.add_subcommand("replay", "republish world state, tracks and events at log pace");
   replay->add_option("file", file, "MCAP file or folder of segments")->required();
-  replay->add_option("--speed", speed, "playback speed factor")->capture_default_str();
-  replay->add_option("--publish", endpoint, "PUB endpoint (bound)")->capture_default_str();
+  replay->add_option("--speed", ro.speed, "playback speed factor")->capture_default_str();
+  replay->add_option("--publish", ro.endpoint, "PUB endpoint (bound)")->capture_default_str();
   std::vector<std::string> kinds;
   std::string csv_out;
   auto* events = app.add_subcommand("events", "the recorded events (hand-overs, zones, regions, line crossings, contacts)");
   events->add_option("file", file, "MCAP file or folder of segments")->required();
   events->add_option("--kind", kinds, "only these kinds (repeatable), e.g. line_cross");
   events->add_option("--csv", csv_out, "also write them as CSV here");
-  std::string source = "world";
+  ExportOptions eo;
   auto* exp = app.add_subcommand("export", "robot trajectories as TUM, EuRoC or CSV");
-  exp->add_option("--source", source, "world (30 Hz world states), track (fused at capture instants) or belief (robots' own)")
+  exp->add_option("--source", eo.source, "world (30 Hz world states), track (fused at capture instants) or belief (robots' own)")
       ->capture_default_str();
   exp->add_option("file", file, "MCAP file or folder of segments")->required();
-  exp->add_option("--format", format, "tum, euroc or csv")->required();
-  exp->add_option("--robot", robot, "robot name (required for tum and euroc)");
-  exp->add_option("--out", out, "output file")->required();
-  CLI11_PARSE(app, argc, argv);
-  util::InitLogging("warn");
-  if (*info) return Info(file);
-  if (*replay) return Replay(file, speed, endpoint);
-  const auto segments = Segments(file);
-  if (segments.empty()) {
-    std::fprintf(stderr, "birdseye-log: error: %s: no MCAP file or folder of them\n", file.c_str());
-    return 2;
+  exp->add_option("--format", eo.format, "tum, euroc or csv")->required();
+  exp->add_option("--robot", eo.robot, "robot name (required for tum and euroc)");
+  exp->add_option("--out", eo.out, "output file")->required();
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
   }
-  if (*events) return Events(segments, kinds, csv_out);
-  if (source != "world" && source != "track" && source != "belief") {
-    std::fprintf(stderr, "birdseye-log: error: --source: expected world, track or belief, got '%s'\n", source.c_str());
+  try {
+    util::InitLogging(log_level);
+    std::string why;
+    if (*info) {
+      BE_LOG_INFO("birdseye-log: info file={}", file);
+      return Info(file);
+    }
+    if (*replay) {
+      if (!ro.Check(&why)) throw std::invalid_argument(why);
+      BE_LOG_INFO("birdseye-log: replay file={} speed={} publish={}", file, ro.speed, ro.endpoint);
+      return Replay(file, ro);
+    }
+    if (*exp && !eo.Check(&why)) throw std::invalid_argument(why);
+    const auto segments = Segments(file);
+    if (segments.empty()) throw std::invalid_argument(file + ": no MCAP file or folder of them");
+    if (*events) {
+      std::string list;
+      for (const auto& k : kinds) list += (list.empty() ? "" : ",") + k;
+      BE_LOG_INFO("birdseye-log: events file={} kinds={} csv={}", file, list.empty() ? "(all)" : list, csv_out.empty() ? "-" : csv_out);
+      return Events(segments, kinds, csv_out);
+    }
+    BE_LOG_INFO("birdseye-log: export file={} format={} robot={} source={} out={}", file, eo.format, eo.robot.empty() ? "(all)" : eo.robot,
+                eo.source, eo.out);
+    uint64_t errors = 0;
+    const auto samples = ReadPoses(segments, &errors, eo.source);
+    if (errors) std::fprintf(stderr, "warning: %llu world-state messages did not decode\n", static_cast<unsigned long long>(errors));
+    if (!Export(samples, eo.format, eo.robot, eo.out, &why)) throw std::invalid_argument(why);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "birdseye-log: error: %s\n", e.what());
     return 2;
-  }
-  uint64_t errors = 0;
-  const auto samples = ReadPoses(segments, &errors, source);
-  if (errors) std::fprintf(stderr, "warning: %llu world-state messages did not decode\n", static_cast<unsigned long long>(errors));
-  std::string why;
-  if (!Export(samples, format, robot, out, &why)) {
-    std::fprintf(stderr, "birdseye-log: error: %s\n", why.c_str());
+  } catch (...) {
+    std::fprintf(stderr, "birdseye-log: error: unknown exception\n");
     return 2;
   }
   return 0;

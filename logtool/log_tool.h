@@ -31,10 +31,31 @@ struct PoseSample {
 // (robots' own estimates, birdseye/belief). *errors counts messages that did not decode.
 std::vector<PoseSample> ReadPoses(const std::vector<std::string>& segments, uint64_t* errors, const std::string& source = "world");
 
+// Options of `birdseye-log replay`.
+struct ReplayOptions {
+  double speed = 1.0;                     // playback speed factor (2: twice as fast as recorded)
+  std::string endpoint = "tcp://*:5556";  // PUB endpoint to bind
+  // False with *why naming the option (--speed > 0, --publish not empty).
+  bool Check(std::string* why) const;
+};
+
+// Options of `birdseye-log export`.
+struct ExportOptions {
+  std::string format;            // tum, euroc or csv
+  std::string robot;             // one robot's trajectory (required for tum and euroc; empty: all, csv only)
+  std::string source = "world";  // world, track or belief (see ReadPoses)
+  std::string out;               // output file
+  // False with *why naming the option (--format, --source, --robot, --out) and what it accepts.
+  bool Check(std::string* why) const;
+};
+
 // Writes samples of one robot (or all, for csv) in the format; false with *why on failure.
 bool Export(const std::vector<PoseSample>& samples, const std::string& format, const std::string& robot,
             const std::string& out, std::string* why);
 
+// birdseye-log's command line: validates each subcommand's options through its Check, logs
+// them once at info (--log-level) and runs it. Returns 0, or 2 on bad options or input
+// ("birdseye-log: error: WHY" on stderr).
 int RunLogTool(int argc, char** argv);
 
 }  // namespace birdseye::logtool
