@@ -44,7 +44,6 @@ bool ExportOptions::Check(std::string* why) const {
   if (source != "world" && source != "track" && source != "belief") {
     return fail("--source: expected world, track or belief, got '" + source + "'");
   }
-  if (format != "csv" && robot.empty()) return fail("--robot is required for " + format + " (one trajectory per file)");
   if (out.empty()) return fail("--out: give the output file");
   return true;
 }

@@ -45,7 +45,8 @@ struct ExportOptions {
   std::string robot;             // one robot's trajectory (required for tum and euroc; empty: all, csv only)
   std::string source = "world";  // world, track or belief (see ReadPoses)
   std::string out;               // output file
-  // False with *why naming the option (--format, --source, --robot, --out) and what it accepts.
+  // False with *why naming the option (--format, --source, --out) and what it accepts; whether
+  // --robot names a robot of the log (and is given for tum and euroc) Export tells.
   bool Check(std::string* why) const;
 };
 

@@ -1,5 +1,6 @@
 #include "logtool/log_tool.h"
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -89,6 +90,36 @@ TEST(LogTool, EurocCsvAndErrors) {
   EXPECT_FALSE(Export(samples, "kitti", "r1", testing::TempDir() + "x", &why));
   EXPECT_FALSE(Export(samples, "tum", "r9", testing::TempDir() + "x", &why));
   EXPECT_TRUE(Segments("/nonexistent").empty());
+}
+
+TEST(LogTool, OptionsOutOfRangeAreNamed) {
+  std::string why;
+  ReplayOptions r;
+  EXPECT_TRUE(r.Check(&why)) << why;
+  for (double speed : {0.0, -1.0, std::nan("")}) {
+    r.speed = speed;
+    EXPECT_FALSE(r.Check(&why)) << speed;
+    EXPECT_NE(why.find("--speed"), std::string::npos) << why;
+  }
+  r.speed = 2;
+  r.endpoint = "";
+  EXPECT_FALSE(r.Check(&why));
+  EXPECT_NE(why.find("--publish"), std::string::npos) << why;
+  ExportOptions e;
+  e.format = "tum";
+  e.out = "x.tum";
+  EXPECT_TRUE(e.Check(&why)) << why;
+  e.format = "kitti";
+  EXPECT_FALSE(e.Check(&why));
+  EXPECT_NE(why.find("--format: expected tum, euroc or csv, got 'kitti'"), std::string::npos) << why;
+  e.format = "csv";
+  e.source = "odometry";
+  EXPECT_FALSE(e.Check(&why));
+  EXPECT_NE(why.find("--source"), std::string::npos) << why;
+  e.source = "belief";
+  e.out = "";
+  EXPECT_FALSE(e.Check(&why));
+  EXPECT_NE(why.find("--out"), std::string::npos) << why;
 }
 
 }  // namespace

@@ -131,6 +131,46 @@ TEST_F(Eval, BadInputsAreNamed) {
   EXPECT_NE(r.output.find("no_such_log"), std::string::npos) << r.output;
 }
 
+// Every tool validates its options once at start-up: exit 2 and a message naming the option;
+// the effective options are echoed once at info, and --log-level warn silences the echo.
+TEST_F(Eval, OutOfRangeOptionsAreNamedAndTheEffectiveOptionsEchoed) {
+  const std::string eval = Bin("eval", "birdseye-eval"), robot = " --robot r1=" + D("a.tum") + ":" + D("a.tum");
+  std::ofstream(D("a.tum")) << "1.0 0 0 0 0 0 0 1\n2.0 1 0 0 0 0 0 1\n";
+  const std::vector<std::pair<std::string, std::string>> bad = {
+      {eval + " selfloc" + robot + " --radius -1", "--radius"},
+      {eval + " selfloc" + robot + " --max-gap 0", "--max-gap"},
+      {eval + " selfloc" + robot + " --view-radius -0.5", "--view-radius"},
+      {eval + " static --positions " + D("positions.csv") + " --input " + D("zone1.jsonl") + " --samples -3", "--samples"},
+      {eval + " robustness --static " + D("zone1.jsonl") + " --static-tags 100 --visit-gap 0", "--visit-gap"},
+      {eval + " lanes --field " + D("field.yaml") + robot + " --turn-curvature -1", "--turn-curvature"},
+      {eval + " static --positions x --input y --log-level loud", "log level 'loud'"},
+      {Bin("plan", "birdseye-plan") + " --tag 0.001", "--tag"},
+      {Bin("plan", "birdseye-plan") + " --min-probability 1.5", "--min-probability"},
+      {Bin("plan", "birdseye-plan") + " --camera-height 0.2", "--camera-height"},
+      {Bin("sim", "birdseye-sim") + " sweep --frames 0", "--frames"},
+      {Bin("sim", "birdseye-sim") + " sweep --blur -1", "--blur"},
+      {Bin("sim", "birdseye-sim") + " zone --out " + D("never") + " --hfov 300", "--hfov"},
+      {Bin("sim", "birdseye-sim") + " zone --out " + D("never") + " --views -1", "--views"},
+  };
+  for (const auto& [command, option] : bad) {
+    const auto r = Shell(command);
+    EXPECT_EQ(r.status, 2) << command << "\n" << r.output;
+    EXPECT_NE(r.output.find("error: "), std::string::npos) << command << "\n" << r.output;
+    EXPECT_NE(r.output.find(option), std::string::npos) << command << "\n" << r.output;
+  }
+  EXPECT_FALSE(fs::exists(D("never"))) << "nothing is written before the options are checked";
+  auto r = Shell(eval + " selfloc" + robot + " --radius 0.25");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("birdseye-eval: selfloc log=- robots=1"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("radius_m=0.25"), std::string::npos) << r.output;
+  r = Shell(eval + " selfloc" + robot + " --log-level warn");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(r.output.find("radius_m="), std::string::npos) << r.output;
+  r = Shell(Bin("plan", "birdseye-plan") + " --room 3x2 --log-level info");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("birdseye-plan: room=3x2 camera_height=2.2"), std::string::npos) << r.output;
+}
+
 TEST_F(Eval, ASweepsDetectionModelDrivesThePlanner) {
   auto r = Shell(Bin("sim", "birdseye-sim") + " sweep --resolutions 640x360,1280x720 --tags 0.16,0.02 --error-tag 0.16 --frames 2" +
                  " --robots 4 --decimate 1 --out " + D("sweep"));
