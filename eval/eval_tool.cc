@@ -13,6 +13,7 @@
 #include "core/util/config_error.h"
 #include "core/util/logging.h"
 #include "core/util/number_lists.h"
+#include "core/util/tool_main.h"
 #include "core/messages/belief_files.h"
 #include "core/report/figures.h"
 #include "eval/eval_tool.h"
@@ -323,13 +324,7 @@ int RunEval(int argc, char** argv) {
   robust->add_option("--visit-gap", ro.visit_gap_s, "dynamic: a longer gap between detections ends a visit, s")->capture_default_str();
   robust->add_option("--out", out, "folder for robustness.md, robustness.csv and robustness.png");
 
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;
-  }
-  try {
-    util::InitLogging(log_level);
+  return util::RunTool(app, argc, argv, "birdseye-eval", log_level, [&] {
     std::string why;
     auto check = [&](const auto& options) {
       if (!options.Check(&why)) throw std::invalid_argument(why);
@@ -364,14 +359,8 @@ int RunEval(int argc, char** argv) {
                   experiments[Experiment::kDynamic].first.size(), ro.visit_gap_s, out.empty() ? "-" : out);
       return Robustness(experiments, ro, out);
     }
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "birdseye-eval: error: %s\n", e.what());
-    return 2;
-  } catch (...) {
-    std::fprintf(stderr, "birdseye-eval: error: unknown exception\n");
-    return 2;
-  }
-  return 0;
+    return 0;
+  });
 }
 
 }  // namespace birdseye::eval

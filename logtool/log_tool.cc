@@ -17,6 +17,7 @@
 #include "core/record/log_reader.h"
 #include "core/record/mcap.h"
 #include "core/util/logging.h"
+#include "core/util/tool_main.h"
 #include "core/wire/wire.h"
 
 namespace birdseye::logtool {
@@ -268,13 +269,7 @@ int RunLogTool(int argc, char** argv) {
   exp->add_option("--format", eo.format, "tum, euroc or csv")->required();
   exp->add_option("--robot", eo.robot, "robot name (required for tum and euroc)");
   exp->add_option("--out", eo.out, "output file")->required();
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;
-  }
-  try {
-    util::InitLogging(log_level);
+  return util::RunTool(app, argc, argv, "birdseye-log", log_level, [&] {
     std::string why;
     if (*info) {
       BE_LOG_INFO("birdseye-log: info file={}", file);
@@ -300,14 +295,8 @@ int RunLogTool(int argc, char** argv) {
     const auto samples = ReadPoses(segments, &errors, eo.source);
     if (errors) std::fprintf(stderr, "warning: %llu world-state messages did not decode\n", static_cast<unsigned long long>(errors));
     if (!Export(samples, eo.format, eo.robot, eo.out, &why)) throw std::invalid_argument(why);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "birdseye-log: error: %s\n", e.what());
-    return 2;
-  } catch (...) {
-    std::fprintf(stderr, "birdseye-log: error: unknown exception\n");
-    return 2;
-  }
-  return 0;
+    return 0;
+  });
 }
 
 }  // namespace birdseye::logtool

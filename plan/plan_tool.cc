@@ -10,6 +10,7 @@
 #include "core/geometry/camera_io.h"
 #include "core/util/config_error.h"
 #include "core/util/logging.h"
+#include "core/util/tool_main.h"
 #include "plan/plan_tool.h"
 #include "plan/planner.h"
 
@@ -35,13 +36,7 @@ int RunPlan(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--model", model_file, "detection model CSV from birdseye-sim sweep --out DIR (DIR/detection_model.csv)");
   app.add_option("--out", out, "folder for plan.md, cameras.csv and coverage.png");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;
-  }
-  try {
-    util::InitLogging(log_level);
+  return util::RunTool(app, argc, argv, "birdseye-plan", log_level, [&] {
     char x = 0, extra = 0;
     if (std::sscanf(room.c_str(), "%lf%c%lf%c", &in.room_width, &x, &in.room_length, &extra) != 3 || x != 'x') {
       throw util::ConfigError("--room", room, "expected WIDTHxLENGTH in metres, e.g. 6x4");
@@ -81,14 +76,8 @@ int RunPlan(int argc, char** argv) {
       if (!CoverageFigure(p, (std::filesystem::path(out) / "coverage.png").string(), &why)) throw util::ConfigError("figure", "", why);
       std::printf("wrote %s: plan.md, cameras.csv, coverage.png\n", out.c_str());
     }
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "birdseye-plan: error: %s\n", e.what());
-    return 2;
-  } catch (...) {
-    std::fprintf(stderr, "birdseye-plan: error: unknown exception\n");
-    return 2;
-  }
-  return 0;
+    return 0;
+  });
 }
 
 }  // namespace birdseye::plan

@@ -22,6 +22,7 @@
 #include "core/util/number_lists.h"
 #include "core/util/logging.h"
 #include "core/util/statistics.h"
+#include "core/util/tool_main.h"
 #include "core/vision/zone.h"
 #include "sim/scene.h"
 #include "sim/sweep.h"
@@ -331,23 +332,11 @@ int RunSimTool(int argc, char** argv) {
   sweep->add_option("--seed", sw.seed, "mounting jitter and noise seed")->capture_default_str();
   sweep->add_option("--out", sw_out, "folder for sweep.md, CSVs and figures");
 
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;
-  }
-  try {
-    util::InitLogging(log_level);
+  return util::RunTool(app, argc, argv, "birdseye-sim", log_level, [&] {
     if (*zone) return RunZone(z);
     if (*sweep) return RunSweepTool(sw, sw_res, sw_tags, sw_model, sw_out);
     return RunScore(truth, detections, json_out);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "birdseye-sim: error: %s\n", e.what());
-    return 2;
-  } catch (...) {
-    std::fprintf(stderr, "birdseye-sim: error: unknown exception\n");
-    return 2;
-  }
+  });
 }
 
 }  // namespace birdseye::sim

@@ -83,20 +83,23 @@ std::string Table::ToMarkdown() const {
   return s;
 }
 
-std::string Table::ToCsv() const {
-  std::string s;
-  auto line = [&](const std::vector<std::string>& cells) {
-    for (size_t i = 0; i < cells.size(); ++i) {
-      if (i) s += ',';
-      s += CsvCell(cells[i]);
-    }
-    s += "\n";
-  };
+std::string Table::EveryLine(const std::function<void(const std::vector<std::string>&, std::string*)>& line) const {
   std::vector<std::string> header;
   for (const auto& c : columns_) header.push_back(c.header);
-  line(header);
-  for (const auto& row : rows_) line(row);
+  std::string s;
+  line(header, &s);
+  for (const auto& row : rows_) line(row, &s);
   return s;
+}
+
+std::string Table::ToCsv() const {
+  return EveryLine([](const std::vector<std::string>& cells, std::string* s) {
+    for (size_t i = 0; i < cells.size(); ++i) {
+      if (i) *s += ',';
+      *s += CsvCell(cells[i]);
+    }
+    *s += "\n";
+  });
 }
 
 std::string Table::ToText() const {
@@ -105,23 +108,17 @@ std::string Table::ToText() const {
   for (const auto& row : rows_) {
     for (size_t i = 0; i < row.size(); ++i) width[i] = std::max(width[i], row[i].size());
   }
-  std::string s;
-  auto line = [&](const std::vector<std::string>& cells) {
+  return EveryLine([&](const std::vector<std::string>& cells, std::string* s) {
     for (size_t i = 0; i < cells.size(); ++i) {
-      if (i) s += ' ';
+      if (i) *s += ' ';
       const size_t pad = width[i] - cells[i].size();
       const bool last = i + 1 == cells.size();
-      if (columns_[i].align == Align::kRight) s.append(pad, ' ');
-      s += cells[i];
-      if (columns_[i].align == Align::kLeft && !last) s.append(pad, ' ');
+      if (columns_[i].align == Align::kRight) s->append(pad, ' ');
+      *s += cells[i];
+      if (columns_[i].align == Align::kLeft && !last) s->append(pad, ' ');
     }
-    s += "\n";
-  };
-  std::vector<std::string> header;
-  for (const auto& c : columns_) header.push_back(c.header);
-  line(header);
-  for (const auto& row : rows_) line(row);
-  return s;
+    *s += "\n";
+  });
 }
 
 }  // namespace birdseye::report

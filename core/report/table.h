@@ -3,6 +3,7 @@
 // written as Markdown (for .md reports and stdout), CSV (for .csv files) or aligned plain text
 // (terminal tables). Text around the tables (titles, notes) stays with the caller.
 #include <concepts>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -53,6 +54,8 @@ class Table {
   std::string ToText() const;
 
  private:
+  // The header's and every row's cells through line, appending to one string.
+  std::string EveryLine(const std::function<void(const std::vector<std::string>&, std::string*)>& line) const;
   std::vector<Column> columns_;
   std::vector<std::vector<std::string>> rows_;  // formatted cells
 };

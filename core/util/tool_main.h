@@ -1,0 +1,37 @@
+#pragma once
+// The entry point every birdseye tool shares: parse the command line, start logging at the
+// level asked for, run, and turn whatever escapes into "PROGRAM: error: WHAT" and exit status
+// 2. Header-only over CLI11, which only the tools link.
+#include <cstdio>
+#include <exception>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "core/util/logging.h"
+
+namespace birdseye::util {
+
+// Parses argv into app (--help: exit 0; a parse error: CLI11's message and 2), calls
+// InitLogging(log_level) with the level as parsed (bind log_level to app's --log-level), runs
+// body() and returns its status. An exception escaping InitLogging or body prints
+// "PROGRAM: error: WHAT" on stderr and returns 2.
+template <typename Body>
+int RunTool(CLI::App& app, int argc, char** argv, const std::string& program, const std::string& log_level, Body body) {
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+  try {
+    InitLogging(log_level);
+    return body();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: error: %s\n", program.c_str(), e.what());
+  } catch (...) {
+    std::fprintf(stderr, "%s: error: unknown exception\n", program.c_str());
+  }
+  return 2;
+}
+
+}  // namespace birdseye::util
