@@ -2,12 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <limits>
-#include <sstream>
 
 #include "core/report/figures.h"
+#include "core/report/table.h"
 #include "core/util/config_error.h"
+#include "core/util/delimited.h"
 
 namespace birdseye::plan {
 
@@ -35,28 +35,19 @@ double DetectionModel::MeanError(double edge_px) const {
 }
 
 DetectionModel LoadDetectionModel(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw util::ConfigError(path, "", "detection model not found (birdseye-sim sweep --out DIR writes DIR/detection_model.csv)");
+  util::DelimitedOptions options;
+  options.split = util::Split::kComma;
+  options.header_column = 0;  // "edge_px,..."
+  const auto file = util::ReadDelimited(path, options, "detection model (birdseye-sim sweep --out DIR writes DIR/detection_model.csv)");
   DetectionModel m;
   m.source = path;
-  std::string line;
-  int n = 0;
-  while (std::getline(in, line)) {
-    ++n;
-    if (line.empty() || (n == 1 && line.rfind("edge_px", 0) == 0)) continue;
-    std::vector<double> v;
-    std::stringstream s(line);
-    bool ok = true;
-    for (std::string c; std::getline(s, c, ',');) {
-      try {
-        v.push_back(std::stod(c));
-      } catch (const std::exception&) {
-        ok = false;
-      }
-    }
+  for (const auto& row : file.rows) {
     // edge_px,trials,detected,probability,mean_error_m
-    if (!ok || v.size() != 5 || !(v[3] >= 0 && v[3] <= 1)) {
-      throw util::ConfigError(path, "line " + std::to_string(n), "expected edge_px,trials,detected,probability,mean_error_m");
+    std::vector<double> v(row.cells.size());
+    bool ok = v.size() == 5;
+    for (size_t i = 0; ok && i < v.size(); ++i) ok = util::ParseNumber(row.cells[i], &v[i]);
+    if (!ok || !(v[3] >= 0 && v[3] <= 1)) {
+      throw util::ConfigError(path, row.Where(), "expected edge_px,trials,detected,probability,mean_error_m");
     }
     m.points.push_back({v[0], v[3], v[4]});
   }
@@ -70,12 +61,17 @@ bool PlanInput::Check(std::string* why) const {
     if (why) *why = s;
     return false;
   };
-  if (!(room_width > 0 && room_length > 0)) return fail("room size must be positive");
-  if (!(tag_height >= 0 && camera_height > tag_height + 0.2)) return fail("the camera must hang at least 0.2 m above the tags");
-  if (!(tag_size > 0.005)) return fail("tag size must exceed 5 mm");
-  if (!(camera_price >= 0)) return fail("camera price must not be negative");
+  if (!(room_width > 0 && room_length > 0 && std::isfinite(room_width) && std::isfinite(room_length))) {
+    return fail("--room: both sides must be positive, m");
+  }
+  if (!(tag_height >= 0)) return fail("--tag-height must not be negative, m");
+  if (!(camera_height > tag_height + 0.2)) return fail("--camera-height must be at least 0.2 m above --tag-height");
+  if (!(tag_size > 0.005)) return fail("--tag must exceed 0.005 m (5 mm)");
+  if (!(overlap == -1 || overlap >= 0)) return fail("--overlap must be -1 (half a tag diagonal) or at least 0 m");
+  if (!(camera_price >= 0)) return fail("--price must not be negative");
+  if (!(min_probability > 0 && min_probability <= 1)) return fail("--min-probability must be within (0, 1]");
   std::string c;
-  if (!camera.Check(&c)) return fail("camera: " + c);
+  if (!camera.Check(&c)) return fail("--camera/--resolution/--hfov: " + c);
   return true;
 }
 
@@ -238,45 +234,35 @@ Plan MakePlan(const PlanInput& in, const DetectionModel& model, double grid_step
 }
 
 std::string PlanMarkdown(const Plan& p, const DetectionModel& model) {
-  std::ostringstream s;
-  char row[400];
   const auto& in = p.input;
-  std::snprintf(row, sizeof(row), "Room %.2f x %.2f m; cameras %.2f m above the floor, %s lens %dx%d (fx %.1f px); tags %.1f cm at %.2f m.\n\n",
-                in.room_width, in.room_length, in.camera_height, in.camera.model == geometry::LensModel::kFisheye ? "fisheye" : "pinhole",
-                in.camera.width, in.camera.height, in.camera.fx, 100 * in.tag_size, in.tag_height);
-  s << row << "| figure | value |\n|---|---|\n";
-  auto line = [&](const char* name, const std::string& value) { s << "| " << name << " | " << value << " |\n"; };
-  auto f = [&](const char* fmt, double v) {
-    std::snprintf(row, sizeof(row), fmt, v);
-    return std::string(row);
-  };
-  std::snprintf(row, sizeof(row), "%d x %d = %zu", p.nx, p.ny, p.cameras.size());
-  line("zone grid (x by y)", row);
-  std::snprintf(row, sizeof(row), "%.2f x %.2f m", p.footprint_width, p.footprint_length);
-  line("footprint per camera at tag height", row);
-  std::snprintf(row, sizeof(row), "%.2f x %.2f m (tags whole in view, detected >= %.2f)", p.usable_width, p.usable_length, in.min_probability);
-  line("usable region per camera", row);
-  std::snprintf(row, sizeof(row), "%.2f m along x, %.2f m along y (least %.2f m)", p.overlap_x, p.overlap_y, in.overlap);
-  line("overlap of neighbours", row);
-  line("pixels per tag edge, worst point", f("%.1f px", p.worst_edge_px));
-  line("pixels per tag edge, room average", f("%.1f px", p.mean_edge_px));
-  line("room covered (a whole tag in some view)", f("%.1f %%", 100 * p.covered_fraction));
-  line("predicted detection probability, worst point", f("%.3f", p.worst_probability));
-  line("predicted detection probability, room average", f("%.3f", p.mean_probability));
-  line("predicted mean position error, worst point", std::isfinite(p.worst_error_m) ? f("%.3f mm", 1000 * p.worst_error_m) : "-");
-  line("predicted mean position error, room average", std::isfinite(p.mean_error_m) ? f("%.3f mm", 1000 * p.mean_error_m) : "-");
-  line("cost", f("%.0f", p.total_cost));
-  line("cost per m^2", f("%.1f (motion capture: about 700 $/m^2)", p.cost_per_m2));
-  s << "\nPredictions from the detection model " << model.source << ".\n";
-  return s.str();
+  using report::Format;
+  std::string s = Format("Room %.2f x %.2f m; cameras %.2f m above the floor, %s lens %dx%d (fx %.1f px); tags %.1f cm at %.2f m.\n\n",
+                         in.room_width, in.room_length, in.camera_height,
+                         in.camera.model == geometry::LensModel::kFisheye ? "fisheye" : "pinhole", in.camera.width, in.camera.height,
+                         in.camera.fx, 100 * in.tag_size, in.tag_height);
+  report::Table t({{"figure"}, {"value"}});
+  auto line = [&](const char* name, const std::string& value) { t.AddRow({name, value}); };
+  line("zone grid (x by y)", Format("%d x %d = %zu", p.nx, p.ny, p.cameras.size()));
+  line("footprint per camera at tag height", Format("%.2f x %.2f m", p.footprint_width, p.footprint_length));
+  line("usable region per camera",
+       Format("%.2f x %.2f m (tags whole in view, detected >= %.2f)", p.usable_width, p.usable_length, in.min_probability));
+  line("overlap of neighbours", Format("%.2f m along x, %.2f m along y (least %.2f m)", p.overlap_x, p.overlap_y, in.overlap));
+  line("pixels per tag edge, worst point", Format("%.1f px", p.worst_edge_px));
+  line("pixels per tag edge, room average", Format("%.1f px", p.mean_edge_px));
+  line("room covered (a whole tag in some view)", Format("%.1f %%", 100 * p.covered_fraction));
+  line("predicted detection probability, worst point", Format("%.3f", p.worst_probability));
+  line("predicted detection probability, room average", Format("%.3f", p.mean_probability));
+  line("predicted mean position error, worst point", std::isfinite(p.worst_error_m) ? Format("%.3f mm", 1000 * p.worst_error_m) : "-");
+  line("predicted mean position error, room average", std::isfinite(p.mean_error_m) ? Format("%.3f mm", 1000 * p.mean_error_m) : "-");
+  line("cost", Format("%.0f", p.total_cost));
+  line("cost per m^2", Format("%.1f (motion capture: about 700 $/m^2)", p.cost_per_m2));
+  return s + t.ToMarkdown() + "\nPredictions from the detection model " + model.source + ".\n";
 }
 
 std::string CamerasCsv(const Plan& p) {
-  std::ostringstream s;
-  s.precision(6);
-  s << "name,x_m,y_m,height_m\n";
-  for (const auto& c : p.cameras) s << c.name << "," << c.x << "," << c.y << "," << p.input.camera_height << "\n";
-  return s.str();
+  report::Table t({{"name"}, {"x_m", "%.6g"}, {"y_m", "%.6g"}, {"height_m", "%.6g"}});
+  for (const auto& c : p.cameras) t.AddRow({c.name, c.x, c.y, p.input.camera_height});
+  return t.ToCsv();
 }
 
 bool CoverageFigure(const Plan& p, const std::string& path, std::string* why) {
