@@ -164,6 +164,37 @@ TEST_F(ViewerScreenshot, SameTimestampGivesTheSameImage) {
   EXPECT_GT(cv::norm(first, other, cv::NORM_L1), 1000.0) << "a different time must look different";
 }
 
+TEST_F(ViewerScreenshot, SyntheticRobotsAreOnTheirCirclesAndTheScreenshotRepeats) {
+  if (std::system("command -v xvfb-run > /dev/null 2>&1") != 0) GTEST_SKIP() << "xvfb-run not installed";
+  // Frame 30 of a screenshot is at t = 1 s: robot i on its circle at angle 0.5 + i rad, centres
+  // and radii worked out by hand for the 4 x 3 m field.
+  const double cx[] = {0.6, 1.636, 2.672}, cy[] = {0.45, 1.731, 0.912}, r[] = {0.2, 0.29, 0.38};
+  cv::Mat images[2];
+  for (int run = 0; run < 2; ++run) {
+    const std::string png = (dir_ / ("synthetic_" + std::to_string(run) + ".png")).string();
+    const auto out = testing_util::Shell("xvfb-run -a -s '-screen 0 1024x768x24' " + Viewer() +
+                                         " --synthetic 3 --no-panels --width 800 --height 600 --frames 30 --screenshot " + png);
+    ASSERT_EQ(out.status, 0) << out.output;
+    const auto tf = nlohmann::json::parse(out.output.substr(out.output.rfind('{')));
+    images[run] = cv::imread(png);
+    ASSERT_FALSE(images[run].empty());
+    const double s = tf["px_per_m"], u0 = tf["origin_u"], v0 = tf["origin_v"];
+    for (int i = 0; i < 3; ++i) {
+      const double a = 0.5 + i;
+      const int u = static_cast<int>(std::lround(u0 + s * (cx[i] + r[i] * std::cos(a))));
+      const int v = static_cast<int>(std::lround(v0 - s * (cy[i] + r[i] * std::sin(a))));
+      const ImU32 c = viewer::RobotColor(i);
+      const cv::Vec3i expected((c >> 16) & 0xff, (c >> 8) & 0xff, c & 0xff);
+      EXPECT_LE(cv::norm(cv::Vec3i(images[run].at<cv::Vec3b>(v, u)) - expected, cv::NORM_INF), 3) << "r" << i + 1;
+      // A quarter turn back along its circle it is not (only its trail).
+      const int u_back = static_cast<int>(std::lround(u0 + s * (cx[i] + r[i] * std::cos(a - M_PI / 2))));
+      const int v_back = static_cast<int>(std::lround(v0 - s * (cy[i] + r[i] * std::sin(a - M_PI / 2))));
+      EXPECT_GT(cv::norm(cv::Vec3i(images[run].at<cv::Vec3b>(v_back, u_back)) - expected, cv::NORM_INF), 30) << "r" << i + 1;
+    }
+  }
+  EXPECT_EQ(cv::norm(images[0], images[1], cv::NORM_INF), 0.0) << "the same frame must give the same image";
+}
+
 TEST_F(ViewerScreenshot, EffectiveOptionsAreEchoedOnceAtStartUp) {
   if (std::system("command -v xvfb-run > /dev/null 2>&1") != 0) GTEST_SKIP() << "xvfb-run not installed";
   const std::string png = (dir_ / "echo.png").string();

@@ -20,7 +20,8 @@ std::unique_ptr<Model> MakeModel(const ViewerOptions& o) {
 }
 
 std::unique_ptr<Feed> MakeFeed(const ViewerOptions& o, zmq::context_t* context) {
-  if (o.synthetic_robots > 0) return std::make_unique<SyntheticFeed>(o.synthetic_zones);
+  // A screenshot of the made-up site is the same at every run: frame n at n / 30 s.
+  if (o.synthetic_robots > 0) return std::make_unique<SyntheticFeed>(o.synthetic_zones, o.screenshot.empty() ? 0.0 : 1.0 / 30);
   if (!o.replay.empty()) {
     ReplayOptions r;
     r.start_s = o.replay_start_s;

@@ -64,6 +64,18 @@ TEST(SyntheticFeed, RobotsAreOnTheirCirclesAtTimeT) {
   for (int z = 0; z < 6; ++z) EXPECT_EQ(w.zones[z].stale, z == 1) << w.zones[z].node_id;
 }
 
+TEST(SyntheticFeed, AFixedStepIgnoresTheWallTime) {
+  field::FieldLayout f = SixByFour();
+  std::vector<vision::Zone> zones;
+  MakeSyntheticSite(2, 2, &f, &zones);
+  Model model(f, 10);
+  SyntheticFeed feed(2, 1.0 / 30);
+  for (int k = 0; k < 30; ++k) feed.Advance(k % 2 ? 0.5 : 0.001, &model);
+  EXPECT_DOUBLE_EQ(feed.time_s(), 1.0);
+  EXPECT_EQ(model.state().t_ns, 1'000'000'000);
+  EXPECT_NEAR(model.state().tracks[0].x, 0.9 + 0.2 * std::cos(0.5), 1e-12);
+}
+
 TEST(SyntheticFeed, SiteIsAGridOfCamerasEachSeeingItsCell) {
   field::FieldLayout f;  // no size: 6 x 4 m
   f.robots.push_back({"someone", 7, 0.1, 0.1, 0, 0});

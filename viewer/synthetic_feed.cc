@@ -69,7 +69,8 @@ messages::WorldState SyntheticWorld(const field::FieldLayout& layout, int zones,
 }
 
 void SyntheticFeed::Advance(double dt_s, Model* model) {
-  t_s_ += dt_s;
+  // Counted steps, not a running sum, so that frame n is at exactly n * fixed_step_s.
+  t_s_ = fixed_step_s_ > 0 ? ++steps_ * fixed_step_s_ : t_s_ + dt_s;
   model->Feed(SyntheticWorld(model->layout(), zones_, t_s_));
 }
 

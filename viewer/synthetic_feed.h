@@ -24,14 +24,18 @@ messages::WorldState SyntheticWorld(const field::FieldLayout& field, int zones, 
 // Not thread-safe (see Feed).
 class SyntheticFeed : public Feed {
  public:
-  explicit SyntheticFeed(int zones) : zones_(zones) {}
-  // Moves the made-up time on by dt_s and feeds the model SyntheticWorld of its own layout.
+  // zones: zone healths in each world state; fixed_step_s > 0: each Advance moves time on by
+  // exactly this (s), whatever the wall time (reproducible screenshots); 0: by dt_s.
+  explicit SyntheticFeed(int zones, double fixed_step_s = 0) : zones_(zones), fixed_step_s_(fixed_step_s) {}
+  // Moves the made-up time on and feeds the model SyntheticWorld of its own layout.
   void Advance(double dt_s, Model* model) override;
   std::string Describe() const override;
   double time_s() const { return t_s_; }
 
  private:
   int zones_;
+  double fixed_step_s_;
+  int64_t steps_ = 0;
   double t_s_ = 0;
 };
 
