@@ -181,11 +181,17 @@ void Send(zmq::socket_t* pub, const std::string& topic, const std::string& body)
   pub->send(zmq::buffer(body), zmq::send_flags::none);
 }
 
+// A PUB socket bound at endpoint, as the aggregator's or a node's.
+zmq::socket_t BoundPub(zmq::context_t* ctx, const std::string& endpoint) {
+  zmq::socket_t pub(*ctx, zmq::socket_type::pub);
+  pub.set(zmq::sockopt::linger, 0);
+  pub.bind(endpoint);
+  return pub;
+}
+
 TEST(NodeFeed, FramesFromTheNodesSocketReachTheModel) {
   zmq::context_t ctx;
-  zmq::socket_t pub(ctx, zmq::socket_type::pub);
-  pub.set(zmq::sockopt::linger, 0);
-  pub.bind("inproc://node_feed_test");
+  zmq::socket_t pub = BoundPub(&ctx, "inproc://node_feed_test");
   NodeFeed feed(&ctx, "inproc://node_feed_test");
   EXPECT_EQ(feed.Describe(), "inproc://node_feed_test (one node)");
   Model model(SixByFour());
@@ -197,9 +203,7 @@ TEST(NodeFeed, FramesFromTheNodesSocketReachTheModel) {
 
 TEST(AggregatorFeed, PublishedMessagesReachTheModel) {
   zmq::context_t ctx;
-  zmq::socket_t pub(ctx, zmq::socket_type::pub);
-  pub.set(zmq::sockopt::linger, 0);
-  pub.bind("inproc://aggregator_feed_test");
+  zmq::socket_t pub = BoundPub(&ctx, "inproc://aggregator_feed_test");
   AggregatorFeed feed(&ctx, "inproc://aggregator_feed_test");
   EXPECT_TRUE(feed.recorded());
   EXPECT_EQ(feed.Describe(), "inproc://aggregator_feed_test");
