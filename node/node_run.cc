@@ -257,8 +257,9 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
       last_log = now;
       BE_LOG_INFO("{} frames, {} detections, {:.1f} fps{}", summary.frames, summary.detections,
                   summary.frames / std::chrono::duration<double>(now - start).count(),
-                  link ? fmt::format(", {} sent, {} dropped, clock offset {:.2f} ms", link->sent(), link->dropped(),
-                                     link->clock_offset_ns() * 1e-6)
+                  link ? fmt::format(", {} sent, {} dropped, clock offset {:.2f} ms (rtt {:.2f} ms, jitter {:.2f} ms){}",
+                                     link->sent(), link->dropped(), link->clock_offset_ns() * 1e-6, link->clock_rtt_ms(),
+                                     link->clock_jitter_ms(), link->clock_known() ? "" : " unknown")
                        : "");
     }
   }
