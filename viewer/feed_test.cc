@@ -65,6 +65,18 @@ TEST(SyntheticFeed, RobotsAreOnTheirCirclesAtTimeT) {
   for (int z = 0; z < 6; ++z) EXPECT_EQ(w.zones[z].stale, z == 1) << w.zones[z].node_id;
 }
 
+TEST(SyntheticFeed, AFixedStepIgnoresTheWallTime) {
+  field::FieldLayout f = SixByFour();
+  std::vector<vision::Zone> zones;
+  MakeSyntheticSite(2, 2, &f, &zones);
+  Model model(f, 10);
+  SyntheticFeed feed(2, 1.0 / 30);
+  for (int k = 0; k < 30; ++k) feed.Advance(k % 2 ? 0.5 : 0.001, &model);
+  EXPECT_DOUBLE_EQ(feed.time_s(), 1.0);
+  EXPECT_EQ(model.state().t_ns, 1'000'000'000);
+  EXPECT_NEAR(model.state().tracks[0].x, 0.9 + 0.2 * std::cos(0.5), 1e-12);
+}
+
 TEST(SyntheticFeed, SiteIsAGridOfCamerasEachSeeingItsCell) {
   field::FieldLayout f;  // no size: 6 x 4 m
   f.robots.push_back({"someone", 7, 0.1, 0.1, 0, 0});
@@ -170,11 +182,17 @@ void Send(zmq::socket_t* pub, const std::string& topic, const std::string& body)
   pub->send(zmq::buffer(body), zmq::send_flags::none);
 }
 
+// A PUB socket bound at endpoint, as the aggregator's or a node's.
+zmq::socket_t BoundPub(zmq::context_t* ctx, const std::string& endpoint) {
+  zmq::socket_t pub(*ctx, zmq::socket_type::pub);
+  pub.set(zmq::sockopt::linger, 0);
+  pub.bind(endpoint);
+  return pub;
+}
+
 TEST(NodeFeed, FramesFromTheNodesSocketReachTheModel) {
   zmq::context_t ctx;
-  zmq::socket_t pub(ctx, zmq::socket_type::pub);
-  pub.set(zmq::sockopt::linger, 0);
-  pub.bind("inproc://node_feed_test");
+  zmq::socket_t pub = BoundPub(&ctx, "inproc://node_feed_test");
   NodeFeed feed(&ctx, "inproc://node_feed_test");
   EXPECT_EQ(feed.Describe(), "inproc://node_feed_test (one node)");
   Model model(SixByFour());
@@ -186,9 +204,7 @@ TEST(NodeFeed, FramesFromTheNodesSocketReachTheModel) {
 
 TEST(AggregatorFeed, PublishedMessagesReachTheModel) {
   zmq::context_t ctx;
-  zmq::socket_t pub(ctx, zmq::socket_type::pub);
-  pub.set(zmq::sockopt::linger, 0);
-  pub.bind("inproc://aggregator_feed_test");
+  zmq::socket_t pub = BoundPub(&ctx, "inproc://aggregator_feed_test");
   AggregatorFeed feed(&ctx, "inproc://aggregator_feed_test");
   EXPECT_TRUE(feed.recorded());
   EXPECT_EQ(feed.Describe(), "inproc://aggregator_feed_test");
