@@ -10,14 +10,7 @@ bool ZoneCalibOptions::Check(std::string* why) const {
     return false;
   };
   if (name.empty()) return fail("zone name must not be empty");
-  if (!detector.Check()) {
-    return fail("tag detector options out of range (decimate >= 1, threads >= 1, blur >= 0, max_hamming 0..2, margins >= 0)");
-  }
-  if (!refiner.Check()) {
-    return fail("corner refiner options out of range (min_cell_px > 0, max_shift_px > 0, iterations >= 1, edge_margin in [0, 0.5))");
-  }
-  if (!registration.Check()) return fail("registration options out of range (inlier_px > 0, min_tags >= 1)");
-  return true;
+  return detector.Check(why) && refiner.Check(why) && registration.Check(why);
 }
 
 std::optional<ZoneCalibResult> CalibrateZone(const geometry::CameraModel& camera, const field::FieldLayout& layout,

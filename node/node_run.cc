@@ -52,17 +52,7 @@ bool NodeOptions::Check(std::string* why) const {
     return fail("--output: expected jsonl:FILE (jsonl:- for standard output) or nothing, got '" + output + "'");
   }
   if (max_frames < -1) return fail("--max-frames: expected -1 (all) or a count >= 0, got " + std::to_string(max_frames));
-  const auto& d = pipeline.detector;
-  if (!(d.decimate >= 1 && d.decimate <= 16)) return fail("--decimate: expected 1..16, got " + fmt::format("{}", d.decimate));
-  if (d.threads < 1 || d.threads > 64) return fail("--threads: expected 1..64, got " + std::to_string(d.threads));
-  if (!(d.blur_sigma >= 0 && d.blur_sigma <= 10)) return fail("--blur: expected 0..10 px, got " + fmt::format("{}", d.blur_sigma));
-  if (d.max_hamming < 0 || d.max_hamming > 2) return fail("--max-hamming: expected 0..2 bits, got " + std::to_string(d.max_hamming));
-  if (!(d.min_decision_margin >= 0 && d.min_decision_margin <= 255)) {
-    return fail("--min-margin: expected 0..255, got " + fmt::format("{}", d.min_decision_margin));
-  }
-  const double sigma = pipeline.mapper.corner_sigma_px;
-  if (!(sigma >= 0 && sigma <= 10)) return fail("--corner-sigma: expected 0..10 px, got " + fmt::format("{}", sigma));
-  if (!pipeline.Check()) return fail("pipeline options out of range (detector, corner refiner or mapper)");
+  if (!pipeline.Check(why)) return false;  // --decimate, --threads, --blur, --max-hamming, --min-margin, --corner-sigma
   if (!source_options.Check(why)) return false;
   // The link's ranges are checked even without --aggregator, so that a bad value never waits
   // for the day an aggregator is given.

@@ -34,7 +34,7 @@ bool SweepOptions::Check(std::string* why) const {
   if (frames < 1) return fail("--frames must be at least 1");
   if (!(max_speed >= 0)) return fail("max_speed must not be negative, m/s");
   if (!render.Check(why)) return false;
-  if (!pipeline.Check()) return fail("--decimate: detector options out of range");
+  if (!pipeline.Check(why)) return false;
   return true;
 }
 

@@ -50,7 +50,8 @@ struct ZonePipelineOptions {
   vision::TagDetectorOptions detector;
   vision::CornerRefinerOptions refiner;
   vision::MapperOptions mapper;
-  bool Check() const { return detector.Check() && refiner.Check() && mapper.Check(); }
+  // The detector's, refiner's and mapper's checks; *why from the first that fails.
+  bool Check(std::string* why = nullptr) const { return detector.Check(why) && refiner.Check(why) && mapper.Check(why); }
 };
 
 // Not thread-safe (one detector inside): one pipeline per camera thread.

@@ -1,5 +1,6 @@
 #include "core/record/mcap.h"
 
+#include "core/util/config_error.h"
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -7,6 +8,18 @@
 #include <zlib.h>
 
 namespace birdseye::record {
+
+bool McapWriterOptions::Check(std::string* why) const {
+  if (!(chunk_seconds > 0)) {
+    if (why) *why = "mcap chunk_seconds: expected > 0 s, got " + util::FormatNumber(chunk_seconds);
+    return false;
+  }
+  if (chunk_bytes == 0) {
+    if (why) *why = "mcap chunk_bytes: expected > 0";
+    return false;
+  }
+  return true;
+}
 namespace {
 
 constexpr char kMagic[8] = {'\x89', 'M', 'C', 'A', 'P', '0', '\r', '\n'};

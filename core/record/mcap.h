@@ -18,7 +18,8 @@ struct McapWriterOptions {
   size_t chunk_bytes = 1 << 20;         // or when it holds this many bytes
   std::string profile;                  // header profile ("" : none)
   std::string library = "birdseye";
-  bool Check() const { return chunk_seconds > 0 && chunk_bytes > 0; }
+  // False with *why naming the field when chunk_seconds or chunk_bytes is not positive.
+  bool Check(std::string* why = nullptr) const;
 };
 
 // Not thread-safe. Every write goes to the OS at chunk close; nothing throws.

@@ -1,5 +1,6 @@
 #include "core/record/recorder.h"
 
+#include "core/util/config_error.h"
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -12,6 +13,18 @@
 #include "core/util/logging.h"
 
 namespace birdseye::record {
+
+bool RecorderOptions::Check(std::string* why) const {
+  if (dir.empty()) {
+    if (why) *why = "recording folder: expected a path, got \"\"";
+    return false;
+  }
+  if (!(segment_seconds > 0)) {
+    if (why) *why = "--segment-seconds: expected > 0 s, got " + util::FormatNumber(segment_seconds);
+    return false;
+  }
+  return mcap.Check(why);
+}
 
 Recorder::Recorder(const RecorderOptions& options) : options_(options) {}
 Recorder::~Recorder() { Close(); }

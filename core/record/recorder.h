@@ -18,7 +18,8 @@ struct RecorderOptions {
   std::string prefix = "birdseye";
   double segment_seconds = 60;     // log time per segment, s
   McapWriterOptions mcap;
-  bool Check() const { return !dir.empty() && segment_seconds > 0 && mcap.Check(); }
+  // False with *why naming the field (dir, --segment-seconds, the chunk options) when out of range.
+  bool Check(std::string* why = nullptr) const;
 };
 
 // Not thread-safe.

@@ -66,5 +66,21 @@ TEST(Recorder, RollsSegmentsEachCompleteWithAllChannels) {
   EXPECT_EQ(total, 350u);
 }
 
+TEST(RecorderOptions, OutOfRangeFieldsAreNamed) {
+  RecorderOptions o;
+  std::string why;
+  EXPECT_FALSE(o.Check(&why));  // no folder
+  EXPECT_NE(why.find("recording folder"), std::string::npos) << why;
+  o.dir = "x";
+  EXPECT_TRUE(o.Check(&why)) << why;
+  o.segment_seconds = 0;
+  EXPECT_FALSE(o.Check(&why));
+  EXPECT_EQ(why, "--segment-seconds: expected > 0 s, got 0");
+  o.segment_seconds = 60;
+  o.mcap.chunk_seconds = -1;
+  EXPECT_FALSE(o.Check(&why));
+  EXPECT_EQ(why, "mcap chunk_seconds: expected > 0 s, got -1");
+}
+
 }  // namespace
 }  // namespace birdseye::record

@@ -1,6 +1,7 @@
 #pragma once
 // Start-up errors: bad configuration, calibration or input files. Thrown while loading, caught
 // in main, printed, and turned into a non-zero exit status. Never thrown per frame.
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 
@@ -17,5 +18,12 @@ class ConfigError : public std::runtime_error {
   std::string file_;
   std::string field_;
 };
+
+// A value as an option error shows it ("0.5", "1e+300", "nan", "-3"): %g, six significant digits.
+inline std::string FormatNumber(double value) {
+  char text[32];
+  std::snprintf(text, sizeof(text), "%g", value);
+  return text;
+}
 
 }  // namespace birdseye::util

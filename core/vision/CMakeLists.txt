@@ -5,3 +5,4 @@ birdseye_add_test(vision/tag_mapper_test SOURCES tag_mapper_test.cc DEPS birdsey
 birdseye_add_test(vision/registration_test SOURCES registration_test.cc DEPS birdseye_vision)
 birdseye_add_test(vision/zone_test SOURCES zone_test.cc DEPS birdseye_vision)
 birdseye_add_test(vision/corner_refiner_test SOURCES corner_refiner_test.cc DEPS birdseye_vision LABELS golden)
+birdseye_add_test(vision/options_test SOURCES options_test.cc DEPS birdseye_pipeline)

@@ -1,5 +1,6 @@
 #include "core/vision/corner_refiner.h"
 
+#include "core/util/config_error.h"
 #include <algorithm>
 #include <cmath>
 #include <vector>
@@ -8,9 +9,16 @@
 
 namespace birdseye::vision {
 
-bool CornerRefinerOptions::Check() const {
-  return min_cell_px > 0 && max_shift_px > 0 && iterations >= 1 && edge_margin >= 0 &&
-         edge_margin < 0.5;
+bool CornerRefinerOptions::Check(std::string* why) const {
+  auto fail = [&](const std::string& field, const std::string& range, double value) {
+    if (why) *why = "corner refiner " + field + ": expected " + range + ", got " + util::FormatNumber(value);
+    return false;
+  };
+  if (!(min_cell_px > 0)) return fail("min_cell_px", "> 0 px", min_cell_px);
+  if (!(max_shift_px > 0)) return fail("max_shift_px", "> 0 px", max_shift_px);
+  if (iterations < 1) return fail("iterations", ">= 1", iterations);
+  if (!(edge_margin >= 0 && edge_margin < 0.5)) return fail("edge_margin", "[0, 0.5)", edge_margin);
+  return true;
 }
 
 namespace {

@@ -24,7 +24,8 @@ struct CornerRefinerOptions {
   int iterations = 1;           // resample along the refined edges this many times
   double edge_margin = 0.12;    // leave this fraction of each edge at both ends unsampled
 
-  bool Check() const;
+  // True when in range; otherwise false with *why naming the field and its range.
+  bool Check(std::string* why = nullptr) const;
 };
 
 // Corners of one tag: normalized (undistorted x/z, y/z) and the same points distorted back to

@@ -1,5 +1,6 @@
 #include "core/vision/registration.h"
 
+#include "core/util/config_error.h"
 #include <algorithm>
 #include <cmath>
 
@@ -7,6 +8,18 @@
 #include <opencv2/calib3d.hpp>
 
 namespace birdseye::vision {
+
+bool RegistrationOptions::Check(std::string* why) const {
+  if (!(inlier_px > 0)) {
+    if (why) *why = "registration inlier_px: expected > 0 px, got " + util::FormatNumber(inlier_px);
+    return false;
+  }
+  if (min_tags < 1) {
+    if (why) *why = "registration min_tags: expected >= 1, got " + std::to_string(min_tags);
+    return false;
+  }
+  return true;
+}
 
 namespace {
 

@@ -15,7 +15,8 @@ namespace birdseye::vision {
 struct RegistrationOptions {
   double inlier_px = 2.0;  // a tag is an inlier when its RMS corner reprojection is below, px
   int min_tags = 1;        // fewest inlier tags accepted
-  bool Check() const { return inlier_px > 0 && min_tags >= 1; }
+  // False with *why naming the field (inlier_px > 0, min_tags >= 1) when out of range.
+  bool Check(std::string* why = nullptr) const;
 };
 
 // One known tag as seen on the frame.

@@ -1,5 +1,6 @@
 #include "core/vision/tag_detector.h"
 
+#include "core/util/config_error.h"
 #include <algorithm>
 #include <cstdlib>
 
@@ -10,9 +11,19 @@ extern "C" {
 
 namespace birdseye::vision {
 
-bool TagDetectorOptions::Check() const {
-  return decimate >= 1.0 && threads >= 1 && blur_sigma >= 0 && max_hamming >= 0 &&
-         max_hamming <= 2 && min_decision_margin >= 0 && min_cluster_pixels >= 0;
+bool TagDetectorOptions::Check(std::string* why) const {
+  auto fail = [&](const std::string& option, const std::string& range, double value) {
+    if (why) *why = option + ": expected " + range + ", got " + util::FormatNumber(value);
+    return false;
+  };
+  if (!(decimate >= 1 && decimate <= 16)) return fail("--decimate", "1..16", decimate);
+  if (threads < 1 || threads > 64) return fail("--threads", "1..64", threads);
+  if (!(blur_sigma >= 0 && blur_sigma <= 10)) return fail("--blur", "0..10 px", blur_sigma);
+  if (max_hamming < 0 || max_hamming > 2) return fail("--max-hamming", "0..2 bits", max_hamming);
+  if (!(min_decision_margin >= 0 && min_decision_margin <= 255)) return fail("--min-margin", "0..255", min_decision_margin);
+  if (!(decode_sharpening >= 0)) return fail("decode_sharpening", ">= 0", decode_sharpening);
+  if (min_cluster_pixels < 0) return fail("min_cluster_pixels", ">= 0", min_cluster_pixels);
+  return true;
 }
 
 struct TagDetector::Impl {

@@ -19,7 +19,9 @@ struct TagDetectorOptions {
   double min_decision_margin = 20.0;  // reject weaker decodes (libapriltag's units, 0..255)
   int min_cluster_pixels = 5;    // qtp.min_cluster_pixels
 
-  bool Check() const;
+  // True when every field is in range; otherwise false with *why naming the node's flag
+  // (--decimate 1..16, --threads 1..64, --blur 0..10 px, --max-hamming 0..2, --min-margin 0..255).
+  bool Check(std::string* why = nullptr) const;
 };
 
 // libapriltag's pixel coordinates minus this are OpenCV's (libapriltag: pixel centres at +0.5).

@@ -1,5 +1,6 @@
 #include "core/vision/tag_mapper.h"
 
+#include "core/util/config_error.h"
 #include <cmath>
 
 #include <Eigen/Dense>
@@ -7,6 +8,12 @@
 #include "core/geometry/pose.h"
 
 namespace birdseye::vision {
+
+bool MapperOptions::Check(std::string* why) const {
+  if (corner_sigma_px >= 0 && corner_sigma_px <= 10) return true;
+  if (why) *why = "--corner-sigma: expected 0..10 px, got " + util::FormatNumber(corner_sigma_px);
+  return false;
+}
 
 std::string ToString(MappingMode mode) {
   return mode == MappingMode::kFloorHomography ? "homography" : "ray";

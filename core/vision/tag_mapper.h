@@ -19,7 +19,8 @@ std::optional<MappingMode> ParseMappingMode(const std::string& name);
 struct MapperOptions {
   MappingMode mode = MappingMode::kRayPlane;
   double corner_sigma_px = 0.1;  // assumed noise of each corner coordinate, px (for covariance)
-  bool Check() const { return corner_sigma_px >= 0; }
+  // False with *why naming --corner-sigma (0..10 px) when out of range.
+  bool Check(std::string* why = nullptr) const;
 };
 
 // A robot tag's pose in the polygon frame.
