@@ -12,6 +12,7 @@
 #include "core/util/clock.h"
 #include "core/util/config_error.h"
 #include "core/util/logging.h"
+#include "core/util/tool_main.h"
 
 namespace {
 
@@ -46,36 +47,25 @@ int Run(const birdseye::aggregator::BeliefSendOptions& o) {
 
 int main(int argc, char** argv) {
   using namespace birdseye;
-  try {
-    aggregator::BeliefSendOptions o;
-    std::string log_level = "info";
-    CLI::App app{"birdseye-belief: a robot's belief from files to the aggregator"};
-    app.add_option("--aggregator", o.endpoint, "aggregator ingest endpoint")->capture_default_str();
-    app.add_option("--robot", o.robot, "the believing robot's name")->required();
-    app.add_option("--trajectory", o.trajectory, "belief poses, TUM (t x y z qx qy qz qw) or CSV (t,x,y,yaw)");
-    app.add_option("--objects", o.observations, "believed objects, CSV t,label,x,y (polygon frame)");
-    app.add_flag("--restamp", o.restamp,
-                 "replay now: times shifted so the first belief is now, sent in real time (default: file times are "
-                 "aggregator-clock seconds, sent at once)");
-    app.add_option("--speed", o.speed, "with --restamp: replay speed factor")->capture_default_str();
-    app.add_option("--queue-limit", o.queue_limit, "beliefs queued before sending blocks")->capture_default_str();
-    app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off")->capture_default_str();
-    CLI11_PARSE(app, argc, argv);
-    util::InitLogging(log_level);
+  aggregator::BeliefSendOptions o;
+  std::string log_level = "info";
+  CLI::App app{"birdseye-belief: a robot's belief from files to the aggregator"};
+  app.add_option("--aggregator", o.endpoint, "aggregator ingest endpoint")->capture_default_str();
+  app.add_option("--robot", o.robot, "the believing robot's name")->required();
+  app.add_option("--trajectory", o.trajectory, "belief poses, TUM (t x y z qx qy qz qw) or CSV (t,x,y,yaw)");
+  app.add_option("--objects", o.observations, "believed objects, CSV t,label,x,y (polygon frame)");
+  app.add_flag("--restamp", o.restamp,
+               "replay now: times shifted so the first belief is now, sent in real time (default: file times are "
+               "aggregator-clock seconds, sent at once)");
+  app.add_option("--speed", o.speed, "with --restamp: replay speed factor")->capture_default_str();
+  app.add_option("--queue-limit", o.queue_limit, "beliefs queued before sending blocks")->capture_default_str();
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off")->capture_default_str();
+  return util::RunTool(app, argc, argv, "birdseye-belief", log_level, [&] {
     std::string why;
-    if (!o.Check(&why)) {
-      std::fprintf(stderr, "birdseye-belief: error: %s\n", why.c_str());
-      return 2;
-    }
+    if (!o.Check(&why)) throw std::invalid_argument(why);
     BE_LOG_INFO("birdseye-belief: aggregator={} robot={} trajectory={} objects={} restamp={} speed={} queue-limit={}", o.endpoint,
                 o.robot, o.trajectory.empty() ? "(none)" : o.trajectory, o.observations.empty() ? "(none)" : o.observations,
                 o.restamp, o.speed, o.queue_limit);
     return Run(o);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "birdseye-belief: error: %s\n", e.what());
-    return 2;
-  } catch (...) {
-    std::fprintf(stderr, "birdseye-belief: error: unknown exception\n");
-    return 2;
-  }
+  });
 }

@@ -7,7 +7,7 @@
 
 #include "aggregator/aggregator_flags.h"
 #include "aggregator/app.h"
-#include "core/util/logging.h"
+#include "core/util/tool_main.h"
 
 namespace {
 std::atomic<bool> g_stop{false};
@@ -16,33 +16,25 @@ void OnSignal(int) { g_stop = true; }
 
 int main(int argc, char** argv) {
   using namespace birdseye;
-  try {
-    aggregator::AppOptions o;
-    std::string log_level = "info";
-    CLI::App app{"birdseye-aggregator: zones to one world"};
-    app.add_option("--field", o.field_path, "field layout YAML")->required();
-    app.add_option("--listen", o.listen, "node ingest endpoint (bound)")->capture_default_str();
-    app.add_option("--publish", o.publish, "world state endpoint (bound)")->capture_default_str();
-    app.add_option("--clock", o.clock, "clock ping endpoint (bound)")->capture_default_str();
-    app.add_option("--record", o.record_dir, "folder for MCAP segments (\"\": off)")->capture_default_str();
-    app.add_option("--rate", o.rate_hz, "world-state rate, Hz")->capture_default_str();
-    app.add_option("--segment-seconds", o.segment_seconds, "MCAP segment length, s")->capture_default_str();
-    app.add_option("--seconds", o.run_seconds, "stop after this long, s (-1: until a signal)")->capture_default_str();
-    app.add_option("--scene-rate", o.router.scene_rate_hz, "/map scene rate in the log, Hz")->capture_default_str();
-    app.add_option("--clock-warn", o.router.clock_warn_ms, "warn when a node's clock is further off, ms")->capture_default_str();
-    const aggregator::AggregatorFlags fusion_flags(&app, &o.core);
-    app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off")->capture_default_str();
-    CLI11_PARSE(app, argc, argv);
-    util::InitLogging(log_level);
+  aggregator::AppOptions o;
+  std::string log_level = "info";
+  CLI::App app{"birdseye-aggregator: zones to one world"};
+  app.add_option("--field", o.field_path, "field layout YAML")->required();
+  app.add_option("--listen", o.listen, "node ingest endpoint (bound)")->capture_default_str();
+  app.add_option("--publish", o.publish, "world state endpoint (bound)")->capture_default_str();
+  app.add_option("--clock", o.clock, "clock ping endpoint (bound)")->capture_default_str();
+  app.add_option("--record", o.record_dir, "folder for MCAP segments (\"\": off)")->capture_default_str();
+  app.add_option("--rate", o.rate_hz, "world-state rate, Hz")->capture_default_str();
+  app.add_option("--segment-seconds", o.segment_seconds, "MCAP segment length, s")->capture_default_str();
+  app.add_option("--seconds", o.run_seconds, "stop after this long, s (-1: until a signal)")->capture_default_str();
+  app.add_option("--scene-rate", o.router.scene_rate_hz, "/map scene rate in the log, Hz")->capture_default_str();
+  app.add_option("--clock-warn", o.router.clock_warn_ms, "warn when a node's clock is further off, ms")->capture_default_str();
+  const aggregator::AggregatorFlags fusion_flags(&app, &o.core);
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off")->capture_default_str();
+  return util::RunTool(app, argc, argv, "birdseye-aggregator", log_level, [&] {
     fusion_flags.ApplyFile();
     std::signal(SIGINT, OnSignal);
     std::signal(SIGTERM, OnSignal);
     return aggregator::RunAggregator(o, &g_stop);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "birdseye-aggregator: error: %s\n", e.what());
-    return 2;
-  } catch (...) {
-    std::fprintf(stderr, "birdseye-aggregator: error: unknown exception\n");
-    return 2;
-  }
+  });
 }

@@ -133,7 +133,7 @@ TEST(ZoneCalibOptions, OutOfRangeOptionsFailRegistrationWithTheReason) {
   o.detector.max_hamming = 3;
   std::string why;
   EXPECT_FALSE(CalibrateZone(geometry::CameraModel{}, field::FieldLayout{}, cv::Mat(), o, &why));
-  EXPECT_NE(why.find("tag detector"), std::string::npos) << why;
+  EXPECT_NE(why.find("--max-hamming: expected 0..2"), std::string::npos) << why;
 }
 
 TEST(ListImages, ImageFilesOfAnyCaseSortedOthersSkipped) {

@@ -7,7 +7,7 @@
 #include <CLI/CLI.hpp>
 
 #include "calib/commands.h"
-#include "core/util/logging.h"
+#include "core/util/tool_main.h"
 
 int main(int argc, char** argv) {
   using namespace birdseye;
@@ -41,27 +41,8 @@ int main(int argc, char** argv) {
   zone->add_option("--inlier-px", zo.calib.registration.inlier_px, "tag inlier threshold, px")->capture_default_str();
   zone->add_option("--decimate", zo.calib.detector.decimate, "libapriltag quad_decimate")->capture_default_str();
 
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) return app.exit(e);  // --help
-    std::fprintf(stderr, "birdseye-calib: error: %s (see --help)\n", e.what());
-    return 2;
-  }
-  try {
-    try {
-      util::InitLogging(log_level);
-    } catch (const std::invalid_argument& e) {
-      std::fprintf(stderr, "birdseye-calib: error: --log-level: %s\n", e.what());
-      return 2;
-    }
+  return util::RunTool(app, argc, argv, "birdseye-calib", log_level, [&] {
     if (*intr) return calib::RunIntrinsics(io);
     return calib::RunZone(zo);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "birdseye-calib: error: %s\n", e.what());
-    return 2;
-  } catch (...) {
-    std::fprintf(stderr, "birdseye-calib: error: unknown exception\n");
-    return 2;
-  }
+  });
 }

@@ -10,7 +10,7 @@ endfunction()
 # birdseye_add_test(module/foo_test SOURCES foo_test.cc DEPS lib ... [LABELS unit|golden|e2e]): a
 # GoogleTest binary registered with CTest under the name module/foo_test. Tests run from the
 # repository root so that ../shared/data/real/ resolves as the data README says. Labels: `unit`
-# (the default: one module, no processes, seconds), `golden` (accuracy against exact synthetic
+# (the default: one module, seconds; loopback sockets or a /bin/sh child at most), `golden` (accuracy against exact synthetic
 # truth or the real data's reference files), `e2e` (the built programs run as processes);
 # `ctest -L unit` is the fast loop.
 function(birdseye_add_test name)

@@ -75,8 +75,14 @@ class Children {
     return pid;
   }
   // Ends pid: waits up to `wait` for it to end by itself, then stops it with `grace`.
+  // A child that cannot be waited for (already reaped) is forgotten with a warning: stopping
+  // the others and scoring the run matter more.
   void Stop(pid_t pid, milliseconds wait, milliseconds grace) {
-    if (!util::WaitFor(pid, wait)) util::Terminate(pid, grace);
+    try {
+      if (!util::WaitFor(pid, wait)) util::Terminate(pid, grace);
+    } catch (const std::exception& e) {
+      BE_LOG_WARN("demo: process {}: {}", pid, e.what());
+    }
     pids_.erase(std::remove(pids_.begin(), pids_.end(), pid), pids_.end());
   }
 

@@ -4,7 +4,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "core/util/logging.h"
+#include "core/util/tool_main.h"
 #include "demo/demo.h"
 
 int main(int argc, char** argv) {
@@ -23,26 +23,5 @@ int main(int argc, char** argv) {
   app.add_option("--bin-dir", o.bin_dir, "folder of birdseye-node and birdseye-aggregator");
   app.add_option("--viewer", o.viewer, "open the viewer on the live run: auto (when DISPLAY is set), on, off")->capture_default_str();
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off")->capture_default_str();
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) return app.exit(e);  // --help
-    std::fprintf(stderr, "birdseye-demo: error: %s (see --help)\n", e.what());
-    return 2;
-  }
-  try {
-    try {
-      util::InitLogging(log_level);
-    } catch (const std::invalid_argument& e) {
-      std::fprintf(stderr, "birdseye-demo: error: --log-level: %s\n", e.what());
-      return 2;
-    }
-    return demo::RunDemo(o);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "birdseye-demo: error: %s\n", e.what());
-    return 2;
-  } catch (...) {
-    std::fprintf(stderr, "birdseye-demo: error: unknown exception\n");
-    return 2;
-  }
+  return util::RunTool(app, argc, argv, "birdseye-demo", log_level, [&] { return demo::RunDemo(o); });
 }

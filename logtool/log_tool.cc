@@ -43,20 +43,36 @@ bool ExportOptions::Check(std::string* why) const {
     return false;
   };
   if (format != "tum" && format != "euroc" && format != "csv") return fail("--format: expected tum, euroc or csv, got '" + format + "'");
-  if (source != "world" && source != "track" && source != "belief") {
-    return fail("--source: expected world, track or belief, got '" + source + "'");
-  }
+  if (!ParsePoseSource(source)) return fail("--source: expected world, track or belief, got '" + source + "'");
   if (out.empty()) return fail("--out: give the output file");
   return true;
 }
 
-std::vector<PoseSample> ReadPoses(const std::vector<std::string>& segments, uint64_t* errors, const std::string& source) {
+std::string ToString(PoseSource source) {
+  switch (source) {
+    case PoseSource::kWorld: return "world";
+    case PoseSource::kTrack: return "track";
+    case PoseSource::kBelief: return "belief";
+  }
+  return "unknown";
+}
+
+std::optional<PoseSource> ParsePoseSource(const std::string& name) {
+  for (PoseSource s : {PoseSource::kWorld, PoseSource::kTrack, PoseSource::kBelief}) {
+    if (ToString(s) == name) return s;
+  }
+  return std::nullopt;
+}
+
+std::vector<PoseSample> ReadPoses(const std::vector<std::string>& segments, uint64_t* errors, PoseSource source) {
   // World states and track updates share a message type; beliefs carry one robot's own pose.
-  const char* topic = source == "track" ? wire::kTopicTrack : source == "belief" ? wire::kTopicBelief : wire::kTopicWorld;
+  const char* topic = source == PoseSource::kTrack    ? wire::kTopicTrack
+                      : source == PoseSource::kBelief ? wire::kTopicBelief
+                                                      : wire::kTopicWorld;
   std::vector<PoseSample> out;
   std::string why;
   for (const auto& m : record::ReadTopics(segments, {topic})) {
-    if (source == "belief") {
+    if (source == PoseSource::kBelief) {
       const auto b = wire::DecodeBelief(m.data, &why);
       if (!b) {
         ++*errors;
@@ -295,7 +311,7 @@ int RunLogTool(int argc, char** argv) {
     BE_LOG_INFO("birdseye-log: export file={} format={} robot={} source={} out={}", file, eo.format, eo.robot.empty() ? "(all)" : eo.robot,
                 eo.source, eo.out);
     uint64_t errors = 0;
-    const auto samples = ReadPoses(segments, &errors, eo.source);
+    const auto samples = ReadPoses(segments, &errors, *ParsePoseSource(eo.source));  // checked above
     if (errors) std::fprintf(stderr, "warning: %llu world-state messages did not decode\n", static_cast<unsigned long long>(errors));
     if (!Export(samples, eo.format, eo.robot, eo.out, &why)) throw std::invalid_argument(why);
     return 0;

@@ -9,6 +9,7 @@
 //   export FILE --format tum|euroc|csv [--robot NAME] [--source world|track|belief] --out PATH
 //                                  robot trajectories from the world states (TUM as evo reads it:
 //                                  "t x y z qx qy qz qw", seconds; EuRoC: ns and w-first quaternion)
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -29,7 +30,13 @@ struct PoseSample {
 // Robot poses in time order from source "world" (confirmed and coasting tracks of every
 // birdseye/world message), "track" (birdseye/track: fused at capture instants) or "belief"
 // (robots' own estimates, birdseye/belief). *errors counts messages that did not decode.
-std::vector<PoseSample> ReadPoses(const std::vector<std::string>& segments, uint64_t* errors, const std::string& source = "world");
+enum class PoseSource { kWorld, kTrack, kBelief };
+// "world", "track", "belief".
+std::string ToString(PoseSource source);
+// The source of a name as ToString gives it; nullopt for anything else.
+std::optional<PoseSource> ParsePoseSource(const std::string& name);
+std::vector<PoseSample> ReadPoses(const std::vector<std::string>& segments, uint64_t* errors,
+                                  PoseSource source = PoseSource::kWorld);
 
 // Options of `birdseye-log replay`.
 struct ReplayOptions {
@@ -43,7 +50,7 @@ struct ReplayOptions {
 struct ExportOptions {
   std::string format;            // tum, euroc or csv
   std::string robot;             // one robot's trajectory (required for tum and euroc; empty: all, csv only)
-  std::string source = "world";  // world, track or belief (see ReadPoses)
+  std::string source = "world";  // --source as typed: world, track or belief (ParsePoseSource)
   std::string out;               // output file
   // False with *why naming the option (--format, --source, --out) and what it accepts; whether
   // --robot names a robot of the log (and is given for tum and euroc) Export tells.

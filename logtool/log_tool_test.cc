@@ -123,5 +123,12 @@ TEST(LogTool, OptionsOutOfRangeAreNamed) {
   EXPECT_NE(why.find("--out"), std::string::npos) << why;
 }
 
+TEST(PoseSource, NamesRoundTripAndOthersAreRefused) {
+  for (PoseSource s : {PoseSource::kWorld, PoseSource::kTrack, PoseSource::kBelief}) EXPECT_EQ(ParsePoseSource(ToString(s)), s);
+  EXPECT_EQ(ToString(PoseSource::kTrack), "track");
+  EXPECT_FALSE(ParsePoseSource("World"));
+  EXPECT_FALSE(ParsePoseSource(""));
+}
+
 }  // namespace
 }  // namespace birdseye::logtool

@@ -11,6 +11,7 @@
 #include "aggregator/aggregator_flags.h"
 #include "core/geometry/pose.h"
 #include "core/record/log_reader.h"
+#include "core/util/logging.h"
 #include "core/record/recorder.h"
 #include "core/util/config_error.h"
 #include "core/wire/wire.h"
@@ -150,6 +151,13 @@ bool Refuse(const RefuseOptions& o, RefuseReport* report, std::string* why) {
     if (m.topic == wire::kTopicStatus) ++r.statuses;
     if (m.topic == wire::kTopicBelief) ++r.beliefs;
   }
+  // With --rate, the ticks after the last input up to the recording's end (its last message),
+  // so the final world states and the events they raise (track_lost, zone_stale) are there too.
+  const int64_t end_ns = messages.empty() ? 0 : static_cast<int64_t>(messages.back().log_time_ns);
+  for (; period_ns > 0 && next_tick <= end_ns; next_tick += period_ns) {
+    router.Tick(next_tick);
+    ++r.ticks;
+  }
   recorder.Close();
   r.ingest = router.summary();
   r.segments = recorder.segments();
@@ -190,6 +198,7 @@ RefuseCommand::RefuseCommand(CLI::App* app) {
   command_->add_option("--rate", options_.rate_hz, "world-state ticks, Hz (0: at the recorded instants)")->capture_default_str();
   command_->add_option("--segment-seconds", options_.segment_seconds, "segment length of the new recording, s")->capture_default_str();
   command_->add_option("--scene-rate", options_.router.scene_rate_hz, "/map scene rate in the log, Hz")->capture_default_str();
+  command_->add_option("--clock-warn", options_.router.clock_warn_ms, "warn when a node's clock is further off, ms")->capture_default_str();
   flags_ = std::make_unique<aggregator::AggregatorFlags>(command_, &options_.core);
 }
 
@@ -209,6 +218,9 @@ int RefuseCommand::Run() {
     std::fprintf(stderr, "birdseye-log: error: %s\n", why.c_str());
     return 2;
   }
+  BE_LOG_INFO("birdseye-log: refuse recording={} field={} out={} rate={} segment-seconds={} scene-rate={} clock-warn={} {}",
+              options_.recording, options_.field_path, options_.out, options_.rate_hz, options_.segment_seconds,
+              options_.router.scene_rate_hz, options_.router.clock_warn_ms, aggregator::DescribeAggregatorOptions(options_.core));
   RefuseReport report;
   if (!Refuse(options_, &report, &why)) {
     std::fprintf(stderr, "birdseye-log: error: %s\n", why.c_str());

@@ -1,11 +1,11 @@
 // birdseye-node: one zone's camera to robot poses in polygon coordinates.
 #include <cstdio>
-#include <exception>
+#include <stdexcept>
 #include <string>
 
 #include <CLI/CLI.hpp>
 
-#include "core/util/logging.h"
+#include "core/util/tool_main.h"
 #include "node/node_run.h"
 
 namespace {
@@ -39,38 +39,15 @@ int Main(int argc, char** argv) {
   app.add_option("--corner-sigma", o.pipeline.mapper.corner_sigma_px, "corner noise for covariances, px (0..10)")->capture_default_str();
   app.add_option("--file-fps", o.source_options.file_fps, "frame rate of images: timestamps, Hz (0.01..10000)")->capture_default_str();
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off")->capture_default_str();
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) return app.exit(e);  // --help
-    std::fprintf(stderr, "birdseye-node: error: %s\n", e.what());
-    return 2;
-  }
-  try {
-    util::InitLogging(log_level);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "birdseye-node: error: --log-level: %s\n", e.what());
-    return 2;
-  }
-  const auto mode = vision::ParseMappingMode(mapping);
-  if (!mode) {
-    std::fprintf(stderr, "birdseye-node: error: --mapping: expected ray or homography, got '%s'\n", mapping.c_str());
-    return 2;
-  }
-  o.pipeline.mapper.mode = *mode;
-  // Run checks the options (NodeOptions::Check) and reports the first bad one.
-  return node::Run(o);
+  return util::RunTool(app, argc, argv, "birdseye-node", log_level, [&] {
+    const auto mode = vision::ParseMappingMode(mapping);
+    if (!mode) throw std::invalid_argument("--mapping: expected ray or homography, got '" + mapping + "'");
+    o.pipeline.mapper.mode = *mode;
+    // Run checks the options (NodeOptions::Check) and reports the first bad one.
+    return node::Run(o);
+  });
 }
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  try {
-    return Main(argc, argv);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "birdseye-node: error: %s\n", e.what());
-  } catch (...) {
-    std::fprintf(stderr, "birdseye-node: error: unknown exception\n");
-  }
-  return 2;
-}
+int main(int argc, char** argv) { return Main(argc, argv); }

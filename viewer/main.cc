@@ -5,7 +5,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "core/util/logging.h"
+#include "core/util/tool_main.h"
 #include "viewer/app.h"
 
 namespace {
@@ -35,29 +35,15 @@ int Main(int argc, char** argv) {
   app.add_option("--synthetic-zones", o.synthetic_zones, "zones of the made-up site")->capture_default_str();
   app.add_option("--bench", o.bench_seconds, "run this many seconds, print the frame rate, exit");
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off")->capture_default_str();
-  CLI11_PARSE(app, argc, argv);
-  std::stringstream s(highlight);
-  for (std::string name; std::getline(s, name, ',');) {
-    if (!name.empty()) o.highlight.insert(name);
-  }
-  try {
-    birdseye::util::InitLogging(log_level);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "birdseye-viewer: error: --log-level: %s\n", e.what());
-    return 2;
-  }
-  return birdseye::viewer::RunViewer(o);
+  return birdseye::util::RunTool(app, argc, argv, "birdseye-viewer", log_level, [&] {
+    std::stringstream s(highlight);
+    for (std::string name; std::getline(s, name, ',');) {
+      if (!name.empty()) o.highlight.insert(name);
+    }
+    return birdseye::viewer::RunViewer(o);
+  });
 }
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  try {
-    return Main(argc, argv);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "birdseye-viewer: error: %s\n", e.what());
-  } catch (...) {
-    std::fprintf(stderr, "birdseye-viewer: error: unknown exception\n");
-  }
-  return 2;
-}
+int main(int argc, char** argv) { return Main(argc, argv); }

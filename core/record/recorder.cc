@@ -41,14 +41,19 @@ bool Recorder::Start(std::string* why) {
 
 bool Recorder::OpenSegment(int64_t start_ns, std::string* why) {
   if (writer_) writer_->Close();
-  const std::time_t now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+  // The opening time to the millisecond: segments of two runs sharing a folder (a restart, a
+  // second aggregator) then sort by when they were opened, not run by run.
+  const auto wall = std::chrono::system_clock::now();
+  const std::time_t now = std::chrono::system_clock::to_time_t(wall);
+  const int ms = static_cast<int>(
+      std::chrono::duration_cast<std::chrono::milliseconds>(wall.time_since_epoch()).count() % 1000);
   std::tm tm{};
   gmtime_r(&now, &tm);
   char stem[128];
-  std::snprintf(stem, sizeof(stem), "%s_%04d%02d%02d-%02d%02d%02d_%04d", options_.prefix.c_str(), tm.tm_year + 1900,
-                tm.tm_mon + 1, tm.tm_mday, tm.tm_hour, tm.tm_min, tm.tm_sec, index_++);
-  // Never truncate a recording: another aggregator (or a restart within the same second) may
-  // have taken the name, so the name is reserved with O_EXCL and a suffix _1, _2 ... added
+  std::snprintf(stem, sizeof(stem), "%s_%04d%02d%02d-%02d%02d%02d.%03d_%04d", options_.prefix.c_str(), tm.tm_year + 1900,
+                tm.tm_mon + 1, tm.tm_mday, tm.tm_hour, tm.tm_min, tm.tm_sec, ms, index_++);
+  // Never truncate a recording: another aggregator (or a restart within the same millisecond)
+  // may have taken the name, so the name is reserved with O_EXCL and a suffix _1, _2 ... added
   // until one is free ("STEM.mcap" sorts before "STEM_1.mcap").
   std::string path;
   for (int n = 0;; ++n) {

@@ -1,6 +1,6 @@
 #pragma once
 // Rolling MCAP segments: everything goes to DIR/PREFIX_<start>_<NNNN>.mcap (<start> the UTC wall
-// time the segment was opened, YYYYMMDD-hhmmss; NNNN its index in this process; "_1", "_2" ...
+// time the segment was opened, YYYYMMDD-hhmmss.mmm; NNNN its index in this process; "_1", "_2" ...
 // appended when that name is taken, so an existing file is never overwritten); a new segment starts
 // every `segment_seconds` of log time, each a complete MCAP file with every schema and channel,
 // so a segment stands on its own. Only the segment being written can lack its summary after a

@@ -13,7 +13,7 @@ void InitLogging(const std::string& level) {
     throw std::invalid_argument("log level '" + level +
                                 "': expected one of trace, debug, info, warn, error, off");
   }
-  auto logger = spdlog::stdout_logger_mt("birdseye");
+  auto logger = spdlog::stderr_logger_mt("birdseye");
   logger->set_pattern("[%H:%M:%S.%e] [%^%l%$] %v");
   spdlog::set_default_logger(logger);
   spdlog::set_level(parsed);

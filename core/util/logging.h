@@ -1,7 +1,8 @@
 #pragma once
 // The one logging facade over spdlog. Every binary calls InitLogging() once from main; code
-// logs through the spdlog macros re-exported here. Plain lines on stdout, so systemd's journal
-// keeps them as they are.
+// logs through the spdlog macros re-exported here. Plain lines on stderr, so a tool's results on
+// stdout (reports, tables, JSON) stay clean for pipes, and systemd's journal keeps the lines as
+// they are (it takes both streams).
 #include <string>
 
 #include <spdlog/spdlog.h>

@@ -12,19 +12,27 @@
 
 namespace birdseye::util {
 
-// Parses argv into app (--help: exit 0; a parse error: CLI11's message and 2), calls
-// InitLogging(log_level) with the level as parsed (bind log_level to app's --log-level), runs
-// body() and returns its status. An exception escaping InitLogging or body prints
-// "PROGRAM: error: WHAT" on stderr and returns 2.
+// Parses argv into app, calls InitLogging(log_level) with the level as parsed (bind log_level
+// to app's --log-level), runs body() and returns its status. --help prints the help and returns
+// 0. Everything else that goes wrong before or inside body() prints one line
+// "PROGRAM: error: WHAT" on stderr and returns 2: a parse error ("... (see --help)"), an unknown
+// log level ("--log-level: ..."), or an exception escaping body().
 template <typename Body>
 int RunTool(CLI::App& app, int argc, char** argv, const std::string& program, const std::string& log_level, Body body) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --help-all
+    std::fprintf(stderr, "%s: error: %s (see --help)\n", program.c_str(), e.what());
+    return 2;
   }
   try {
     InitLogging(log_level);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: error: --log-level: %s\n", program.c_str(), e.what());
+    return 2;
+  }
+  try {
     return body();
   } catch (const std::exception& e) {
     std::fprintf(stderr, "%s: error: %s\n", program.c_str(), e.what());
