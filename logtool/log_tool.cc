@@ -304,7 +304,14 @@ int RunLogTool(int argc, char** argv) {
     if (segments.empty()) throw std::invalid_argument(file + ": no MCAP file or folder of them");
     if (*events) {
       std::string list;
-      for (const auto& k : kinds) list += (list.empty() ? "" : ",") + k;
+      for (const auto& k : kinds) {
+        if (!messages::EventKindFromString(k)) {
+          std::string known;
+          for (auto kind : messages::kAllEventKinds) known += (known.empty() ? "" : ", ") + messages::ToString(kind);
+          throw std::invalid_argument("--kind: unknown event kind '" + k + "', expected one of " + known);
+        }
+        list += (list.empty() ? "" : ",") + k;
+      }
       BE_LOG_INFO("birdseye-log: events file={} kinds={} csv={}", file, list.empty() ? "(all)" : list, csv_out.empty() ? "-" : csv_out);
       return Events(segments, kinds, csv_out);
     }

@@ -9,6 +9,8 @@
 //   export FILE --format tum|euroc|csv [--robot NAME] [--source world|track|belief] --out PATH
 //                                  robot trajectories from the world states (TUM as evo reads it:
 //                                  "t x y z qx qy qz qw", seconds; EuRoC: ns and w-first quaternion)
+//   refuse FILE --field F --out NEW [fusion flags]
+//                                  re-run fusion on the recorded zone frames (logtool/refuse.h)
 #include <optional>
 #include <string>
 #include <vector>

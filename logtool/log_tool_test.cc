@@ -123,6 +123,19 @@ TEST(LogTool, OptionsOutOfRangeAreNamed) {
   EXPECT_NE(why.find("--out"), std::string::npos) << why;
 }
 
+TEST(LogTool, EventsRefusesAnUnknownKindNamingTheKnownOnes) {
+  const std::string dir = MakeRecording();
+  std::vector<std::string> args = {"birdseye-log", "events", dir, "--kind", "line_crossing", "--log-level", "off"};
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  testing::internal::CaptureStderr();
+  const int status = RunLogTool(static_cast<int>(argv.size()), argv.data());
+  const std::string err = testing::internal::GetCapturedStderr();
+  EXPECT_EQ(status, 2);
+  EXPECT_NE(err.find("--kind: unknown event kind 'line_crossing', expected one of zone_stale"), std::string::npos) << err;
+  EXPECT_NE(err.find("line_cross"), std::string::npos) << err;
+}
+
 TEST(PoseSource, NamesRoundTripAndOthersAreRefused) {
   for (PoseSource s : {PoseSource::kWorld, PoseSource::kTrack, PoseSource::kBelief}) EXPECT_EQ(ParsePoseSource(ToString(s)), s);
   EXPECT_EQ(ToString(PoseSource::kTrack), "track");
