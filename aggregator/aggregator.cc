@@ -1,4 +1,5 @@
 #include "aggregator/aggregator.h"
+#include "core/util/config_error.h"
 
 #include <cmath>
 #include <cstdlib>
@@ -8,10 +9,7 @@
 namespace birdseye::aggregator {
 
 bool AggregatorOptions::Check(std::string* why) const {
-  auto fail = [&](const std::string& s) {
-    if (why) *why = s;
-    return false;
-  };
+  auto fail = [why](const std::string& reason) { return util::Reject(why, reason); };
   if (!tracker.Check(why) || !field_events.Check(why)) return false;
   if (!(stale_after_s > 0)) return fail("--stale-after must be > 0 s");
   if (!(coast_after_s > 0)) return fail("--coast-after must be > 0 s");

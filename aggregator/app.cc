@@ -17,10 +17,7 @@
 namespace birdseye::aggregator {
 
 bool AppOptions::Check(std::string* why) const {
-  auto fail = [&](const std::string& s) {
-    if (why) *why = s;
-    return false;
-  };
+  auto fail = [why](const std::string& reason) { return util::Reject(why, reason); };
   if (field_path.empty()) return fail("--field is required");
   if (listen.empty() || publish.empty() || clock.empty()) return fail("--listen, --publish and --clock must not be empty");
   if (!(rate_hz > 0 && rate_hz <= 1000)) return fail("--rate must be within (0, 1000] Hz");

@@ -10,10 +10,7 @@
 namespace birdseye::aggregator {
 
 bool BeliefSendOptions::Check(std::string* why) const {
-  auto fail = [&](const std::string& s) {
-    if (why) *why = s;
-    return false;
-  };
+  auto fail = [why](const std::string& reason) { return util::Reject(why, reason); };
   if (endpoint.empty()) return fail("--aggregator must name an endpoint (e.g. tcp://127.0.0.1:5555)");
   if (robot.empty()) return fail("--robot is required");
   if (trajectory.empty() && observations.empty()) return fail("--trajectory, --objects or both are required");

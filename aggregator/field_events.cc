@@ -5,14 +5,12 @@
 #include <cstdio>
 
 #include "core/geometry/polyline.h"
+#include "core/util/config_error.h"
 
 namespace birdseye::aggregator {
 
 bool FieldEventOptions::Check(std::string* why) const {
-  auto fail = [&](const std::string& s) {
-    if (why) *why = s;
-    return false;
-  };
+  auto fail = [why](const std::string& reason) { return util::Reject(why, reason); };
   if (!(contact_hysteresis_m >= 0)) return fail("--contact-hysteresis must be >= 0 m");
   if (!(max_pose_age_s >= 0)) return fail("--max-pose-age must be >= 0 s");
   if (!(max_step_s > 0)) return fail("--max-step must be > 0 s");

@@ -7,14 +7,12 @@
 #include "core/util/logging.h"
 #include "core/wire/foxglove.h"
 #include "core/wire/wire.h"
+#include "core/util/config_error.h"
 
 namespace birdseye::aggregator {
 
 bool IngestRouterOptions::Check(std::string* why) const {
-  auto fail = [&](const std::string& s) {
-    if (why) *why = s;
-    return false;
-  };
+  auto fail = [why](const std::string& reason) { return util::Reject(why, reason); };
   if (!(scene_rate_hz > 0 && scene_rate_hz <= 1000)) return fail("--scene-rate must be within (0, 1000] Hz");
   if (!(clock_warn_ms >= 0)) return fail("--clock-warn must be >= 0 ms");
   return true;

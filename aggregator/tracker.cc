@@ -7,14 +7,12 @@
 #include <Eigen/Dense>
 
 #include "core/geometry/pose.h"
+#include "core/util/config_error.h"
 
 namespace birdseye::aggregator {
 
 bool TrackerOptions::Check(std::string* why) const {
-  auto fail = [&](const std::string& s) {
-    if (why) *why = s;
-    return false;
-  };
+  auto fail = [why](const std::string& reason) { return util::Reject(why, reason); };
   if (!(accel_sigma > 0)) return fail("--accel-sigma must be > 0 m/s^2");
   if (!(yaw_accel_sigma > 0)) return fail("--yaw-accel-sigma must be > 0 rad/s^2");
   if (!(gate_chi2 > 0)) return fail("--gate-chi2 must be > 0");

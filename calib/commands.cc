@@ -54,10 +54,7 @@ cv::Mat ReadGray(const std::string& path) {
 }  // namespace
 
 bool IntrinsicsOptions::Check(std::string* why) const {
-  auto fail = [&](const std::string& s) {
-    if (why) *why = s;
-    return false;
-  };
+  auto fail = [why](const std::string& reason) { return util::Reject(why, reason); };
   const BoardOptions& b = board_geometry;
   if (images.empty()) return fail("--images must name a folder of board views");
   if (out.empty()) return fail("--out must name the camera file to write");
@@ -166,10 +163,7 @@ int RunIntrinsics(const IntrinsicsOptions& o) {
 }
 
 bool ZoneOptions::Check(std::string* why) const {
-  auto fail = [&](const std::string& s) {
-    if (why) *why = s;
-    return false;
-  };
+  auto fail = [why](const std::string& reason) { return util::Reject(why, reason); };
   if (camera.empty()) return fail("--camera must name a camera file");
   if (field.empty()) return fail("--field must name a field layout file");
   if (image.empty()) return fail("--image must name an image of the floor");

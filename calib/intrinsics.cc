@@ -1,4 +1,5 @@
 #include "calib/intrinsics.h"
+#include "core/util/config_error.h"
 
 #include <algorithm>
 #include <cmath>
@@ -11,10 +12,7 @@
 namespace birdseye::calib {
 
 bool BoardOptions::Check(std::string* why) const {
-  auto fail = [&](const std::string& s) {
-    if (why) *why = s;
-    return false;
-  };
+  auto fail = [why](const std::string& reason) { return util::Reject(why, reason); };
   if (cols < 2 || rows < 2) return fail("board cols and rows must be at least 2");
   if (!(square > 0)) return fail("board square must be positive");
   if (kind == Kind::kCharuco && !(marker > 0 && marker < square)) return fail("ChArUco marker must be positive and smaller than the square");

@@ -1,14 +1,12 @@
 #include "calib/zone_calib.h"
+#include "core/util/config_error.h"
 
 #include <opencv2/imgproc.hpp>
 
 namespace birdseye::calib {
 
 bool ZoneCalibOptions::Check(std::string* why) const {
-  auto fail = [&](const std::string& s) {
-    if (why) *why = s;
-    return false;
-  };
+  auto fail = [why](const std::string& reason) { return util::Reject(why, reason); };
   if (name.empty()) return fail("zone name must not be empty");
   return detector.Check(why) && refiner.Check(why) && registration.Check(why);
 }

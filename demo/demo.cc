@@ -26,6 +26,7 @@
 #include "core/wire/wire.h"
 #include "demo/scoring.h"
 #include "sim/world.h"
+#include "core/util/config_error.h"
 
 namespace birdseye::demo {
 namespace {
@@ -201,10 +202,7 @@ void PrintScore(const RunScore& score) {
 }  // namespace
 
 bool DemoOptions::Check(std::string* why) const {
-  auto fail = [&](const std::string& s) {
-    if (why) *why = s;
-    return false;
-  };
+  auto fail = [why](const std::string& reason) { return util::Reject(why, reason); };
   if (out.empty()) return fail("--out must name a folder");
   if (!(seconds > 0 && seconds <= 3600)) return fail("--seconds must be within (0, 3600]");
   if (zones < 1 || zones > 16) return fail("--zones must be 1..16");

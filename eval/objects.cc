@@ -5,14 +5,12 @@
 #include <sstream>
 
 #include "core/report/table.h"
+#include "core/util/config_error.h"
 
 namespace birdseye::eval {
 
 bool ObjectOptions::Check(std::string* why) const {
-  auto fail = [&](const std::string& s) {
-    if (why) *why = s;
-    return false;
-  };
+  auto fail = [why](const std::string& reason) { return util::Reject(why, reason); };
   if (!(radius_m > 0 && std::isfinite(radius_m))) return fail("--radius must be a positive distance, m");
   if (!(view_radius_m >= 0 && std::isfinite(view_radius_m))) return fail("--view-radius must be 0 (all) or a positive distance, m");
   if (!(max_gap_s > 0 && std::isfinite(max_gap_s))) return fail("--max-gap must be a positive number of seconds");

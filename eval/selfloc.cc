@@ -5,14 +5,12 @@
 
 #include "core/geometry/pose.h"
 #include "core/report/table.h"
+#include "core/util/config_error.h"
 
 namespace birdseye::eval {
 
 bool SelflocOptions::Check(std::string* why) const {
-  auto fail = [&](const std::string& s) {
-    if (why) *why = s;
-    return false;
-  };
+  auto fail = [why](const std::string& reason) { return util::Reject(why, reason); };
   if (!(max_gap_s > 0 && std::isfinite(max_gap_s))) return fail("--max-gap must be a positive number of seconds");
   if (!std::isfinite(time_offset_s)) return fail("--time-offset must be a finite number of seconds");
   return true;

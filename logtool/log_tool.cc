@@ -20,6 +20,7 @@
 #include "core/util/tool_main.h"
 #include "core/wire/wire.h"
 #include "logtool/refuse.h"
+#include "core/util/config_error.h"
 
 namespace birdseye::logtool {
 
@@ -28,20 +29,14 @@ namespace fs = std::filesystem;
 std::vector<std::string> Segments(const std::string& path) { return record::Segments(path); }
 
 bool ReplayOptions::Check(std::string* why) const {
-  auto fail = [&](const std::string& s) {
-    if (why) *why = s;
-    return false;
-  };
+  auto fail = [why](const std::string& reason) { return util::Reject(why, reason); };
   if (!(speed > 0 && std::isfinite(speed))) return fail("--speed must be a positive factor");
   if (endpoint.empty()) return fail("--publish: give an endpoint, e.g. tcp://*:5556");
   return true;
 }
 
 bool ExportOptions::Check(std::string* why) const {
-  auto fail = [&](const std::string& s) {
-    if (why) *why = s;
-    return false;
-  };
+  auto fail = [why](const std::string& reason) { return util::Reject(why, reason); };
   if (format != "tum" && format != "euroc" && format != "csv") return fail("--format: expected tum, euroc or csv, got '" + format + "'");
   if (!ParsePoseSource(source)) return fail("--source: expected world, track or belief, got '" + source + "'");
   if (out.empty()) return fail("--out: give the output file");

@@ -21,10 +21,7 @@ namespace birdseye::logtool {
 namespace fs = std::filesystem;
 
 bool RefuseOptions::Check(std::string* why) const {
-  auto fail = [&](const std::string& s) {
-    if (why) *why = s;
-    return false;
-  };
+  auto fail = [why](const std::string& reason) { return util::Reject(why, reason); };
   if (recording.empty()) return fail("RECORDING is required (an MCAP segment or a folder of them)");
   if (field_path.empty()) return fail("--field is required (the field layout the recording was made with)");
   if (out.empty()) return fail("--out is required (a folder for the re-fused segments)");

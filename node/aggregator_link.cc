@@ -14,10 +14,7 @@
 namespace birdseye::node {
 
 bool LinkOptions::Check(std::string* why) const {
-  auto fail = [&](const std::string& message) {
-    if (why) *why = message;
-    return false;
-  };
+  auto fail = [why](const std::string& reason) { return util::Reject(why, reason); };
   if (endpoint.empty()) return fail("--aggregator: expected an endpoint such as tcp://HOST:PORT, got none");
   if (node_id.empty()) return fail("--node-id: expected a name, got none");
   if (queue_limit < 1 || queue_limit > 100000) {

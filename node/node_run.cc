@@ -41,10 +41,7 @@ std::string OrNone(const std::string& s) { return s.empty() ? "(none)" : s; }
 }  // namespace
 
 bool NodeOptions::Check(std::string* why) const {
-  auto fail = [&](const std::string& message) {
-    if (why) *why = message;
-    return false;
-  };
+  auto fail = [why](const std::string& reason) { return util::Reject(why, reason); };
   if (zone_path.empty()) return fail("--zone: expected a zone file (birdseye-calib zone), got none");
   if (field_path.empty()) return fail("--field: expected a field layout file, got none");
   if (source.empty()) return fail("--source: expected images:DIR, video:PATH, camera:DEVICE, gst:PIPELINE or sim:SCENE, got none");

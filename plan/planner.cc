@@ -57,10 +57,7 @@ DetectionModel LoadDetectionModel(const std::string& path) {
 }
 
 bool PlanInput::Check(std::string* why) const {
-  auto fail = [&](const std::string& s) {
-    if (why) *why = s;
-    return false;
-  };
+  auto fail = [why](const std::string& reason) { return util::Reject(why, reason); };
   if (!(room_width > 0 && room_length > 0 && std::isfinite(room_width) && std::isfinite(room_length))) {
     return fail("--room: both sides must be positive, m");
   }

@@ -8,14 +8,12 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/vision/tag_detector.h"
+#include "core/util/config_error.h"
 
 namespace birdseye::sim {
 
 bool RenderOptions::Check(std::string* why) const {
-  auto fail = [&](const std::string& s) {
-    if (why) *why = s;
-    return false;
-  };
+  auto fail = [why](const std::string& reason) { return util::Reject(why, reason); };
   if (supersample < 1 || supersample > 16) return fail("--supersample (supersample) must be within 1..16, got " + std::to_string(supersample));
   if (!(blur_sigma_px >= 0)) return fail("--blur (blur_sigma_px) must not be negative, px");
   if (!(noise_sigma >= 0)) return fail("--noise (noise_sigma) must not be negative, grey levels");

@@ -13,10 +13,7 @@
 namespace birdseye::sim {
 
 bool ZoneSceneOptions::Check(std::string* why) const {
-  auto fail = [&](const std::string& s) {
-    if (why) *why = s;
-    return false;
-  };
+  auto fail = [why](const std::string& reason) { return util::Reject(why, reason); };
   const auto got = [](double v) {
     char text[64];
     std::snprintf(text, sizeof(text), ", got %g", v);

@@ -44,10 +44,7 @@ struct ZoneArgs {
   double board_square = 0.04;       // m
   // False with *why naming the option (the scene's own options through ZoneSceneOptions::Check).
   bool Check(std::string* why) const {
-    auto fail = [&](const std::string& s) {
-      if (why) *why = s;
-      return false;
-    };
+    auto fail = [why](const std::string& reason) { return util::Reject(why, reason); };
     if (frames < 0) return fail("--frames must not be negative, got " + std::to_string(frames));
     if (views < 0) return fail("--views must not be negative, got " + std::to_string(views));
     if (board != "chessboard" && board != "charuco") return fail("--board: expected chessboard or charuco, got '" + board + "'");

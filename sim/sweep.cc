@@ -8,14 +8,12 @@
 
 #include "core/report/table.h"
 #include "sim/scene.h"
+#include "core/util/config_error.h"
 
 namespace birdseye::sim {
 
 bool SweepOptions::Check(std::string* why) const {
-  auto fail = [&](const std::string& s) {
-    if (why) *why = s;
-    return false;
-  };
+  auto fail = [why](const std::string& reason) { return util::Reject(why, reason); };
   if (resolutions.empty()) return fail("--resolutions: give at least one WIDTHxHEIGHT");
   if (tag_sizes.empty()) return fail("--tags: give at least one tag size");
   for (const auto& [w, h] : resolutions) {

@@ -12,10 +12,7 @@
 namespace birdseye::sim {
 
 bool WorldOptions::Check(std::string* why) const {
-  auto fail = [&](const std::string& s) {
-    if (why) *why = s;
-    return false;
-  };
+  auto fail = [why](const std::string& reason) { return util::Reject(why, reason); };
   if (zones_x < 1 || zones_y < 1 || zones_x * zones_y > 64) return fail("zones must be 1..64 in a grid");
   if (!(zone_width > 0.5) || !(overlap >= 0 && overlap < zone_width)) return fail("zone_width > 0.5 m and 0 <= overlap < zone_width");
   if (width < 160 || height < 120) return fail("image at least 160x120");

@@ -1,4 +1,5 @@
 #include "viewer/options.h"
+#include "core/util/config_error.h"
 
 #include <cmath>
 #include <sstream>
@@ -16,10 +17,7 @@ std::string Join(const std::vector<std::string>& items) {
 }  // namespace
 
 bool ViewerOptions::Check(std::string* why) const {
-  auto fail = [&](const std::string& s) {
-    if (why) *why = s;
-    return false;
-  };
+  auto fail = [why](const std::string& reason) { return util::Reject(why, reason); };
   auto in = [](double v, double lo, double hi) { return std::isfinite(v) && v >= lo && v <= hi; };
   auto got = [](double v) {
     std::ostringstream s;

@@ -45,10 +45,7 @@ void SeekTo(const Recording& rec, int64_t t_ns, double trail_s, Model* model) {
 }
 
 bool ReplayOptions::Check(double length_s, std::string* why) const {
-  auto fail = [&](const std::string& s) {
-    if (why) *why = s;
-    return false;
-  };
+  auto fail = [why](const std::string& reason) { return util::Reject(why, reason); };
   std::ostringstream s;
   if (!(std::isfinite(start_s) && start_s >= 0 && start_s <= length_s)) {
     s << "--time: expected 0.." << length_s << " s (the recording's length), got " << start_s;

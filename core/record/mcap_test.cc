@@ -9,6 +9,26 @@ namespace {
 
 std::string Temp(const std::string& name) { return testing::TempDir() + name; }
 
+// 300 messages 10 ms apart (payload: 50 times the letter 'a' + i % 26) in 0.1 s chunks, on a
+// writer opened at path; the caller closes or flushes it.
+void WriteLetters(McapWriter* w, const std::string& path) {
+  std::string why;
+  ASSERT_TRUE(w->Open(path, &why)) << why;
+  const uint16_t ch = w->AddChannel(w->AddSchema("s", "protobuf", "x"), "/t", "protobuf");
+  for (int i = 0; i < 300; ++i) w->Write(ch, i * 10'000'000ull, 0, std::string(50, 'a' + i % 26));
+}
+
+McapWriterOptions TenthSecondChunks() {
+  McapWriterOptions o;
+  o.chunk_seconds = 0.1;
+  return o;
+}
+
+std::string ReadBytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
 TEST(Mcap, WriteThenReadEveryMessageInOrder) {
   const std::string path = Temp("basic.mcap");
   {
@@ -36,16 +56,10 @@ TEST(Mcap, WriteThenReadEveryMessageInOrder) {
 TEST(Mcap, AFileCutAnywhereKeepsEveryClosedChunk) {
   const std::string path = Temp("cut.mcap");
   {
-    McapWriterOptions o;
-    o.chunk_seconds = 0.1;
-    McapWriter w(o);
-    std::string why;
-    ASSERT_TRUE(w.Open(path, &why));
-    const uint16_t ch = w.AddChannel(w.AddSchema("s", "protobuf", "x"), "/t", "protobuf");
-    for (int i = 0; i < 300; ++i) w.Write(ch, i * 10'000'000ull, 0, std::string(50, 'a' + i % 26));
+    McapWriter w(TenthSecondChunks());
+    WriteLetters(&w, path);
     w.Flush();  // as a killed writer leaves it: no summary, no footer
-    std::ifstream in(path, std::ios::binary);
-    std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const std::string bytes = ReadBytes(path);
     for (size_t cut : {bytes.size(), bytes.size() - 7, bytes.size() / 2, size_t(40)}) {
       const std::string p = Temp("cut_part.mcap");
       std::ofstream(p, std::ios::binary).write(bytes.data(), static_cast<std::streamsize>(cut));
@@ -74,21 +88,12 @@ TEST(Mcap, ADamagedChunkCostsOnlyItsOwnMessages) {
   // One flipped byte inside a chunk's records (a bad sector, a torn write): the chunk's CRC no
   // longer matches; the chunks before and after it are still read, in order.
   const std::string path = Temp("damaged.mcap");
-  McapWriterOptions o;
-  o.chunk_seconds = 0.1;
   {
-    McapWriter w(o);
-    std::string why;
-    ASSERT_TRUE(w.Open(path, &why));
-    const uint16_t ch = w.AddChannel(w.AddSchema("s", "protobuf", "x"), "/t", "protobuf");
-    for (int i = 0; i < 300; ++i) w.Write(ch, i * 10'000'000ull, 0, std::string(50, 'a' + i % 26));
+    McapWriter w(TenthSecondChunks());
+    WriteLetters(&w, path);
     w.Close();
   }
-  std::string bytes;
-  {
-    std::ifstream in(path, std::ios::binary);
-    bytes.assign((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  }
+  std::string bytes = ReadBytes(path);
   const auto whole = ReadMcap(path);
   ASSERT_TRUE(whole.complete);
   ASSERT_EQ(whole.messages.size(), 300u);

@@ -19,6 +19,14 @@ class ConfigError : public std::runtime_error {
   std::string field_;
 };
 
+// For Options::Check(std::string* why): stores the reason (naming the option as the user types
+// it and its accepted range) when why is given, and returns false, so a check reads
+// `if (x < 0) return Reject(why, "--x: expected >= 0, got ...");`.
+inline bool Reject(std::string* why, const std::string& reason) {
+  if (why) *why = reason;
+  return false;
+}
+
 // A value as an option error shows it ("0.5", "1e+300", "nan", "-3"): %g, six significant digits.
 inline std::string FormatNumber(double value) {
   char text[32];
