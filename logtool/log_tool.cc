@@ -224,14 +224,14 @@ int Events(const std::vector<std::string>& segments, const std::vector<std::stri
       ++bad;
       continue;
     }
-    if (kinds.empty() || std::find(kinds.begin(), kinds.end(), messages::ToString(e->kind)) != kinds.end()) events.push_back(*e);
+    if (kinds.empty() || std::find(kinds.begin(), kinds.end(), messages::KindName(*e)) != kinds.end()) events.push_back(*e);
   }
   std::stable_sort(events.begin(), events.end(), [](const auto& a, const auto& b) { return a.t_ns < b.t_ns; });
   const int64_t t0 = events.empty() ? 0 : events.front().t_ns;
   std::map<std::string, int> counts;
   for (const auto& e : events) {
-    std::printf("%10.3f  %-13s %-8s %s\n", (e.t_ns - t0) * 1e-9, messages::ToString(e.kind).c_str(), e.subject.c_str(), e.detail.c_str());
-    ++counts[messages::ToString(e.kind)];
+    std::printf("%10.3f  %-13s %-8s %s\n", (e.t_ns - t0) * 1e-9, messages::KindName(e).c_str(), e.subject.c_str(), e.detail.c_str());
+    ++counts[messages::KindName(e)];
   }
   std::printf("%zu events:", events.size());
   for (const auto& [k, n] : counts) std::printf(" %s %d", k.c_str(), n);
@@ -243,7 +243,7 @@ int Events(const std::vector<std::string>& segments, const std::vector<std::stri
     for (const auto& e : events) {
       std::string detail = e.detail;
       std::replace(detail.begin(), detail.end(), ',', ';');
-      f << e.t_ns << "," << messages::ToString(e.kind) << "," << e.subject << "," << e.other << "," << e.value << "," << detail << "\n";
+      f << e.t_ns << "," << messages::KindName(e) << "," << e.subject << "," << e.other << "," << e.value << "," << detail << "\n";
     }
     if (!f) {
       std::fprintf(stderr, "birdseye-log: error: %s: cannot write\n", csv_out.c_str());

@@ -261,7 +261,7 @@ void DrawPanels(const Model& model, const DrawOptions& o, std::string* follow, b
   ImGui::Text("source: %s", source.c_str());
   ImGui::Text("recording: %s", recording ? "on (aggregator)" : "replay / off");
   for (auto it = model.events().rbegin(); it != model.events().rend() && it - model.events().rbegin() < 8; ++it) {
-    ImGui::Text("%s %s: %s", messages::ToString(it->kind).c_str(), it->subject.c_str(), it->detail.c_str());
+    ImGui::Text("%s %s: %s", messages::KindName(*it).c_str(), it->subject.c_str(), it->detail.c_str());
   }
   ImGui::End();
   (void)o;

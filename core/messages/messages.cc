@@ -29,9 +29,12 @@ std::string ToString(EventKind k) {
     case EventKind::kLineCross: return "line_cross";
     case EventKind::kContact: return "contact";
     case EventKind::kContactEnd: return "contact_end";
+    case EventKind::kOther: return "other";
   }
   return "unknown";
 }
+
+std::string KindName(const Event& e) { return e.kind == EventKind::kOther ? e.kind_name : ToString(e.kind); }
 
 std::optional<EventKind> EventKindFromString(std::string_view name) {
   for (const EventKind k : kAllEventKinds) {

@@ -89,15 +89,20 @@ enum class EventKind {
   kLineCross,    // "line_cross"
   kContact,      // "contact": two footprints touch
   kContactEnd,   // "contact_end"
+  // A kind this build does not know, read from a newer birdseye's messages or recordings; its
+  // wire name is kept in Event::kind_name, so the event is shown and written back, never lost.
+  // Not in kAllEventKinds; the aggregator never emits it.
+  kOther,
 };
 // Every kind, in declaration order (for tests, help texts and --kind validation).
 inline constexpr std::array<EventKind, 11> kAllEventKinds = {
     EventKind::kZoneStale, EventKind::kZoneBack,    EventKind::kTrackNew,    EventKind::kTrackLost,
     EventKind::kHandover,  EventKind::kDropped,     EventKind::kRegionEnter, EventKind::kRegionLeave,
     EventKind::kLineCross, EventKind::kContact,     EventKind::kContactEnd};
-// The wire name: "zone_stale", ..., "contact_end".
+// The wire name: "zone_stale", ..., "contact_end" ("other" for kOther).
 std::string ToString(EventKind k);
-// The kind of a wire name; nullopt for any other string (exact, case-sensitive).
+// The kind of a wire name of kAllEventKinds; nullopt for any other string (exact,
+// case-sensitive; "other" included).
 std::optional<EventKind> EventKindFromString(std::string_view name);
 // Writes ToString(k) (so test failures name kinds).
 std::ostream& operator<<(std::ostream& os, EventKind k);
@@ -150,9 +155,13 @@ struct Event {
   std::string detail;
   std::string other;    // region, line or the other robot; "" if none
   double value = 0;     // region_leave: time spent inside, s; contact: centre distance, m
+  std::string kind_name;  // with EventKind::kOther: the kind's wire name as received; else ""
   // Field by field, exact.
   bool operator==(const Event&) const = default;
 };
+
+// The kind's wire name: kind_name for kOther, else ToString(kind).
+std::string KindName(const Event& e);
 
 // An object a robot believes it sees (polygon frame).
 struct ObservedObject {

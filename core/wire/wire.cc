@@ -258,7 +258,7 @@ std::string Encode(const messages::Event& m) {
   pb::Event p;
   p.set_schema_version(pb::SCHEMA_VERSION_1);
   p.set_t_ns(m.t_ns);
-  p.set_kind(messages::ToString(m.kind));
+  p.set_kind(messages::KindName(m));
   p.set_subject(m.subject);
   p.set_detail(m.detail);
   p.set_other(m.other);
@@ -269,15 +269,16 @@ std::string Encode(const messages::Event& m) {
 std::optional<messages::Event> DecodeEvent(const std::string& bytes, std::string* why) {
   const auto p = Parse<pb::Event>(bytes, why);
   if (!p) return std::nullopt;
-  const auto kind = messages::EventKindFromString(p->kind());
-  if (!kind) {
-    if (why) {
-      *why = "event of kind '" + p->kind() + "': not one of";
-      for (const messages::EventKind k : messages::kAllEventKinds) *why += " " + messages::ToString(k);
-    }
+  if (p->kind().empty()) {
+    if (why) *why = "event without a kind";
     return std::nullopt;
   }
-  return messages::Event{p->t_ns(), *kind, p->subject(), p->detail(), p->other(), p->value()};
+  // A kind of a newer birdseye is kept by its name (kOther), so no recorded event is lost.
+  const auto kind = messages::EventKindFromString(p->kind());
+  return messages::Event{p->t_ns(),    kind.value_or(messages::EventKind::kOther),
+                         p->subject(), p->detail(),
+                         p->other(),   p->value(),
+                         kind ? std::string() : p->kind()};
 }
 
 std::string Encode(const messages::Belief& m) {

@@ -224,13 +224,29 @@ TEST(Wire, EventKindsAreTheirRecordedStrings) {
   }
 }
 
-TEST(Wire, EventOfAnUnknownKindIsRejectedWithItsName) {
-  for (const char* name : {"teleport", "", "Zone_Stale", "contact "}) {
+TEST(Wire, EventOfAnUnknownKindIsKeptByItsName) {
+  // Kinds a newer birdseye may add (or near misses) decode as kOther with the name as sent, and
+  // encode back to the same name: an older reader shows and re-records them, never drops them.
+  for (const char* name : {"teleport", "Zone_Stale", "contact ", "other"}) {
     std::string why;
-    EXPECT_FALSE(DecodeEvent(RawEvent(name), &why)) << name;
-    EXPECT_NE(why.find("'" + std::string(name) + "'"), std::string::npos) << why;
-    EXPECT_NE(why.find("zone_stale"), std::string::npos) << why;  // says what is accepted
+    const auto e = DecodeEvent(RawEvent(name), &why);
+    ASSERT_TRUE(e) << name << ": " << why;
+    EXPECT_EQ(e->kind, messages::EventKind::kOther) << name;
+    EXPECT_EQ(e->kind_name, name);
+    EXPECT_EQ(messages::KindName(*e), name);
+    const auto again = DecodeEvent(Encode(*e), &why);
+    ASSERT_TRUE(again) << why;
+    EXPECT_EQ(*again, *e);
   }
+  // A known kind carries no name of its own.
+  std::string why;
+  const auto known = DecodeEvent(RawEvent("line_cross"), &why);
+  ASSERT_TRUE(known) << why;
+  EXPECT_EQ(known->kind, messages::EventKind::kLineCross);
+  EXPECT_EQ(known->kind_name, "");
+  // Without any kind it is no event.
+  EXPECT_FALSE(DecodeEvent(RawEvent(""), &why));
+  EXPECT_EQ(why, "event without a kind");
 }
 
 TEST(Wire, BeliefRoundTripsWhole) {
