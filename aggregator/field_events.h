@@ -49,9 +49,9 @@ class FieldEvents {
     int64_t t_ns = 0;
     Eigen::Vector2d p = Eigen::Vector2d::Zero();
     double radius = 0;
-    std::map<std::string, int64_t> inside_since;  // region -> entry time
-    std::map<std::string, double> time_in;        // region -> closed visits, s
-    std::set<std::string> touching;               // robots in contact with this one
+    std::map<std::string, int64_t> inside_since = {};  // region -> entry time
+    std::map<std::string, double> time_in = {};        // region -> closed visits, s
+    std::set<std::string> touching = {};               // robots in contact with this one
     std::pair<int, int> cell{0, 0};               // where it sits in the contact grid
   };
   // Index of robot in robots_, added when new.

@@ -151,11 +151,13 @@ struct WorldState {
 struct Event {
   int64_t t_ns = 0;
   EventKind kind = EventKind::kZoneStale;
-  std::string subject;  // robot or node
-  std::string detail;
-  std::string other;    // region, line or the other robot; "" if none
-  double value = 0;     // region_leave: time spent inside, s; contact: centre distance, m
-  std::string kind_name;  // with EventKind::kOther: the kind's wire name as received; else ""
+  // The strings have default initializers so that `{t, kind, subject, detail}` may leave the
+  // rest out without a missing-initializer warning.
+  std::string subject = {};  // robot or node
+  std::string detail = {};
+  std::string other = {};    // region, line or the other robot; "" if none
+  double value = 0;          // region_leave: time spent inside, s; contact: centre distance, m
+  std::string kind_name = {};  // with EventKind::kOther: the kind's wire name as received; else ""
   // Field by field, exact.
   bool operator==(const Event&) const = default;
 };
