@@ -18,3 +18,9 @@ birdseye_add_test(tests/viewer_test SOURCES viewer_test.cc shell.cc
 add_dependencies(tests_viewer_test birdseye-viewer)
 birdseye_add_test(tests/eval_test SOURCES eval_test.cc shell.cc DEPS birdseye_util nlohmann_json::nlohmann_json LABELS e2e)
 add_dependencies(tests_eval_test birdseye-sim birdseye-node birdseye-eval birdseye-plan)
+# The Debian packages from this build tree, unpacked into a scratch root and checked against the
+# units and docs/install.md (cpack, dpkg-deb, systemd-analyze).
+add_test(NAME packaging/package_test
+  COMMAND bash ${PROJECT_SOURCE_DIR}/tests/packaging/package_test.sh ${PROJECT_BINARY_DIR}
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(packaging/package_test PROPERTIES LABELS package TIMEOUT 600)
