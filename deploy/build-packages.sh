@@ -40,7 +40,14 @@ case "$arch" in amd64|arm64) ;; *) echo "$prog: error: --arch must be amd64 or a
 [ -n "$out" ] || { echo "$prog: error: --out DIR is required" >&2; exit 2; }
 [[ "$jobs" =~ ^[1-9][0-9]*$ ]] || { echo "$prog: error: --jobs must be a positive integer (got '$jobs')" >&2; exit 2; }
 host_arch=$(dpkg --print-architecture)
-[ "$host_arch" = amd64 ] || { echo "$prog: error: the build machine must be amd64 Debian 12 (this one is $host_arch)" >&2; exit 1; }
+# arm64 on amd64 is a cross build; the machine's own architecture (amd64, or arm64 on a Pi) a
+# native one.
+cross=0
+if [ "$arch" != "$host_arch" ]; then
+  [ "$host_arch" = amd64 ] && [ "$arch" = arm64 ] ||
+    { echo "$prog: error: --arch $arch on a $host_arch machine: only amd64 cross-builds (to arm64)" >&2; exit 1; }
+  cross=1
+fi
 mkdir -p "$out"
 out=$(cd "$out" && pwd)
 build_dir=${build_dir:-$repo/build/packages-$arch}
@@ -66,7 +73,7 @@ apt_install() {
 # (dpkg-shlibdeps) and file; the checks need python3 and systemd (systemd-analyze).
 bash "$repo/deploy/install-deps.sh"
 apt_install dpkg-dev file python3 systemd ccache
-if [ "$arch" = arm64 ]; then
+if [ "$cross" = 1 ]; then
   apt_install crossbuild-essential-arm64 mmdebstrap qemu-user-static protobuf-compiler
 fi
 
@@ -80,6 +87,17 @@ sysroot_packages=(
   libsystemd-dev libcivetweb-dev libgstreamer1.0-dev libgstreamer-plugins-base1.0-dev
   libzstd-dev liblz4-dev
 )
+# link_alternatives DIR: the default BLAS/LAPACK (reference implementation) linked where
+# update-alternatives would put them.
+link_alternatives() {
+  local libdir=$1/usr/lib/aarch64-linux-gnu d f
+  for d in blas lapack; do
+    for f in "$libdir/$d"/lib*.so*; do
+      [ -e "$f" ] && [ ! -e "$libdir/$(basename "$f")" ] && ln -s "$d/$(basename "$f")" "$libdir/$(basename "$f")"
+    done
+  done
+  return 0
+}
 # make_root DIR PACKAGE...: a Debian 12 arm64 tree with the packages and their dependencies
 # unpacked (not configured), absolute symlinks made relative so that they resolve inside DIR,
 # and DIR/shlibs.local: the shlibs control lines of every package in it, for dpkg-shlibdeps.
@@ -90,6 +108,7 @@ make_root() {
   want=$(printf '%s\n' "$@" | sort -u)
   if [ -f "$dir/.packages" ] && [ "$(cat "$dir/.packages")" = "$want" ]; then
     echo "$prog: reusing $dir"
+    link_alternatives "$dir"
     return 0
   fi
   step "making $dir (mmdebstrap, ${#@} packages)"
@@ -107,6 +126,9 @@ make_root() {
     target=$(readlink "$link")
     ln -sfn "$(realpath -m --relative-to="$(dirname "$link")" "$dir.tmp$target")" "$link"
   done < <(find "$dir.tmp" -type l -lname '/*' -print0)
+  # Links that maintainer scripts would make (not run here): update-alternatives' libblas.so.3
+  # and liblapack.so.3, which libarmadillo (under OpenCV's GDAL) needs at link and run time.
+  link_alternatives "$dir.tmp"
   echo "$want" > "$dir.tmp/.packages"
   rm -rf "$dir"
   mv "$dir.tmp" "$dir"
@@ -120,7 +142,7 @@ cmake_args=(
   -DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache
 )
 cpack_env=()
-if [ "$arch" = arm64 ]; then
+if [ "$cross" = 1 ]; then
   sysroot=${sysroot:-$HOME/.cache/birdseye/sysroot-arm64}
   make_root "$sysroot" "${sysroot_packages[@]}"
   cmake_args+=(-DCMAKE_TOOLCHAIN_FILE="$repo/cmake/toolchain-arm64.cmake" -DBIRDSEYE_SYSROOT="$sysroot")
@@ -171,7 +193,7 @@ for f in "${debs[@]}"; do
   echo "$prog: $(basename "$f") $(du -k "$f" | cut -f1) KiB, Depends: $(dpkg-deb -f "$f" Depends | cut -c1-150)"
 done
 
-if [ "$arch" = arm64 ] && [ "$checks" = 1 ]; then
+if [ "$cross" = 1 ] && [ "$checks" = 1 ]; then
   qemu=(qemu-aarch64-static -L "$sysroot")
   # ---- the node's unit tests, built for arm64 in the same tree, run under qemu (ctest runs
   # them through CMAKE_CROSSCOMPILING_EMULATOR)

@@ -1,17 +1,36 @@
 #!/usr/bin/env bash
-# Installs birdseye on a site machine (a Pi zone node or the aggregator host): packages, a
-# release build, the binaries to /usr/local/bin and the systemd unit. Run from the repository.
+# Installs birdseye on a site machine (a Pi zone node or the aggregator host) from its Debian
+# packages, with apt resolving their Depends:
+#   deploy/install.sh [--debs DIR] [node] [aggregator] [viewer] [tools]    (default: node)
+# Without --debs it first builds the packages for this machine's architecture
+# (deploy/build-packages.sh --arch $(dpkg --print-architecture) --out out/debs). Then see
+# docs/install.md: put the site files in /etc/birdseye/site/, one /etc/birdseye/node-<zone>.env
+# per camera, and systemctl enable --now birdseye-node@<zone> (or birdseye-aggregator).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash deploy/install-deps.sh
-cmake -S . -B build-release -DCMAKE_BUILD_TYPE=Release -DBIRDSEYE_BUILD_TESTS=OFF -DBIRDSEYE_BUILD_BENCHMARKS=OFF
-cmake --build build-release -j"$(nproc)"
+debs=""
+packages=()
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --debs) debs=${2:?--debs needs a folder}; shift 2 ;;
+    node|aggregator|viewer|tools) packages+=("$1"); shift ;;
+    *) echo "install: error: unknown argument '$1' (expected --debs DIR, node, aggregator, viewer, tools)" >&2; exit 2 ;;
+  esac
+done
+[ ${#packages[@]} -gt 0 ] || packages=(node)
+arch=$(dpkg --print-architecture)
+if [ -z "$debs" ]; then
+  debs=out/debs
+  bash deploy/build-packages.sh --arch "$arch" --out "$debs"
+fi
+files=()
+for p in "${packages[@]}"; do
+  f=$(ls "$debs"/birdseye-"$p"_*_"$arch".deb 2>/dev/null | sort -V | tail -1)
+  [ -n "$f" ] || { echo "install: error: no birdseye-${p}_*_$arch.deb in $debs" >&2; exit 1; }
+  files+=("$(cd "$(dirname "$f")" && pwd)/$(basename "$f")")
+done
 sudo_cmd=()
 [ "$(id -u)" -eq 0 ] || sudo_cmd=(sudo)
-"${sudo_cmd[@]}" install -m 755 build-release/node/birdseye-node build-release/calib/birdseye-calib \
-  build-release/sim/birdseye-sim build-release/aggregator/birdseye-aggregator build-release/logtool/birdseye-log \
-  build-release/demo/birdseye-demo /usr/local/bin/
-"${sudo_cmd[@]}" install -d /etc/birdseye
-"${sudo_cmd[@]}" install -m 644 deploy/systemd/birdseye-node@.service deploy/systemd/birdseye-aggregator.service \
-  /etc/systemd/system/
-echo "installed; put field.yaml, zoneN.yaml and zoneN.env in /etc/birdseye, then: systemctl enable --now birdseye-node@zoneN"
+export DEBIAN_FRONTEND=noninteractive
+"${sudo_cmd[@]}" apt-get install -y "${files[@]}"
+echo "installed ${packages[*]}; next: docs/install.md (site files in /etc/birdseye/site/, then systemctl enable --now birdseye-node@ZONE or birdseye-aggregator)"
