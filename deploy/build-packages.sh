@@ -181,14 +181,7 @@ done
 node_deb="$out/birdseye-node_${version}_${arch}.deb"
 node_depends=$(dpkg-deb -f "$node_deb" Depends)
 echo "$prog: birdseye-node Depends: $node_depends"
-bad=$(echo "$node_depends" | tr ',' '\n' | sed 's/^ *//; s/[ (].*//' |
-  grep -E '^(libglfw|libgl|libglx|libopengl|libegl|libimgui|libx11|libxcb|libgtk|libqt|libgtest|libgmock|libbenchmark|googletest|nodejs|libnode)' || true)
-if [ -n "$bad" ]; then
-  echo "$prog: error: birdseye-node depends on GUI/test/Node.js packages: $(echo $bad)" >&2
-  exit 1
-fi
-dpkg-deb -f "$node_deb" Recommends | grep -q gstreamer1.0-libcamera ||
-  { echo "$prog: error: birdseye-node does not recommend gstreamer1.0-libcamera" >&2; exit 1; }
+bash "$repo/deploy/check-node-depends.sh" "$node_deb"
 for f in "${debs[@]}"; do
   echo "$prog: $(basename "$f") $(du -k "$f" | cut -f1) KiB, Depends: $(dpkg-deb -f "$f" Depends | cut -c1-150)"
 done

@@ -171,11 +171,7 @@ grep -qx "adduser birdseye video" "$scratch/adduser.log" || fail "birdseye-node 
 # ---- the node package: no GUI, test or Node.js dependency; the camera plugins recommended
 node_deb=$scratch/debs/birdseye-node_${version}_${arch}.deb
 check
-bad=$(dpkg-deb -f "$node_deb" Depends | tr ',' '\n' | sed 's/^ *//; s/[ (].*//' |
-  grep -E '^(libglfw|libgl|libglx|libopengl|libegl|libimgui|libx11|libgtest|libgmock|libbenchmark|nodejs|libnode)' || true)
-[ -z "$bad" ] || fail "birdseye-node depends on $(echo $bad)"
-check
-dpkg-deb -f "$node_deb" Recommends | grep -q "gstreamer1.0-libcamera" || fail "birdseye-node does not recommend gstreamer1.0-libcamera"
+bash "$repo/deploy/check-node-depends.sh" "$node_deb" || fail "the node package's Depends/Recommends"
 
 echo "package_test: $((checks - failures)) passed, $failures failed"
 [ "$failures" -eq 0 ]
