@@ -222,12 +222,12 @@ if [ "$cross" = 1 ] && [ "$checks" = 1 ]; then
   [ -x "$amd64_build/node/birdseye-node" ] || amd64_build="$repo/build"
   if [ -x "$amd64_build/node/birdseye-node" ] && [ -x "$amd64_build/sim/birdseye-sim" ]; then
     frames=$(mktemp -d)
-    "$amd64_build/sim/birdseye-sim" zone --out "$frames/zone" --frames 20 --views 2 --supersample 2 > /dev/null
+    flock "$lock" "$amd64_build/sim/birdseye-sim" zone --out "$frames/zone" --frames 20 --views 2 --supersample 2 > /dev/null
     for a in amd64 arm64; do
       runner=()
       bin="$amd64_build/node/birdseye-node"
       [ "$a" = arm64 ] && runner=("${qemu_runroot[@]}") && bin="$runroot/usr/bin/birdseye-node"
-      "${runner[@]}" "$bin" --zone "$frames/zone/truth/zone.yaml" --field "$frames/zone/field.yaml" \
+      flock "$lock" "${runner[@]}" "$bin" --zone "$frames/zone/truth/zone.yaml" --field "$frames/zone/field.yaml" \
         --source "images:$frames/zone/frames" --output "jsonl:$frames/$a.jsonl" --log-level warn
     done
     python3 "$repo/deploy/compare-poses.py" "$frames/amd64.jsonl" "$frames/arm64.jsonl"

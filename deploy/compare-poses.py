@@ -2,8 +2,10 @@
 """Compares the robot poses of two birdseye-node JSONL outputs of the same frames (the amd64 and
 the arm64 node in deploy/build-packages.sh): every frame's detections matched by tag id; prints
 the largest differences in x, y (m) and yaw (rad) and exits 1 when the frames or tags differ or a
-difference exceeds the tolerances given (defaults: 1e-6 m, 1e-6 rad).
-  compare-poses.py A.jsonl B.jsonl [--max-m 1e-6] [--max-rad 1e-6]"""
+difference exceeds the tolerances given (defaults: 1e-5 m, 1e-4 rad: the two builds differ in
+rounding, GCC contracting a*b+c into fused multiply-adds on arm64 but not on x86-64; measured
+6e-8 m and 6e-6 rad, far below the detector's own noise of about 3e-3 rad).
+  compare-poses.py A.jsonl B.jsonl [--max-m 1e-5] [--max-rad 1e-4]"""
 import argparse
 import json
 import math
@@ -29,8 +31,8 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("a")
     ap.add_argument("b")
-    ap.add_argument("--max-m", type=float, default=1e-6)
-    ap.add_argument("--max-rad", type=float, default=1e-6)
+    ap.add_argument("--max-m", type=float, default=1e-5)
+    ap.add_argument("--max-rad", type=float, default=1e-4)
     args = ap.parse_args()
     a, b = poses(args.a), poses(args.b)
     if not a:
