@@ -5,23 +5,51 @@ set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# Static libraries go into the sim: source plugin (a MODULE library) too.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
+# Build roles: a Raspberry Pi builds only what it runs.
+#   role (option)                 targets                                        needs beyond core
+#   (always)                      proto, core/* libraries                        apriltag, OpenCV core/imgproc/
+#                                                                                imgcodecs/calib3d/videoio, Eigen,
+#                                                                                yaml-cpp, spdlog, protobuf, zlib
+#   BIRDSEYE_BUILD_NODE           birdseye-node                                  cppzmq
+#   BIRDSEYE_BUILD_AGGREGATOR     birdseye-aggregator, -log, -eval, -belief      cppzmq
+#   BIRDSEYE_BUILD_VIEWER         birdseye-viewer                                glfw, OpenGL, imgui
+#   BIRDSEYE_BUILD_TOOLS          birdseye-calib, -sim, -plan, -demo (with the   OpenCV aruco (contrib)
+#                                 node and aggregator roles), birdseye-source-sim.so (the sim: plugin)
+#   BIRDSEYE_BUILD_TESTS          the tests of the roles built; e2e tests need   GoogleTest (+ nodejs/npm for
+#                                 the programs they run                          the MCAP reader tests)
+#   BIRDSEYE_BUILD_BENCHMARKS     the benchmarks of the roles built               Google Benchmark
+# Node only (a Pi): -DBIRDSEYE_BUILD_AGGREGATOR=OFF -DBIRDSEYE_BUILD_VIEWER=OFF
+#   -DBIRDSEYE_BUILD_TOOLS=OFF -DBIRDSEYE_BUILD_BENCHMARKS=OFF
+option(BIRDSEYE_BUILD_NODE "Build birdseye-node" ON)
+option(BIRDSEYE_BUILD_AGGREGATOR "Build birdseye-aggregator, birdseye-log, birdseye-eval, birdseye-belief" ON)
+option(BIRDSEYE_BUILD_VIEWER "Build birdseye-viewer (GLFW, OpenGL, Dear ImGui)" ON)
+option(BIRDSEYE_BUILD_TOOLS "Build birdseye-calib, birdseye-sim, birdseye-plan, birdseye-demo and the sim: source plugin" ON)
 option(BIRDSEYE_BUILD_TESTS "Build unit, golden and end-to-end tests" ON)
 option(BIRDSEYE_BUILD_BENCHMARKS "Build benchmarks (Google Benchmark)" ON)
 
-# Every dependency is a Debian 12 package (see deploy/install-deps.sh).
+include(GNUInstallDirs)
+
+# Every dependency is a Debian 12 package (see deploy/install-deps.sh). What every role needs is
+# found here; what one role needs is found in its directory (aruco in calib/ and sim/, GLFW,
+# OpenGL and ImGui in viewer/, GoogleTest and Google Benchmark with the tests and benchmarks).
 find_package(apriltag REQUIRED)
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d videoio aruco)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d videoio)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(Protobuf REQUIRED)
+find_package(cppzmq REQUIRED)
+find_package(ZLIB REQUIRED)
 
 include(cmake/birdseye.cmake)
 
@@ -33,23 +61,46 @@ if(BIRDSEYE_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
 endif()
 
-# Libraries bottom to top: util -> geometry -> field -> vision -> pipeline; sim (renderer) on
-# core; the apps (node, calib) on top.
-find_package(Protobuf REQUIRED)
-find_package(cppzmq REQUIRED)
-find_package(ZLIB REQUIRED)
+# The demo runs the node and the aggregator: it is built with the tools when both are.
+set(BIRDSEYE_BUILD_DEMO OFF)
+if(BIRDSEYE_BUILD_TOOLS AND BIRDSEYE_BUILD_NODE AND BIRDSEYE_BUILD_AGGREGATOR)
+  set(BIRDSEYE_BUILD_DEMO ON)
+endif()
 
+# Libraries bottom to top: util -> geometry -> field -> vision -> pipeline; messages -> wire;
+# record; report. The apps on top; sim (renderer) on core, its plugin on the node's source ABI.
 add_subdirectory(proto)
 add_subdirectory(core)
-add_subdirectory(sim)
-add_subdirectory(node)
-add_subdirectory(calib)
-add_subdirectory(aggregator)
-add_subdirectory(demo)
-add_subdirectory(logtool)
-add_subdirectory(viewer)
-add_subdirectory(eval)
-add_subdirectory(plan)
+if(BIRDSEYE_BUILD_NODE)
+  add_subdirectory(node)
+endif()
+if(BIRDSEYE_BUILD_AGGREGATOR)
+  add_subdirectory(aggregator)
+  add_subdirectory(logtool)
+  add_subdirectory(eval)
+endif()
+if(BIRDSEYE_BUILD_VIEWER)
+  add_subdirectory(viewer)
+endif()
+if(BIRDSEYE_BUILD_TOOLS)
+  add_subdirectory(sim)
+  add_subdirectory(calib)
+  add_subdirectory(plan)
+endif()
+if(BIRDSEYE_BUILD_DEMO)
+  add_subdirectory(demo)
+endif()
 if(BIRDSEYE_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
+
+set(_birdseye_roles "")
+foreach(role NODE AGGREGATOR VIEWER TOOLS DEMO TESTS BENCHMARKS)
+  string(TOLOWER ${role} _name)
+  if(BIRDSEYE_BUILD_${role})
+    string(APPEND _birdseye_roles " ${_name}=ON")
+  else()
+    string(APPEND _birdseye_roles " ${_name}=OFF")
+  endif()
+endforeach()
+message(STATUS "birdseye ${PROJECT_VERSION} roles:${_birdseye_roles}")

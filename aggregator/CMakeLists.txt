@@ -1,18 +1,21 @@
 birdseye_add_library(birdseye_aggregator
   SOURCES tracker.cc aggregator.cc field_events.cc
-  DEPS birdseye_messages birdseye_field birdseye_geometry)
+  DEPS birdseye_messages birdseye_field
+  PRIVATE_DEPS birdseye_geometry birdseye_util)
 birdseye_add_test(aggregator/tracker_test SOURCES tracker_test.cc DEPS birdseye_aggregator)
 birdseye_add_test(aggregator/aggregator_test SOURCES aggregator_test.cc DEPS birdseye_aggregator)
 birdseye_add_test(aggregator/field_events_test SOURCES field_events_test.cc DEPS birdseye_aggregator)
 # The ingest router and the fusion flags: no sockets, so birdseye-log refuse links them too.
 birdseye_add_library(birdseye_ingest
   SOURCES ingest_router.cc aggregator_flags.cc
-  DEPS birdseye_aggregator birdseye_wire birdseye_record birdseye_util CLI11::CLI11)
+  DEPS birdseye_aggregator birdseye_wire birdseye_util
+  PRIVATE_DEPS birdseye_record CLI11::CLI11)
 birdseye_add_test(aggregator/ingest_router_test SOURCES ingest_router_test.cc DEPS birdseye_ingest)
 birdseye_add_test(aggregator/aggregator_flags_test SOURCES aggregator_flags_test.cc DEPS birdseye_aggregator_app)
 birdseye_add_library(birdseye_aggregator_app
   SOURCES app.cc
-  DEPS birdseye_ingest cppzmq)
+  DEPS birdseye_ingest
+  PRIVATE_DEPS birdseye_record birdseye_wire birdseye_util cppzmq)
 add_executable(birdseye-aggregator main.cc)
 target_link_libraries(birdseye-aggregator PRIVATE birdseye_aggregator_app CLI11::CLI11)
 if(BIRDSEYE_BUILD_BENCHMARKS)
@@ -21,7 +24,8 @@ if(BIRDSEYE_BUILD_BENCHMARKS)
 endif()
 birdseye_add_library(birdseye_belief_client
   SOURCES belief_client.cc
-  DEPS birdseye_wire cppzmq)
+  DEPS birdseye_messages
+  PRIVATE_DEPS birdseye_wire birdseye_util cppzmq)
 birdseye_add_test(aggregator/belief_client_test SOURCES belief_client_test.cc DEPS birdseye_belief_client)
 add_executable(birdseye-belief belief_main.cc)
-target_link_libraries(birdseye-belief PRIVATE birdseye_belief_client CLI11::CLI11)
+target_link_libraries(birdseye-belief PRIVATE birdseye_belief_client birdseye_util CLI11::CLI11)

@@ -1,10 +1,13 @@
-# birdseye_add_library(NAME SOURCES ... DEPS ...): a static library rooted at the repository
-# include path, so headers are included as "core/geometry/camera_model.h".
+# birdseye_add_library(NAME SOURCES ... DEPS ... PRIVATE_DEPS ...): a static library rooted at
+# the repository include path, so headers are included as "core/geometry/camera_model.h". DEPS
+# are PUBLIC (the library's headers include them); PRIVATE_DEPS are used by its .cc files only
+# (still linked into the programs that use the library, as static libraries must be, but their
+# include paths and compile flags stay out of the dependents').
 function(birdseye_add_library name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;PRIVATE_DEPS" ${ARGN})
   add_library(${name} STATIC ${ARG_SOURCES})
   target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR})
-  target_link_libraries(${name} PUBLIC ${ARG_DEPS})
+  target_link_libraries(${name} PUBLIC ${ARG_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
 endfunction()
 
 # birdseye_add_test(module/foo_test SOURCES foo_test.cc DEPS lib ... [LABELS unit|golden|e2e]): a
@@ -32,3 +35,8 @@ function(birdseye_add_test name)
   endif()
   set_tests_properties(${name} PROPERTIES LABELS "${ARG_LABELS}")
 endfunction()
+
+# Source plugins (node/source.h's SourcePluginV1) are built into this folder of the build tree,
+# which the node searches last, and installed into LIBDIR/birdseye.
+set(BIRDSEYE_PLUGIN_BUILD_DIR ${PROJECT_BINARY_DIR}/lib/birdseye)
+set(BIRDSEYE_PLUGIN_INSTALL_DIR ${CMAKE_INSTALL_FULL_LIBDIR}/birdseye)

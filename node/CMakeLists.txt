@@ -1,15 +1,26 @@
 birdseye_add_library(birdseye_node
   SOURCES source.cc latest_frame.cc frame_message.cc jsonl_writer.cc clock_estimator.cc aggregator_link.cc node_run.cc
-  DEPS birdseye_pipeline birdseye_wire cppzmq birdseye_sim opencv_videoio opencv_imgcodecs nlohmann_json::nlohmann_json)
+  DEPS birdseye_pipeline birdseye_wire cppzmq opencv_core
+  PRIVATE_DEPS birdseye_util opencv_videoio opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
+# Where OpenSource looks for source plugins (sim:) besides $BIRDSEYE_PLUGIN_DIR and ../lib/.
+set_source_files_properties(source.cc PROPERTIES COMPILE_DEFINITIONS
+  "BIRDSEYE_PLUGIN_INSTALL_DIR=\"${BIRDSEYE_PLUGIN_INSTALL_DIR}\";BIRDSEYE_PLUGIN_BUILD_DIR=\"${BIRDSEYE_PLUGIN_BUILD_DIR}\";BIRDSEYE_PLUGIN_MULTIARCH=\"${CMAKE_LIBRARY_ARCHITECTURE}\"")
 add_executable(birdseye-node main.cc)
-target_link_libraries(birdseye-node PRIVATE birdseye_node CLI11::CLI11)
+target_link_libraries(birdseye-node PRIVATE birdseye_node birdseye_util CLI11::CLI11)
 birdseye_add_test(node/source_test SOURCES source_test.cc DEPS birdseye_node)
 birdseye_add_test(node/clock_estimator_test SOURCES clock_estimator_test.cc DEPS birdseye_node)
 birdseye_add_test(node/aggregator_link_test SOURCES aggregator_link_test.cc DEPS birdseye_node)
 birdseye_add_test(node/frame_message_test SOURCES frame_message_test.cc DEPS birdseye_node)
 birdseye_add_test(node/jsonl_writer_test SOURCES jsonl_writer_test.cc DEPS birdseye_node)
 birdseye_add_test(node/node_run_test SOURCES node_run_test.cc DEPS birdseye_node)
-if(BIRDSEYE_BUILD_BENCHMARKS)
-  add_executable(node_benchmark node_benchmark.cc)
-  target_link_libraries(node_benchmark PRIVATE birdseye_node benchmark::benchmark apriltag::apriltag)
+# With the tools: the sim: plugin and the scene helpers (birdseye_sim) exist.
+if(BIRDSEYE_BUILD_TOOLS)
+  birdseye_add_test(node/node_run_sim_test SOURCES node_run_sim_test.cc DEPS birdseye_node birdseye_sim nlohmann_json::nlohmann_json)
+  if(BIRDSEYE_BUILD_TESTS)
+    add_dependencies(node_node_run_sim_test birdseye-source-sim)
+  endif()
+  if(BIRDSEYE_BUILD_BENCHMARKS)
+    add_executable(node_benchmark node_benchmark.cc)
+    target_link_libraries(node_benchmark PRIVATE birdseye_node birdseye_sim benchmark::benchmark apriltag::apriltag)
+  endif()
 endif()

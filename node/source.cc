@@ -4,10 +4,9 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
-#include <functional>
 #include <limits>
 #include <map>
 #include <optional>
@@ -15,6 +14,8 @@
 #include <thread>
 #include <type_traits>
 #include <vector>
+
+#include <dlfcn.h>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -24,8 +25,6 @@
 #include "core/util/config_error.h"
 #include "core/util/logging.h"
 #include "node/latest_frame.h"
-#include "sim/scene.h"
-#include "sim/world.h"
 
 namespace birdseye::node {
 namespace {
@@ -224,59 +223,6 @@ class LiveSource : public FrameSource {
   std::thread thread_;
 };
 
-// A simulated zone. File-like by default (every frame in order, sim timestamps); with live=1 it
-// behaves as a camera: frames at the scene's rate on the wall clock, the world rendered at the
-// moment of capture, frames it was too slow for skipped and counted as dropped.
-class SimSource : public FrameSource {
- public:
-  using Robots = std::function<std::vector<sim::RobotState>(double)>;
-  SimSource(sim::ZoneScene scene, Robots robots, int frames, bool live, int64_t start_ns, const std::string& path)
-      : scene_(std::move(scene)),
-        renderer_(scene_.camera, scene_.polygon_from_camera, scene_.layout, scene_.options.render),
-        robots_(std::move(robots)), frames_(frames), live_(live), path_(path), start_ns_(start_ns) {}
-  SourceResult Next() override {
-    SourceResult r;
-    if (frames_ >= 0 && static_cast<int>(seq_) >= frames_) return r;
-    const double period = 1.0 / scene_.options.fps;
-    double t = seq_ * period;
-    if (live_) {
-      if (start_ns_ == 0) start_ns_ = util::WallNs();
-      // The next frame slot not yet past; slots missed while rendering are dropped.
-      const double now = (util::WallNs() - start_ns_) * 1e-9;  // negative before the start
-      const double next = std::max(0.0, std::ceil(now / period - 1e-9));
-      uint64_t slot = static_cast<uint64_t>(next);
-      if (slot < seq_) slot = seq_;
-      dropped_ += slot - seq_;
-      seq_ = slot;
-      if (frames_ >= 0 && static_cast<int>(seq_) >= frames_) return r;
-      t = seq_ * period;
-      const int64_t due = start_ns_ + static_cast<int64_t>(t * 1e9);
-      const int64_t wait = due - util::WallNs();
-      if (wait > 0) std::this_thread::sleep_for(std::chrono::nanoseconds(wait));
-    }
-    r.status = SourceResult::Status::kFrame;
-    r.frame.gray = renderer_.Render(robots_(t), seq_);
-    r.frame.seq = seq_;
-    r.frame.t_capture_ns = live_ ? start_ns_ + static_cast<int64_t>(t * 1e9) : static_cast<int64_t>(t * 1e9);
-    r.frame.source = "sim#" + std::to_string(seq_);
-    ++seq_;
-    return r;
-  }
-  bool live() const override { return live_; }
-  uint64_t dropped() const override { return dropped_; }
-  std::string Describe() const override { return "sim:" + path_ + (live_ ? " (live)" : ""); }
-
- private:
-  sim::ZoneScene scene_;
-  sim::ZoneRenderer renderer_;
-  Robots robots_;
-  int frames_;
-  bool live_;
-  std::string path_;
-  uint64_t seq_ = 0, dropped_ = 0;
-  int64_t start_ns_ = 0;
-};
-
 }  // namespace
 
 bool SourceOptions::Check(std::string* why) const {
@@ -387,25 +333,10 @@ std::unique_ptr<FrameSource> OpenSource(const std::string& spec_text, const Sour
     case SourceKind::kVideo:
       return std::make_unique<VideoSource>(spec.target, options);
     case SourceKind::kSim: {
-      const SimSettings sim = ParseSimSettings(spec);
-      std::ifstream probe(sim.scene_path);
-      std::string text((std::istreambuf_iterator<char>(probe)), std::istreambuf_iterator<char>());
-      if (text.find("kind: world") != std::string::npos) {
-        auto world = std::make_shared<sim::World>(sim::MakeWorld(sim::LoadWorldOptions(sim.scene_path)));
-        size_t index = world->cameras.size();
-        for (size_t i = 0; i < world->cameras.size(); ++i) {
-          if (world->cameras[i].name == sim.zone) index = i;
-        }
-        if (index == world->cameras.size()) {
-          throw ConfigError(spec_text, "zone", "a world source needs zone=NAME of one of its " + std::to_string(world->cameras.size()) + " cameras (zone1..)");
-        }
-        return std::make_unique<SimSource>(sim::CameraScene(*world, index), [world](double t) { return sim::WorldRobotsAt(*world, t); },
-                                           sim.frames, sim.live, sim.start_ns, sim.scene_path);
-      }
-      if (!sim.zone.empty()) throw ConfigError(spec_text, "zone", "only a world file (kind: world) has zones");
-      auto scene = sim::MakeZoneScene(sim::LoadSceneOptions(sim.scene_path));
-      auto robots = [scene](double t) { return sim::RobotsAt(scene, t); };
-      return std::make_unique<SimSource>(scene, robots, sim.frames, sim.live, sim.start_ns, sim.scene_path);
+      ParseSimSettings(spec);  // a malformed parameter is reported before the plugin is looked for
+      const SourcePluginV1& plugin =
+          LoadSourcePlugin(spec.kind, options.plugin_dirs.empty() ? SourcePluginDirs() : options.plugin_dirs, spec_text);
+      return plugin.open(spec_text, spec, options);
     }
     case SourceKind::kCamera: {
       const CameraSettings c = ParseCameraSettings(spec);
@@ -431,6 +362,54 @@ std::unique_ptr<FrameSource> OpenSource(const std::string& spec_text, const Sour
     }
   }
   std::abort();  // every kind is handled above
+}
+
+std::string SourcePluginFile(SourceKind kind) { return "birdseye-source-" + ToString(kind) + ".so"; }
+
+std::vector<std::string> SourcePluginDirs() {
+  std::vector<std::string> dirs;
+  if (const char* env = std::getenv("BIRDSEYE_PLUGIN_DIR"); env && *env) dirs.emplace_back(env);
+  std::error_code error;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", error);
+  if (!error) {
+    const fs::path prefix = exe.parent_path().parent_path();
+    dirs.push_back((prefix / "lib" / "birdseye").string());
+    if (std::strlen(BIRDSEYE_PLUGIN_MULTIARCH) > 0) dirs.push_back((prefix / "lib" / BIRDSEYE_PLUGIN_MULTIARCH / "birdseye").string());
+  }
+  for (const char* fixed : {BIRDSEYE_PLUGIN_INSTALL_DIR, BIRDSEYE_PLUGIN_BUILD_DIR}) {
+    if (std::find(dirs.begin(), dirs.end(), fixed) == dirs.end()) dirs.emplace_back(fixed);
+  }
+  return dirs;
+}
+
+const SourcePluginV1& LoadSourcePlugin(SourceKind kind, const std::vector<std::string>& dirs, const std::string& source) {
+  const std::string file = SourcePluginFile(kind);
+  const std::string name = ToString(kind);
+  for (const auto& dir : dirs) {
+    const fs::path path = fs::path(dir) / file;
+    std::error_code error;
+    if (!fs::is_regular_file(path, error)) continue;
+    // Never closed: the sources it opens run its code until the process ends. RTLD_LOCAL keeps
+    // its copies of the static libraries to itself.
+    void* handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
+    if (!handle) throw ConfigError(source, "", name + ": cannot load the plugin " + path.string() + ": " + dlerror());
+    const auto entry = reinterpret_cast<SourcePluginEntryV1>(dlsym(handle, kSourcePluginSymbolV1));
+    if (!entry) throw ConfigError(source, "", name + ": " + path.string() + " exports no " + kSourcePluginSymbolV1 + "()");
+    const SourcePluginV1* plugin = entry();
+    if (!plugin || plugin->abi != kSourcePluginAbiV1 || !plugin->open) {
+      throw ConfigError(source, "", name + ": " + path.string() + " is not a birdseye source plugin of ABI version " +
+                                        std::to_string(kSourcePluginAbiV1) + " (rebuild it with this birdseye)");
+    }
+    if (!plugin->kind || name != plugin->kind) {
+      throw ConfigError(source, "", name + ": " + path.string() + " serves " + (plugin->kind ? plugin->kind : "(none)") + ": sources");
+    }
+    BE_LOG_DEBUG("{}: source plugin {}", name, path.string());
+    return *plugin;
+  }
+  std::string searched;
+  for (const auto& dir : dirs) searched += (searched.empty() ? "" : ", ") + dir;
+  throw ConfigError(source, "", name + ": needs the simulator plugin " + file + " (package birdseye-tools); searched: " +
+                                    (searched.empty() ? "(no folder)" : searched));
 }
 
 }  // namespace birdseye::node

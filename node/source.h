@@ -11,12 +11,15 @@
 //   sim:SCENE.yaml[?frames=N&live=1&start=NS&zone=NAME]  a simulated zone (birdseye-sim zone
 //                                  writes SCENE.yaml) or one camera (zone=NAME) of a simulated
 //                                  world; live=1 paces it as a camera on the wall clock from
-//                                  start (wall ns of sim time 0; 0: the first frame)
+//                                  start (wall ns of sim time 0; 0: the first frame). Served by
+//                                  the plugin birdseye-source-sim.so (see SourcePluginV1), so the
+//                                  node does not link the renderer.
 #include <cstdint>
 #include <map>
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "core/pipeline/zone_pipeline.h"
 
@@ -24,6 +27,7 @@ namespace birdseye::node {
 
 struct SourceOptions {
   double file_fps = 30;  // --file-fps: frame rate assigned to images: timestamps (and video: without one), Hz (0.01..10000)
+  std::vector<std::string> plugin_dirs;  // folders searched for source plugins, in order (empty: SourcePluginDirs())
 
   // False with the option and its accepted range in *why.
   bool Check(std::string* why = nullptr) const;
@@ -90,8 +94,42 @@ class FrameSource {
 };
 
 // Opens a source from its string; throws util::ConfigError naming the source when the string
-// is malformed (see ParseSourceSpec), the folder or file is missing, or the device cannot be
-// opened, and std::invalid_argument with Check()'s reason when the options fail it.
+// is malformed (see ParseSourceSpec), the folder or file is missing, the device cannot be
+// opened or the kind's plugin is not found (see LoadSourcePlugin), and std::invalid_argument
+// with Check()'s reason when the options fail it.
 std::unique_ptr<FrameSource> OpenSource(const std::string& spec, const SourceOptions& options);
+
+// The source plugin ABI, version 1. A kind the node does not link (sim:, which needs the
+// renderer) is served by a shared module, birdseye-source-KIND.so, that exports the C function
+// kSourcePluginSymbolV1 (a SourcePluginEntryV1) returning its SourcePluginV1. The module is
+// built by the same compiler from the same sources as the node (it links the same static
+// libraries), so C++ types and exceptions cross the boundary; spdlog is a shared library, so
+// the module logs through the node's default logger. A loaded module stays loaded for the life
+// of the process (its sources' code lives in it).
+inline constexpr uint32_t kSourcePluginAbiV1 = 1;
+inline constexpr char kSourcePluginSymbolV1[] = "birdseye_source_plugin_v1";
+struct SourcePluginV1 {
+  uint32_t abi = kSourcePluginAbiV1;  // kSourcePluginAbiV1; a module with another value is refused
+  const char* kind = "";              // the kind it serves, as typed before the colon ("sim")
+  // Opens `spec` (of `kind`, typed as `text`, its parameters already checked against the kind's
+  // list); throws util::ConfigError naming `text` as OpenSource does. Thread-safe.
+  std::unique_ptr<FrameSource> (*open)(const std::string& text, const SourceSpec& spec, const SourceOptions& options) = nullptr;
+};
+// The type of the exported entry point: returns the module's plugin (static storage).
+using SourcePluginEntryV1 = const SourcePluginV1* (*)();
+
+// The module file serving `kind`: "birdseye-source-sim.so".
+std::string SourcePluginFile(SourceKind kind);
+// Where plugins are looked for, in order: $BIRDSEYE_PLUGIN_DIR (when set and not empty), then
+// relative to the running executable ../lib/birdseye and ../lib/<multiarch>/birdseye, then the
+// installed libdir's birdseye/ folder and the build tree's plugin folder (both fixed at build
+// time, so the demo and the tests work from the build tree).
+std::vector<std::string> SourcePluginDirs();
+// Loads the plugin serving `kind` from the first of `dirs` that holds its file. Throws
+// util::ConfigError naming `source` when no folder holds it ("sim: needs the simulator plugin
+// birdseye-source-sim.so (package birdseye-tools); searched: DIR, DIR"), when the file does not
+// load (the loader's reason), or exports no entry point, another ABI or another kind.
+// Thread-safe.
+const SourcePluginV1& LoadSourcePlugin(SourceKind kind, const std::vector<std::string>& dirs, const std::string& source);
 
 }  // namespace birdseye::node

@@ -232,57 +232,8 @@ TEST(LatestFrameSlot, KeepsOnlyTheNewestAndCountsDrops) {
 
 #include <opencv2/videoio.hpp>
 
-#include "sim/scene.h"
-#include "sim/world.h"
-
 namespace birdseye::node {
 namespace {
-
-TEST(SimSource, RendersTheSceneFileFramesWithSimTimestamps) {
-  const fs::path dir = MakeDir("sim_source");
-  sim::ZoneSceneOptions o;
-  o.width = 320;
-  o.height = 180;
-  o.fps = 20;
-  o.render.supersample = 1;
-  sim::SaveSceneOptions((dir / "scene.yaml").string(), o);
-  auto source = OpenSource("sim:" + (dir / "scene.yaml").string() + "?frames=3", {});
-  int n = 0;
-  for (SourceResult r = source->Next(); r.status != SourceResult::Status::kEnd; r = source->Next(), ++n) {
-    ASSERT_EQ(r.status, SourceResult::Status::kFrame);
-    EXPECT_EQ(r.frame.gray.cols, 320);
-    EXPECT_EQ(r.frame.t_capture_ns, n * 50'000'000);
-  }
-  EXPECT_EQ(n, 3);
-  EXPECT_THROW(OpenSource("sim:" + (dir / "scene.yaml").string() + "?frames=abc", {}), util::ConfigError);
-  EXPECT_THROW(OpenSource("sim:" + (dir / "scene.yaml").string() + "?zone=zone1", {}), util::ConfigError);
-}
-
-TEST(SimSource, AWorldNeedsOneOfItsCamerasByName) {
-  const fs::path dir = MakeDir("sim_world");
-  sim::WorldOptions o;
-  o.width = 192;
-  o.height = 120;
-  o.render.supersample = 1;
-  const std::string path = (dir / "world.yaml").string();
-  sim::SaveWorldOptions(path, o);
-  try {
-    OpenSource("sim:" + path + "?zone=zone9", {});
-    ADD_FAILURE() << "no error";
-  } catch (const util::ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("zone: a world source needs zone=NAME of one of its 6 cameras"), std::string::npos)
-        << e.what();
-  }
-  auto source = OpenSource("sim:" + path + "?zone=zone2&frames=2", {});
-  EXPECT_EQ(source->Describe(), "sim:" + path);
-  for (int n = 0; n < 2; ++n) {
-    const SourceResult r = source->Next();
-    ASSERT_EQ(r.status, SourceResult::Status::kFrame);
-    EXPECT_EQ(r.frame.gray.cols, 192);
-    EXPECT_EQ(r.frame.t_capture_ns, n * 100'000'000);  // 10 Hz
-  }
-  EXPECT_EQ(source->Next().status, SourceResult::Status::kEnd);
-}
 
 TEST(VideoSource, EveryFrameOfAFileInOrder) {
   const fs::path path = MakeDir("video_source") / "clip.avi";

@@ -172,4 +172,13 @@ WorldOptions LoadWorldOptions(const std::string& path) {
   return o;
 }
 
+SimFileKind LoadSimFileKind(const std::string& path) {
+  const YAML::Node n = util::LoadYamlFile(path);
+  if (!n.IsMap()) throw util::ConfigError(path, "", "expected a map of scene or world options");
+  const std::string kind = util::Optional<std::string>(n, "kind", "", path, "");
+  if (kind == "world") return SimFileKind::kWorld;
+  if (kind.empty() && !n["kind"]) return SimFileKind::kScene;
+  throw util::ConfigError(path, "kind", "expected 'world' (a world file) or no kind (a zone scene file), got '" + kind + "'");
+}
+
 }  // namespace birdseye::sim

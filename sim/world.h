@@ -48,4 +48,10 @@ ZoneScene CameraScene(const World& world, size_t camera);
 void SaveWorldOptions(const std::string& path, const WorldOptions& options);
 WorldOptions LoadWorldOptions(const std::string& path);
 
+// What a sim: file holds, read from its top-level `kind` key: `kind: world` (SaveWorldOptions)
+// is a world, no kind key is a zone scene (SaveSceneOptions). Throws util::ConfigError naming
+// the file when it is missing or malformed YAML, is not a map, or has another kind.
+enum class SimFileKind { kScene, kWorld };
+SimFileKind LoadSimFileKind(const std::string& path);
+
 }  // namespace birdseye::sim

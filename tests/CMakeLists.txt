@@ -1,20 +1,45 @@
-birdseye_add_test(tests/sim_exactness_test SOURCES sim_exactness_test.cc scene_scoring.cc
-  DEPS birdseye_sim birdseye_pipeline LABELS golden)
-birdseye_add_test(tests/real_data_test SOURCES real_data_test.cc scene_scoring.cc real_data.cc
-  DEPS birdseye_calib birdseye_sim birdseye_pipeline opencv_imgcodecs nlohmann_json::nlohmann_json LABELS golden)
-birdseye_add_test(tests/full_chain_test SOURCES full_chain_test.cc scene_scoring.cc
-  DEPS birdseye_calib birdseye_sim birdseye_pipeline LABELS golden)
-birdseye_add_test(tests/cli_test SOURCES cli_test.cc shell.cc
-  DEPS birdseye_util nlohmann_json::nlohmann_json opencv_imgcodecs opencv_core LABELS e2e)
-add_dependencies(tests_cli_test birdseye-node birdseye-calib birdseye-sim birdseye-demo)
+# Tests across modules, each added only with the roles whose targets it uses or runs.
+
+# The layering: a node-only configure (packages of other roles hidden) and the built programs'
+# links. Script tests through cmake -P.
+add_test(NAME tests/node_only_configure COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+  -DWORK_DIR=${PROJECT_BINARY_DIR}/node_only_configure -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/node_only_configure.cmake)
+set_tests_properties(tests/node_only_configure PROPERTIES LABELS unit TIMEOUT 300)
+if(BIRDSEYE_BUILD_NODE AND BIRDSEYE_BUILD_AGGREGATOR)
+  set(_plugin "")
+  if(BIRDSEYE_BUILD_TOOLS)
+    set(_plugin $<TARGET_FILE:birdseye-source-sim>)
+  endif()
+  add_test(NAME tests/link_check COMMAND ${CMAKE_COMMAND}
+    "-DNO_APRILTAG=$<TARGET_FILE:birdseye-aggregator>\\;$<TARGET_FILE:birdseye-eval>\\;$<TARGET_FILE:birdseye-log>"
+    -DNODE=$<TARGET_FILE:birdseye-node> -DPLUGIN=${_plugin} -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/link_check.cmake)
+  set_tests_properties(tests/link_check PROPERTIES LABELS unit TIMEOUT 60)
+endif()
+
+if(BIRDSEYE_BUILD_TOOLS)
+  birdseye_add_test(tests/sim_exactness_test SOURCES sim_exactness_test.cc scene_scoring.cc
+    DEPS birdseye_sim birdseye_pipeline LABELS golden)
+  birdseye_add_test(tests/real_data_test SOURCES real_data_test.cc scene_scoring.cc real_data.cc
+    DEPS birdseye_calib birdseye_sim birdseye_pipeline opencv_imgcodecs nlohmann_json::nlohmann_json LABELS golden)
+  birdseye_add_test(tests/full_chain_test SOURCES full_chain_test.cc scene_scoring.cc
+    DEPS birdseye_calib birdseye_sim birdseye_pipeline LABELS golden)
+endif()
+if(BIRDSEYE_BUILD_DEMO)
+  birdseye_add_test(tests/cli_test SOURCES cli_test.cc shell.cc
+    DEPS birdseye_util nlohmann_json::nlohmann_json opencv_imgcodecs opencv_core LABELS e2e)
+  add_dependencies(tests_cli_test birdseye-node birdseye-source-sim birdseye-calib birdseye-sim birdseye-demo)
+  birdseye_add_test(tests/loopback_test SOURCES loopback_test.cc
+    DEPS birdseye_wire birdseye_sim cppzmq nlohmann_json::nlohmann_json LABELS e2e)
+  add_dependencies(tests_loopback_test birdseye-demo birdseye-node birdseye-source-sim birdseye-aggregator birdseye-log
+    birdseye-belief birdseye-eval)
+  set_tests_properties(tests/loopback_test PROPERTIES RUN_SERIAL TRUE)
+  birdseye_add_test(tests/eval_test SOURCES eval_test.cc shell.cc DEPS birdseye_util nlohmann_json::nlohmann_json LABELS e2e)
+  add_dependencies(tests_eval_test birdseye-sim birdseye-node birdseye-source-sim birdseye-eval birdseye-plan)
+endif()
 birdseye_add_test(tests/mcap_compat_test SOURCES mcap_compat_test.cc
   DEPS birdseye_record birdseye_wire nlohmann_json::nlohmann_json LABELS e2e)
-birdseye_add_test(tests/loopback_test SOURCES loopback_test.cc
-  DEPS birdseye_wire birdseye_sim cppzmq nlohmann_json::nlohmann_json LABELS e2e)
-add_dependencies(tests_loopback_test birdseye-demo birdseye-node birdseye-aggregator birdseye-log birdseye-belief birdseye-eval)
-set_tests_properties(tests/loopback_test PROPERTIES RUN_SERIAL TRUE)
-birdseye_add_test(tests/viewer_test SOURCES viewer_test.cc shell.cc
-  DEPS birdseye_viewer birdseye_record birdseye_wire nlohmann_json::nlohmann_json opencv_imgcodecs LABELS e2e)
-add_dependencies(tests_viewer_test birdseye-viewer)
-birdseye_add_test(tests/eval_test SOURCES eval_test.cc shell.cc DEPS birdseye_util nlohmann_json::nlohmann_json LABELS e2e)
-add_dependencies(tests_eval_test birdseye-sim birdseye-node birdseye-eval birdseye-plan)
+if(BIRDSEYE_BUILD_VIEWER)
+  birdseye_add_test(tests/viewer_test SOURCES viewer_test.cc shell.cc
+    DEPS birdseye_viewer birdseye_record birdseye_wire nlohmann_json::nlohmann_json opencv_imgcodecs LABELS e2e)
+  add_dependencies(tests_viewer_test birdseye-viewer)
+endif()

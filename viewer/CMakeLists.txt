@@ -6,7 +6,8 @@ birdseye_add_test(viewer/model_test SOURCES model_test.cc DEPS birdseye_viewer_m
 
 birdseye_add_library(birdseye_viewer_feed
   SOURCES options.cc subscription.cc feed.cc aggregator_feed.cc node_feed.cc replay_feed.cc synthetic_feed.cc
-  DEPS birdseye_viewer_model birdseye_record birdseye_wire birdseye_util cppzmq)
+  DEPS birdseye_viewer_model birdseye_util cppzmq
+  PRIVATE_DEPS birdseye_record birdseye_wire)
 birdseye_add_test(viewer/options_test SOURCES options_test.cc DEPS birdseye_viewer_feed)
 birdseye_add_test(viewer/feed_test SOURCES feed_test.cc DEPS birdseye_viewer_feed)
 
@@ -25,6 +26,7 @@ target_link_libraries(birdseye_imgui_backends PUBLIC ${IMGUI_LIB} ${STB_LIB} glf
 target_compile_options(birdseye_imgui_backends PRIVATE -w)
 
 birdseye_add_library(birdseye_viewer SOURCES draw.cc app.cc
-  DEPS birdseye_viewer_feed birdseye_imgui_backends opencv_imgcodecs opencv_imgproc)
+  DEPS birdseye_viewer_feed birdseye_imgui_backends
+  PRIVATE_DEPS birdseye_util opencv_imgcodecs opencv_imgproc)
 add_executable(birdseye-viewer main.cc)
 target_link_libraries(birdseye-viewer PRIVATE birdseye_viewer CLI11::CLI11)

@@ -7,6 +7,12 @@
 
 #include <spdlog/spdlog.h>
 
+// Without spdlog's usage requirements (link birdseye_util) this header compiles spdlog in
+// header-only mode: a second logger registry that the program's InitLogging never configures.
+#if !defined(SPDLOG_COMPILED_LIB)
+#error "core/util/logging.h needs the target birdseye_util (spdlog::spdlog) among the target's deps"
+#endif
+
 namespace birdseye::util {
 
 // Sets the global level from a name: trace, debug, info, warn, error, off. Throws

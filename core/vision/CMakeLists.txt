@@ -1,6 +1,7 @@
 birdseye_add_library(birdseye_vision
   SOURCES tag_detector.cc corner_refiner.cc registration.cc tag_mapper.cc zone.cc
-  DEPS birdseye_field apriltag::apriltag apriltag::apriltag-utils opencv_imgproc opencv_calib3d)
+  DEPS birdseye_field birdseye_geometry opencv_core
+  PRIVATE_DEPS birdseye_util apriltag::apriltag apriltag::apriltag-utils opencv_imgproc opencv_calib3d)
 birdseye_add_test(vision/tag_mapper_test SOURCES tag_mapper_test.cc DEPS birdseye_vision)
 birdseye_add_test(vision/registration_test SOURCES registration_test.cc DEPS birdseye_vision)
 birdseye_add_test(vision/zone_test SOURCES zone_test.cc DEPS birdseye_vision)
