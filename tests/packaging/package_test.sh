@@ -65,6 +65,13 @@ for program in "${!package_of[@]}"; do
     fail "$program is not /usr/bin/$program in birdseye-$package"
 done
 
+# ---- the sim: source plugin, where the node looks for it (../lib[/multiarch]/birdseye from /usr/bin)
+if [ -n "${built[tools]:-}" ] && [ -f "$build/lib/birdseye/birdseye-source-sim.so" ]; then
+  check
+  grep -Eq '^-.* \./usr/lib/([a-z0-9_]+-linux-gnu/)?birdseye/birdseye-source-sim\.so$' "$scratch/tools.files" ||
+    fail "birdseye-tools has no /usr/lib[/<triplet>]/birdseye/birdseye-source-sim.so"
+fi
+
 # ---- the units, the programs they start and the env files they read
 units=$root/lib/systemd/system
 for unit in birdseye-node@.service birdseye-aggregator.service; do
