@@ -10,9 +10,27 @@ birdseye_add_library(birdseye_ingest
   DEPS birdseye_aggregator birdseye_wire birdseye_record birdseye_util CLI11::CLI11)
 birdseye_add_test(aggregator/ingest_router_test SOURCES ingest_router_test.cc DEPS birdseye_ingest)
 birdseye_add_test(aggregator/aggregator_flags_test SOURCES aggregator_flags_test.cc DEPS birdseye_aggregator_app)
+# Metrics: the exposition text (pure) and its HTTP server (civetweb, linked into the app only).
+# Debian's civetweb CMake config also imports /usr/bin/civetweb (another package), so the header
+# and the C library are found directly.
+find_path(CIVETWEB_INCLUDE_DIR civetweb.h REQUIRED)
+find_library(CIVETWEB_LIBRARY civetweb REQUIRED)
+birdseye_add_library(birdseye_aggregator_metrics
+  SOURCES metrics.cc
+  DEPS birdseye_ingest)
+# TODO(lead): part S's version string replaces PROJECT_VERSION in birdseye_build_info.
+target_compile_definitions(birdseye_aggregator_metrics PRIVATE BIRDSEYE_METRICS_VERSION="${PROJECT_VERSION}")
+if(BIRDSEYE_BUILD_TESTS)
+  birdseye_add_library(birdseye_metrics_testing SOURCES metrics_testing.cc DEPS)
+endif()
+birdseye_add_test(aggregator/metrics_test SOURCES metrics_test.cc DEPS birdseye_aggregator_metrics birdseye_metrics_testing)
 birdseye_add_library(birdseye_aggregator_app
-  SOURCES app.cc
-  DEPS birdseye_ingest cppzmq)
+  SOURCES app.cc metrics_server.cc
+  DEPS birdseye_ingest birdseye_aggregator_metrics cppzmq)
+target_include_directories(birdseye_aggregator_app PRIVATE ${CIVETWEB_INCLUDE_DIR})
+target_link_libraries(birdseye_aggregator_app PRIVATE ${CIVETWEB_LIBRARY})
+birdseye_add_test(aggregator/metrics_server_test SOURCES metrics_server_test.cc
+  DEPS birdseye_aggregator_app birdseye_metrics_testing)
 add_executable(birdseye-aggregator main.cc)
 target_link_libraries(birdseye-aggregator PRIVATE birdseye_aggregator_app CLI11::CLI11)
 if(BIRDSEYE_BUILD_BENCHMARKS)

@@ -8,6 +8,7 @@
 #include <zmq.hpp>
 
 #include "aggregator/aggregator_flags.h"
+#include "aggregator/metrics_server.h"
 #include "core/record/recorder.h"
 #include "core/util/clock.h"
 #include "core/util/config_error.h"
@@ -22,15 +23,17 @@ bool AppOptions::Check(std::string* why) const {
   if (listen.empty() || publish.empty() || clock.empty()) return fail("--listen, --publish and --clock must not be empty");
   if (!(rate_hz > 0 && rate_hz <= 1000)) return fail("--rate must be within (0, 1000] Hz");
   if (!(segment_seconds > 0)) return fail("--segment-seconds must be > 0 s");
+  if (!metrics.empty() && !ParseMetricsEndpoint(metrics, why)) return false;
   return router.Check(why) && core.Check(why);
 }
 
 std::string DescribeAppOptions(const AppOptions& o) {
   return fmt::format(
       "birdseye-aggregator: field={} listen={} publish={} clock={} record={} rate={} segment-seconds={} seconds={} "
-      "scene-rate={} clock-warn={} {}",
+      "scene-rate={} clock-warn={} metrics={} {}",
       o.field_path, o.listen, o.publish, o.clock, o.record_dir.empty() ? "(off)" : o.record_dir, o.rate_hz, o.segment_seconds,
-      o.run_seconds, o.router.scene_rate_hz, o.router.clock_warn_ms, DescribeAggregatorOptions(o.core));
+      o.run_seconds, o.router.scene_rate_hz, o.router.clock_warn_ms, o.metrics.empty() ? "(off)" : o.metrics,
+      DescribeAggregatorOptions(o.core));
 }
 
 int RunAggregator(const AppOptions& o, std::atomic<bool>* stop, AppSummary* summary_out) {
@@ -84,8 +87,24 @@ int RunAggregator(const AppOptions& o, std::atomic<bool>* stop, AppSummary* summ
   };
   IngestRouter router(layout, o.core, o.router, std::move(sinks));
 
-  const int64_t period_ns = static_cast<int64_t>(1e9 / o.rate_hz);
   const int64_t start_ns = util::WallNs();
+  // Metrics: the loop publishes a snapshot per tick; the server's threads render the latest.
+  MetricsBoard metrics_board;
+  RecordingTally recording_tally;
+  std::unique_ptr<MetricsServer> metrics_server;
+  if (!o.metrics.empty()) {
+    MetricsServerOptions mo;
+    mo.listen = o.metrics;
+    metrics_server = MetricsServer::Start(mo, [&metrics_board] { return RenderMetrics(metrics_board.Latest()); }, &why);
+    if (!metrics_server) {
+      std::fprintf(stderr, "birdseye-aggregator: error: %s\n", why.c_str());
+      return 2;
+    }
+    metrics_board.Publish(MetricsStateOf(router, {}, layout, {}, start_ns, start_ns));
+    BE_LOG_INFO("metrics: GET /metrics on {} (port {})", o.metrics, metrics_server->port());
+  }
+
+  const int64_t period_ns = static_cast<int64_t>(1e9 / o.rate_hz);
   int64_t next_tick = start_ns + period_ns, last_log = start_ns;
   zmq::pollitem_t items[] = {{ingest.handle(), 0, ZMQ_POLLIN, 0}, {clock.handle(), 0, ZMQ_POLLIN, 0}};
   while (!stop->load()) {
@@ -132,7 +151,12 @@ int RunAggregator(const AppOptions& o, std::atomic<bool>* stop, AppSummary* summ
     }
     now = util::WallNs();
     if (now >= next_tick) {
-      router.Tick(now);
+      messages::WorldState world = router.Tick(now);
+      if (metrics_server) {
+        const RecordingCounters recording =
+            recorder ? recording_tally.Update(recorder->segments(), recorder->messages()) : RecordingCounters{};
+        metrics_board.Publish(MetricsStateOf(router, std::move(world), layout, recording, start_ns, now));
+      }
       next_tick += period_ns;
       if (next_tick < now) next_tick = now + period_ns;  // fell behind: skip, do not burst
     }
@@ -144,6 +168,7 @@ int RunAggregator(const AppOptions& o, std::atomic<bool>* stop, AppSummary* summ
                   s.recorded);
     }
   }
+  metrics_server.reset();  // stops serving before the state it reads goes away
   AppSummary summary;
   summary.ingest = router.summary();
   if (recorder) {

@@ -22,6 +22,7 @@ struct AppOptions {
   double rate_hz = 30;                   // world-state publication rate, Hz
   double segment_seconds = 60;           // MCAP segment length, s
   double run_seconds = -1;               // stop after this long, s (<= 0: until SIGINT/SIGTERM)
+  std::string metrics;                   // Prometheus GET /metrics address, e.g. tcp://*:9109 ("": off)
   IngestRouterOptions router;            // /map scene rate, clock warning
   AggregatorOptions core;                // fusion settings
   // True when every option (and router's, core's) is in range; otherwise false with *why

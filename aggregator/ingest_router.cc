@@ -52,6 +52,7 @@ void IngestRouter::Malformed(const std::string& why, int64_t t_ns) {
 
 void IngestRouter::HandleMalformed(const std::string& why, int64_t receipt_ns) {
   ++summary_.messages;
+  ++summary_.bad_parts;
   Malformed(why, receipt_ns);
 }
 
@@ -90,6 +91,7 @@ void IngestRouter::Handle(const std::string& topic, const std::string& bytes, in
     const auto s = wire::DecodeNodeStatus(bytes, &why);
     if (!s) return Malformed(why, t);
     ++summary_.statuses;
+    node_statuses_[s->node_id] = {*s, t};
     Record(wire::kTopicStatus, wire::SchemaId::kNodeStatus, t, bytes);
     Publish(wire::kTopicStatus, bytes);  // for viewers' node panels
     aggregator_.FeedStatus(*s, t);

@@ -60,6 +60,7 @@ struct IngestSummary {
   uint64_t messages = 0;         // messages handled (Handle and HandleMalformed; pings apart)
   uint64_t malformed = 0;        // of those and of pings: undecodable, wrong shape or unknown topic
   uint64_t unknown_topics = 0;   // of malformed: on a topic the router does not take
+  uint64_t bad_parts = 0;        // of malformed: not taken apart (HandleMalformed)
   uint64_t frames = 0;           // zone frames fused
   uint64_t statuses = 0;         // node statuses taken
   uint64_t beliefs = 0;          // beliefs stamped, recorded and republished
@@ -68,6 +69,12 @@ struct IngestSummary {
   uint64_t recorded = 0;         // messages handed to sinks.record
   uint64_t published = 0;        // messages handed to sinks.publish
   AggregatorStats core;          // the fusion's own counters
+};
+
+// A node's latest status and when it arrived.
+struct NodeStatusReceived {
+  messages::NodeStatus status;
+  int64_t receipt_ns = 0;  // aggregator clock
 };
 
 // Not thread-safe; not copyable (the sinks usually refer to their owner's state).
@@ -97,6 +104,8 @@ class IngestRouter {
 
   IngestSummary summary() const;
   const Aggregator& aggregator() const { return aggregator_; }
+  // Each node's latest decoded status, by node id (for the metrics).
+  const std::map<std::string, NodeStatusReceived>& node_statuses() const { return node_statuses_; }
 
  private:
   void Record(const std::string& topic, wire::SchemaId schema, int64_t t_ns, const std::string& bytes);
@@ -109,6 +118,7 @@ class IngestRouter {
   IngestSinks sinks_;
   Aggregator aggregator_;
   IngestSummary summary_;
+  std::map<std::string, NodeStatusReceived> node_statuses_;
   int64_t next_scene_ns_ = 0;
   bool scene_recorded_ = false;
   util::RateLimiter malformed_log_, clock_log_{5'000'000'000};

@@ -18,3 +18,6 @@ birdseye_add_test(tests/viewer_test SOURCES viewer_test.cc shell.cc
 add_dependencies(tests_viewer_test birdseye-viewer)
 birdseye_add_test(tests/eval_test SOURCES eval_test.cc shell.cc DEPS birdseye_util nlohmann_json::nlohmann_json LABELS e2e)
 add_dependencies(tests_eval_test birdseye-sim birdseye-node birdseye-eval birdseye-plan)
+birdseye_add_test(tests/metrics_test SOURCES metrics_test.cc
+  DEPS birdseye_metrics_testing birdseye_util cppzmq LABELS e2e)
+add_dependencies(tests_metrics_test birdseye-demo birdseye-node birdseye-aggregator)

@@ -1,0 +1,257 @@
+#include "aggregator/metrics.h"
+
+#include <cmath>
+#include <limits>
+#include <set>
+#include <utility>
+
+#include <spdlog/fmt/fmt.h>
+
+namespace birdseye::aggregator {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+using Labels = std::vector<std::pair<std::string, std::string>>;
+
+// HELP text escaping: backslash and line feed (quotes stay as they are).
+std::string EscapeHelp(std::string_view text) {
+  std::string out;
+  for (const char c : text) {
+    if (c == '\\') out += "\\\\";
+    else if (c == '\n') out += "\\n";
+    else out += c;
+  }
+  return out;
+}
+
+// Writes families one after another; a family's samples follow its HELP and TYPE lines.
+class Exposition {
+ public:
+  void Family(std::string_view name, std::string_view type, std::string_view help) {
+    name_ = name;
+    out_ += fmt::format("# HELP {} {}\n# TYPE {} {}\n", name, EscapeHelp(help), name, type);
+  }
+  void Sample(const Labels& labels, double value) { Line(labels, FormatMetricValue(value)); }
+  void Count(const Labels& labels, uint64_t value) { Line(labels, std::to_string(value)); }
+  std::string Take() { return std::move(out_); }
+
+ private:
+  void Line(const Labels& labels, const std::string& value) {
+    out_ += name_;
+    if (!labels.empty()) {
+      out_ += '{';
+      for (size_t i = 0; i < labels.size(); ++i) {
+        out_ += fmt::format("{}{}=\"{}\"", i ? "," : "", labels[i].first, EscapeLabelValue(labels[i].second));
+      }
+      out_ += '}';
+    }
+    out_ += ' ';
+    out_ += value;
+    out_ += '\n';
+  }
+  std::string name_, out_;
+};
+
+// What one node shows: its zone health from the world (may be missing before the first tick)
+// and its latest status (missing until one arrives).
+struct NodeView {
+  const messages::ZoneHealth* zone = nullptr;
+  const NodeStatusReceived* status = nullptr;
+};
+
+double AgeSeconds(int64_t now_ns, int64_t then_ns) { return then_ns == 0 ? kNaN : (now_ns - then_ns) / 1e9; }
+
+std::string CameraStateName(messages::CameraState s) {
+  switch (s) {
+    case messages::CameraState::kUnknown: return "unknown";
+    case messages::CameraState::kOk: return "ok";
+    case messages::CameraState::kNoFrames: return "no_frames";
+    case messages::CameraState::kEnded: return "ended";
+  }
+  return "unknown";
+}
+
+}  // namespace
+
+std::string EscapeLabelValue(std::string_view value) {
+  std::string out;
+  for (const char c : value) {
+    if (c == '\\') out += "\\\\";
+    else if (c == '"') out += "\\\"";
+    else if (c == '\n') out += "\\n";
+    else out += c;
+  }
+  return out;
+}
+
+std::string FormatMetricValue(double value) {
+  if (std::isnan(value)) return "NaN";
+  if (std::isinf(value)) return value > 0 ? "+Inf" : "-Inf";
+  return fmt::format("{}", value);
+}
+
+std::string RenderMetrics(const MetricsState& s) {
+  Exposition e;
+  e.Family("birdseye_build_info", "gauge", "Always 1; the aggregator's version as a label.");
+  e.Sample({{"version", s.version}}, 1);
+  e.Family("birdseye_start_time_seconds", "gauge", "When the aggregator started, Unix time, s.");
+  e.Sample({}, s.start_ns / 1e9);
+  e.Family("birdseye_uptime_seconds", "gauge", "Time since the aggregator started, s.");
+  e.Sample({}, (s.now_ns - s.start_ns) / 1e9);
+
+  // Messages and the fusion's counters.
+  const IngestSummary& in = s.ingest;
+  e.Family("birdseye_messages_received_total", "counter", "Messages taken, by topic (clock pings on topic clock).");
+  e.Count({{"topic", "birdseye/belief"}}, in.beliefs);
+  e.Count({{"topic", "birdseye/frame"}}, in.frames);
+  e.Count({{"topic", "birdseye/status"}}, in.statuses);
+  e.Count({{"topic", "clock"}}, in.pings);
+  e.Family("birdseye_malformed_messages_total", "counter",
+           "Messages dropped unread: not two ZeroMQ parts (bad_parts), on a topic the aggregator does not take "
+           "(unknown_topic), or not decodable (undecodable; clock pings included).");
+  e.Count({{"reason", "bad_parts"}}, in.bad_parts);
+  e.Count({{"reason", "undecodable"}}, in.malformed - in.unknown_topics - in.bad_parts);
+  e.Count({{"reason", "unknown_topic"}}, in.unknown_topics);
+  e.Family("birdseye_messages_published_total", "counter", "Messages sent to subscribers.");
+  e.Count({}, in.published);
+  e.Family("birdseye_world_states_total", "counter", "World states published (ticks).");
+  e.Count({}, in.world_published);
+  e.Family("birdseye_detections_total", "counter", "Detections fed to the fusion.");
+  e.Count({}, in.core.detections);
+  e.Family("birdseye_detections_applied_total", "counter", "Detections used as measurements (down-weighted included).");
+  e.Count({}, in.core.applied);
+  e.Family("birdseye_detections_down_weighted_total", "counter", "Detections past the gate, used with less weight.");
+  e.Count({}, in.core.down_weighted);
+  e.Family("birdseye_detections_dropped_total", "counter",
+           "Detections not used: outliers (rejected), older than the reorder window (too_late), tags of no robot "
+           "(unknown_robot).");
+  e.Count({{"reason", "rejected"}}, in.core.rejected);
+  e.Count({{"reason", "too_late"}}, in.core.too_late);
+  e.Count({{"reason", "unknown_robot"}}, in.core.unknown_robot);
+  e.Family("birdseye_handovers_total", "counter", "Times a robot's primary zone changed.");
+  e.Count({}, in.core.handovers);
+  e.Family("birdseye_field_events_total", "counter", "Region, line and contact events.");
+  e.Count({}, in.core.field_events);
+
+  // Nodes: every node the world lists or a status came from.
+  std::map<std::string, NodeView> nodes;
+  for (const auto& z : s.world.zones) nodes[z.node_id].zone = &z;
+  for (const auto& [id, st] : s.node_statuses) nodes[id].status = &st;
+  auto per_node = [&](std::string_view name, std::string_view type, std::string_view help, auto value) {
+    e.Family(name, type, help);
+    for (const auto& [id, v] : nodes) e.Sample({{"node", id}}, value(v));
+  };
+  auto from_zone = [](auto field) {
+    return [field](const NodeView& v) { return v.zone ? static_cast<double>(field(*v.zone)) : kNaN; };
+  };
+  auto from_status = [](auto field) {
+    return [field](const NodeView& v) { return v.status ? static_cast<double>(field(v.status->status)) : kNaN; };
+  };
+  using Z = messages::ZoneHealth;
+  using N = messages::NodeStatus;
+  per_node("birdseye_node_up", "gauge", "1 while the node's frames arrive, 0 when its zone is stale.",
+           from_zone([](const Z& z) { return z.stale ? 0 : 1; }));
+  per_node("birdseye_node_frames_per_second", "gauge", "Frames per second received from the node (aggregator's count).",
+           from_zone([](const Z& z) { return z.fps; }));
+  e.Family("birdseye_node_frames_received_total", "counter", "Frames received from the node.");
+  for (const auto& [id, v] : nodes) e.Count({{"node", id}}, v.zone ? v.zone->frames : 0);
+  per_node("birdseye_node_last_frame_age_seconds", "gauge", "Time since the node's latest frame arrived, s.",
+           [&](const NodeView& v) { return v.zone ? AgeSeconds(s.now_ns, v.zone->last_frame_ns) : kNaN; });
+  per_node("birdseye_node_last_status_age_seconds", "gauge", "Time since the node's latest status arrived, s.",
+           [&](const NodeView& v) { return v.status ? AgeSeconds(s.now_ns, v.status->receipt_ns) : kNaN; });
+  per_node("birdseye_node_capture_to_aggregator_seconds", "gauge",
+           "Mean time from capture (node clock, offset corrected) to receipt at the aggregator, s.",
+           from_zone([](const Z& z) { return z.capture_to_aggregator_ms / 1e3; }));
+  per_node("birdseye_node_transport_seconds", "gauge", "Mean time from the node's send to receipt, s.",
+           from_zone([](const Z& z) { return z.transport_ms / 1e3; }));
+  per_node("birdseye_node_clock_offset_seconds", "gauge", "The node's clock offset, aggregator minus node, s.",
+           from_zone([](const Z& z) { return z.clock_offset_ns / 1e9; }));
+  per_node("birdseye_node_camera_frames_per_second", "gauge", "Frames per second the node reports processing.",
+           from_status([](const N& n) { return n.fps; }));
+  per_node("birdseye_node_detect_seconds", "gauge", "The node's tag detection time per frame, s.",
+           from_status([](const N& n) { return n.detect_ms / 1e3; }));
+  per_node("birdseye_node_map_seconds", "gauge", "The node's mapping time per frame, s.",
+           from_status([](const N& n) { return n.map_ms / 1e3; }));
+  per_node("birdseye_node_capture_to_result_seconds", "gauge", "The node's capture to result time, s.",
+           from_status([](const N& n) { return n.capture_to_result_ms / 1e3; }));
+  e.Family("birdseye_node_frames_processed_total", "counter", "Frames the node reports processing since it started.");
+  for (const auto& [id, v] : nodes) e.Count({{"node", id}}, v.status ? v.status->status.frames : 0);
+  e.Family("birdseye_node_dropped_frames_total", "counter", "Camera frames the node reports dropping since it started.");
+  for (const auto& [id, v] : nodes) e.Count({{"node", id}}, v.status ? v.status->status.dropped_frames : 0);
+  e.Family("birdseye_node_dropped_messages_total", "counter", "Messages the node reports dropping since it started.");
+  for (const auto& [id, v] : nodes) e.Count({{"node", id}}, v.status ? v.status->status.dropped_messages : 0);
+  per_node("birdseye_node_cpu_temperature_celsius", "gauge", "The node's CPU temperature, degrees Celsius.",
+           from_status([](const N& n) { return n.cpu_temperature_c; }));
+  per_node("birdseye_node_load1", "gauge", "The node's 1-minute load average.", from_status([](const N& n) { return n.load_1m; }));
+  per_node("birdseye_node_clock_rtt_seconds", "gauge", "Round trip of the node's latest clock ping, s.",
+           from_status([](const N& n) { return n.clock_rtt_ms / 1e3; }));
+  per_node("birdseye_node_calibration_residual_pixels", "gauge", "The node's calibration reprojection residual, px.",
+           from_status([](const N& n) { return n.calibration_residual_px; }));
+  e.Family("birdseye_node_calibration_info", "gauge", "Always 1; the node's calibration id as a label.");
+  for (const auto& [id, v] : nodes) {
+    const std::string calibration = v.status ? v.status->status.calibration_id : v.zone ? v.zone->calibration_id : "";
+    e.Sample({{"node", id}, {"calibration", calibration}}, 1);
+  }
+  e.Family("birdseye_node_camera_state", "gauge", "1 for the camera state the node reports, 0 for the others.");
+  for (const auto& [id, v] : nodes) {
+    const auto current = v.status ? v.status->status.camera_state : messages::CameraState::kUnknown;
+    for (const auto c : {messages::CameraState::kEnded, messages::CameraState::kNoFrames, messages::CameraState::kOk,
+                         messages::CameraState::kUnknown}) {
+      e.Sample({{"node", id}, {"state", CameraStateName(c)}}, c == current ? 1 : 0);
+    }
+  }
+
+  // Robots: the layout's and any other track.
+  std::map<std::string, const messages::Track*> robots;
+  for (const auto& r : s.robots) robots[r] = nullptr;
+  for (const auto& t : s.world.tracks) robots[t.robot] = &t;
+  e.Family("birdseye_robot_state", "gauge", "1 for the robot's track state, 0 for the others (all 0: no track).");
+  for (const auto& [robot, t] : robots) {
+    for (const auto state : {messages::TrackState::kCoasting, messages::TrackState::kConfirmed, messages::TrackState::kLost,
+                             messages::TrackState::kTentative}) {
+      e.Sample({{"robot", robot}, {"state", messages::ToString(state)}}, t && t->state == state ? 1 : 0);
+    }
+  }
+  e.Family("birdseye_robot_last_seen_age_seconds", "gauge", "Time since the robot's latest measurement (capture time), s.");
+  for (const auto& [robot, t] : robots) e.Sample({{"robot", robot}}, t ? AgeSeconds(s.now_ns, t->last_seen_ns) : kNaN);
+  e.Family("birdseye_robot_zones", "gauge", "Zones that see the robot now.");
+  for (const auto& [robot, t] : robots) e.Sample({{"robot", robot}}, t ? static_cast<double>(t->zones.size()) : 0);
+
+  if (s.recording.enabled) {
+    e.Family("birdseye_recording_bytes_total", "counter", "Bytes written to MCAP segments, B.");
+    e.Count({}, s.recording.bytes);
+    e.Family("birdseye_recording_segments_total", "counter", "MCAP segments opened.");
+    e.Count({}, s.recording.segments);
+    e.Family("birdseye_recording_messages_total", "counter", "Messages written to MCAP segments.");
+    e.Count({}, s.recording.messages);
+  }
+  return e.Take();
+}
+
+std::string MetricsBuildVersion() { return BIRDSEYE_METRICS_VERSION; }
+
+MetricsState MetricsStateOf(const IngestRouter& router, messages::WorldState world, const field::FieldLayout& layout,
+                            const RecordingCounters& recording, int64_t start_ns, int64_t now_ns) {
+  MetricsState s;
+  s.version = MetricsBuildVersion();
+  s.start_ns = start_ns;
+  s.now_ns = now_ns;
+  s.ingest = router.summary();
+  s.world = std::move(world);
+  s.node_statuses = router.node_statuses();
+  for (const auto& r : layout.robots) s.robots.push_back(r.name);
+  s.recording = recording;
+  return s;
+}
+
+void MetricsBoard::Publish(MetricsState state) {
+  std::lock_guard lock(mutex_);
+  state_ = std::move(state);
+}
+
+MetricsState MetricsBoard::Latest() const {
+  std::lock_guard lock(mutex_);
+  return state_;
+}
+
+}  // namespace birdseye::aggregator
