@@ -92,6 +92,11 @@ int RunAggregator(const AppOptions& o, std::atomic<bool>* stop, AppSummary* summ
   MetricsBoard metrics_board;
   RecordingTally recording_tally;
   std::unique_ptr<MetricsServer> metrics_server;
+  auto publish_metrics = [&](messages::WorldState world, int64_t now_ns) {
+    const RecordingCounters recording =
+        recorder ? recording_tally.Update(recorder->segments(), recorder->messages()) : RecordingCounters{};
+    metrics_board.Publish(MetricsStateOf(router, std::move(world), layout, recording, start_ns, now_ns));
+  };
   if (!o.metrics.empty()) {
     MetricsServerOptions mo;
     mo.listen = o.metrics;
@@ -100,7 +105,7 @@ int RunAggregator(const AppOptions& o, std::atomic<bool>* stop, AppSummary* summ
       std::fprintf(stderr, "birdseye-aggregator: error: %s\n", why.c_str());
       return 2;
     }
-    metrics_board.Publish(MetricsStateOf(router, {}, layout, {}, start_ns, start_ns));
+    publish_metrics({}, start_ns);
     BE_LOG_INFO("metrics: GET /metrics on {} (port {})", o.metrics, metrics_server->port());
   }
 
@@ -152,11 +157,7 @@ int RunAggregator(const AppOptions& o, std::atomic<bool>* stop, AppSummary* summ
     now = util::WallNs();
     if (now >= next_tick) {
       messages::WorldState world = router.Tick(now);
-      if (metrics_server) {
-        const RecordingCounters recording =
-            recorder ? recording_tally.Update(recorder->segments(), recorder->messages()) : RecordingCounters{};
-        metrics_board.Publish(MetricsStateOf(router, std::move(world), layout, recording, start_ns, now));
-      }
+      if (metrics_server) publish_metrics(std::move(world), now);
       next_tick += period_ns;
       if (next_tick < now) next_tick = now + period_ns;  // fell behind: skip, do not burst
     }

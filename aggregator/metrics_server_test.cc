@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include "aggregator/app.h"
 #include "aggregator/metrics_testing.h"
 
 namespace birdseye::aggregator {
@@ -43,6 +44,18 @@ TEST(MetricsEndpoint, TakesTheDocumentedFormsAndNamesTheFlagOtherwise) {
     EXPECT_FALSE(ParseMetricsEndpoint(bad, &why)) << bad;
     EXPECT_NE(why.find("--metrics"), std::string::npos) << bad << ": " << why;
   }
+}
+
+TEST(MetricsEndpoint, TheAggregatorsOptionsCheckIt) {
+  AppOptions o;
+  o.field_path = "field.yaml";
+  std::string why;
+  EXPECT_TRUE(o.Check(&why)) << why << " (--metrics off by default)";
+  o.metrics = "tcp://*:9109";
+  EXPECT_TRUE(o.Check(&why)) << why;
+  o.metrics = "tcp://*:http";
+  EXPECT_FALSE(o.Check(&why));
+  EXPECT_NE(why.find("--metrics"), std::string::npos) << why;
 }
 
 TEST(MetricsServer, GetMetricsAnswersTheRenderedTextWithThePrometheusContentType) {
