@@ -33,6 +33,11 @@ class Exposition {
   }
   void Sample(const Labels& labels, double value) { Line(labels, FormatMetricValue(value)); }
   void Count(const Labels& labels, uint64_t value) { Line(labels, std::to_string(value)); }
+  // A family of one unlabelled counter.
+  void Counter(std::string_view name, std::string_view help, uint64_t value) {
+    Family(name, "counter", help);
+    Count({}, value);
+  }
   std::string Take() { return std::move(out_); }
 
  private:
@@ -112,26 +117,19 @@ std::string RenderMetrics(const MetricsState& s) {
   e.Count({{"reason", "bad_parts"}}, in.bad_parts);
   e.Count({{"reason", "undecodable"}}, in.malformed - in.unknown_topics - in.bad_parts);
   e.Count({{"reason", "unknown_topic"}}, in.unknown_topics);
-  e.Family("birdseye_messages_published_total", "counter", "Messages sent to subscribers.");
-  e.Count({}, in.published);
-  e.Family("birdseye_world_states_total", "counter", "World states published (ticks).");
-  e.Count({}, in.world_published);
-  e.Family("birdseye_detections_total", "counter", "Detections fed to the fusion.");
-  e.Count({}, in.core.detections);
-  e.Family("birdseye_detections_applied_total", "counter", "Detections used as measurements (down-weighted included).");
-  e.Count({}, in.core.applied);
-  e.Family("birdseye_detections_down_weighted_total", "counter", "Detections past the gate, used with less weight.");
-  e.Count({}, in.core.down_weighted);
+  e.Counter("birdseye_messages_published_total", "Messages sent to subscribers.", in.published);
+  e.Counter("birdseye_world_states_total", "World states published (ticks).", in.world_published);
+  e.Counter("birdseye_detections_total", "Detections fed to the fusion.", in.core.detections);
+  e.Counter("birdseye_detections_applied_total", "Detections used as measurements (down-weighted included).", in.core.applied);
+  e.Counter("birdseye_detections_down_weighted_total", "Detections past the gate, used with less weight.", in.core.down_weighted);
   e.Family("birdseye_detections_dropped_total", "counter",
            "Detections not used: outliers (rejected), older than the reorder window (too_late), tags of no robot "
            "(unknown_robot).");
   e.Count({{"reason", "rejected"}}, in.core.rejected);
   e.Count({{"reason", "too_late"}}, in.core.too_late);
   e.Count({{"reason", "unknown_robot"}}, in.core.unknown_robot);
-  e.Family("birdseye_handovers_total", "counter", "Times a robot's primary zone changed.");
-  e.Count({}, in.core.handovers);
-  e.Family("birdseye_field_events_total", "counter", "Region, line and contact events.");
-  e.Count({}, in.core.field_events);
+  e.Counter("birdseye_handovers_total", "Times a robot's primary zone changed.", in.core.handovers);
+  e.Counter("birdseye_field_events_total", "Region, line and contact events.", in.core.field_events);
 
   // Nodes: every node the world lists or a status came from.
   std::map<std::string, NodeView> nodes;
@@ -140,6 +138,11 @@ std::string RenderMetrics(const MetricsState& s) {
   auto per_node = [&](std::string_view name, std::string_view type, std::string_view help, auto value) {
     e.Family(name, type, help);
     for (const auto& [id, v] : nodes) e.Sample({{"node", id}}, value(v));
+  };
+  // A counter per node; 0 where the node's source of it has not arrived yet.
+  auto per_node_count = [&](std::string_view name, std::string_view help, auto value) {
+    e.Family(name, "counter", help);
+    for (const auto& [id, v] : nodes) e.Count({{"node", id}}, value(v));
   };
   auto from_zone = [](auto field) {
     return [field](const NodeView& v) { return v.zone ? static_cast<double>(field(*v.zone)) : kNaN; };
@@ -153,8 +156,8 @@ std::string RenderMetrics(const MetricsState& s) {
            from_zone([](const Z& z) { return z.stale ? 0 : 1; }));
   per_node("birdseye_node_frames_per_second", "gauge", "Frames per second received from the node (aggregator's count).",
            from_zone([](const Z& z) { return z.fps; }));
-  e.Family("birdseye_node_frames_received_total", "counter", "Frames received from the node.");
-  for (const auto& [id, v] : nodes) e.Count({{"node", id}}, v.zone ? v.zone->frames : 0);
+  per_node_count("birdseye_node_frames_received_total", "Frames received from the node.",
+                 [](const NodeView& v) { return v.zone ? v.zone->frames : 0; });
   per_node("birdseye_node_last_frame_age_seconds", "gauge", "Time since the node's latest frame arrived, s.",
            [&](const NodeView& v) { return v.zone ? AgeSeconds(s.now_ns, v.zone->last_frame_ns) : kNaN; });
   per_node("birdseye_node_last_status_age_seconds", "gauge", "Time since the node's latest status arrived, s.",
@@ -174,12 +177,12 @@ std::string RenderMetrics(const MetricsState& s) {
            from_status([](const N& n) { return n.map_ms / 1e3; }));
   per_node("birdseye_node_capture_to_result_seconds", "gauge", "The node's capture to result time, s.",
            from_status([](const N& n) { return n.capture_to_result_ms / 1e3; }));
-  e.Family("birdseye_node_frames_processed_total", "counter", "Frames the node reports processing since it started.");
-  for (const auto& [id, v] : nodes) e.Count({{"node", id}}, v.status ? v.status->status.frames : 0);
-  e.Family("birdseye_node_dropped_frames_total", "counter", "Camera frames the node reports dropping since it started.");
-  for (const auto& [id, v] : nodes) e.Count({{"node", id}}, v.status ? v.status->status.dropped_frames : 0);
-  e.Family("birdseye_node_dropped_messages_total", "counter", "Messages the node reports dropping since it started.");
-  for (const auto& [id, v] : nodes) e.Count({{"node", id}}, v.status ? v.status->status.dropped_messages : 0);
+  per_node_count("birdseye_node_frames_processed_total", "Frames the node reports processing since it started.",
+                 [](const NodeView& v) { return v.status ? v.status->status.frames : 0; });
+  per_node_count("birdseye_node_dropped_frames_total", "Camera frames the node reports dropping since it started.",
+                 [](const NodeView& v) { return v.status ? v.status->status.dropped_frames : 0; });
+  per_node_count("birdseye_node_dropped_messages_total", "Messages the node reports dropping since it started.",
+                 [](const NodeView& v) { return v.status ? v.status->status.dropped_messages : 0; });
   per_node("birdseye_node_cpu_temperature_celsius", "gauge", "The node's CPU temperature, degrees Celsius.",
            from_status([](const N& n) { return n.cpu_temperature_c; }));
   per_node("birdseye_node_load1", "gauge", "The node's 1-minute load average.", from_status([](const N& n) { return n.load_1m; }));
@@ -218,12 +221,9 @@ std::string RenderMetrics(const MetricsState& s) {
   for (const auto& [robot, t] : robots) e.Sample({{"robot", robot}}, t ? static_cast<double>(t->zones.size()) : 0);
 
   if (s.recording.enabled) {
-    e.Family("birdseye_recording_bytes_total", "counter", "Bytes written to MCAP segments, B.");
-    e.Count({}, s.recording.bytes);
-    e.Family("birdseye_recording_segments_total", "counter", "MCAP segments opened.");
-    e.Count({}, s.recording.segments);
-    e.Family("birdseye_recording_messages_total", "counter", "Messages written to MCAP segments.");
-    e.Count({}, s.recording.messages);
+    e.Counter("birdseye_recording_bytes_total", "Bytes written to MCAP segments, B.", s.recording.bytes);
+    e.Counter("birdseye_recording_segments_total", "MCAP segments opened.", s.recording.segments);
+    e.Counter("birdseye_recording_messages_total", "Messages written to MCAP segments.", s.recording.messages);
   }
   return e.Take();
 }
