@@ -35,6 +35,9 @@ if(BIRDSEYE_BUILD_DEMO)
   set_tests_properties(tests/loopback_test PROPERTIES RUN_SERIAL TRUE)
   birdseye_add_test(tests/eval_test SOURCES eval_test.cc shell.cc DEPS birdseye_util nlohmann_json::nlohmann_json LABELS e2e)
   add_dependencies(tests_eval_test birdseye-sim birdseye-node birdseye-source-sim birdseye-eval birdseye-plan)
+  birdseye_add_test(tests/metrics_test SOURCES metrics_test.cc
+    DEPS birdseye_metrics_testing birdseye_util cppzmq LABELS e2e)
+  add_dependencies(tests_metrics_test birdseye-demo birdseye-node birdseye-source-sim birdseye-aggregator)
 endif()
 birdseye_add_test(tests/mcap_compat_test SOURCES mcap_compat_test.cc
   DEPS birdseye_record birdseye_wire nlohmann_json::nlohmann_json LABELS e2e)
