@@ -10,6 +10,7 @@ packages=(
   libzmq3-dev cppzmq-dev libprotobuf-dev protobuf-compiler zlib1g-dev
   libimgui-dev libglfw3-dev libgl-dev
   libgtest-dev libbenchmark-dev
+  libgstreamer1.0-dev libgstreamer-plugins-base1.0-dev gstreamer1.0-plugins-base gstreamer1.0-plugins-good
   xvfb xauth libgl1-mesa-dri
   nodejs
 )

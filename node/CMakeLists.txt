@@ -1,9 +1,15 @@
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(GSTREAMER REQUIRED IMPORTED_TARGET gstreamer-1.0 gstreamer-app-1.0 gstreamer-video-1.0)
 birdseye_add_library(birdseye_node
-  SOURCES source.cc latest_frame.cc frame_message.cc jsonl_writer.cc clock_estimator.cc aggregator_link.cc node_run.cc
+  SOURCES source.cc gst_source.cc reopening_source.cc latest_frame.cc frame_message.cc jsonl_writer.cc clock_estimator.cc aggregator_link.cc node_run.cc
   DEPS birdseye_pipeline birdseye_wire cppzmq birdseye_sim opencv_videoio opencv_imgcodecs nlohmann_json::nlohmann_json)
+# GStreamer stays out of the node's headers: the gst: source's C API is private to it.
+target_link_libraries(birdseye_node PRIVATE PkgConfig::GSTREAMER)
 add_executable(birdseye-node main.cc)
 target_link_libraries(birdseye-node PRIVATE birdseye_node CLI11::CLI11)
 birdseye_add_test(node/source_test SOURCES source_test.cc DEPS birdseye_node)
+birdseye_add_test(node/gst_source_test SOURCES gst_source_test.cc DEPS birdseye_node)
+birdseye_add_test(node/reopening_source_test SOURCES reopening_source_test.cc DEPS birdseye_node)
 birdseye_add_test(node/clock_estimator_test SOURCES clock_estimator_test.cc DEPS birdseye_node)
 birdseye_add_test(node/aggregator_link_test SOURCES aggregator_link_test.cc DEPS birdseye_node)
 birdseye_add_test(node/frame_message_test SOURCES frame_message_test.cc DEPS birdseye_node)

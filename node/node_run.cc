@@ -169,7 +169,13 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
     st.dropped_messages = link->dropped();
     st.cpu_temperature_c = CpuTemperature();
     st.load_1m = LoadAverage();
-    st.camera_state = ended ? messages::CameraState::kEnded : interval_frames ? messages::CameraState::kOk : messages::CameraState::kNoFrames;
+    const SourceHealth health = source->health();
+    st.camera_state = ended ? messages::CameraState::kEnded
+                      : health.reopening ? messages::CameraState::kReopening
+                      : interval_frames  ? messages::CameraState::kOk
+                                         : messages::CameraState::kNoFrames;
+    st.source_reopens = health.reopens;
+    st.source_error = health.error;
     st.calibration_id = zone.calibration_id;
     st.calibration_residual_px = zone.residual_px;
     st.clock_offset_ns = link->clock_known() ? link->clock_offset_ns() : 0;
@@ -182,6 +188,16 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
   while (o.max_frames < 0 || static_cast<int64_t>(summary.frames) < o.max_frames) {
     SourceResult next = source->Next();
     if (next.status == SourceResult::Status::kEnd) break;
+    if (next.status == SourceResult::Status::kIdle) {
+      // A live source without a frame (a camera being reopened): keep the link and status going.
+      const int64_t idle_ns = util::WallNs();
+      if (link) link->Poll(idle_ns);
+      if (idle_ns >= status_due_ns) {
+        send_status(idle_ns);
+        status_due_ns = idle_ns + 1'000'000'000;
+      }
+      continue;
+    }
     if (next.status == SourceResult::Status::kBadFrame) {
       ++summary.bad_frames;
       BE_LOG_ERROR("{}; skipped", next.error);

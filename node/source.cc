@@ -23,7 +23,9 @@
 #include "core/util/clock.h"
 #include "core/util/config_error.h"
 #include "core/util/logging.h"
+#include "node/gst_source.h"
 #include "node/latest_frame.h"
+#include "node/reopening_source.h"
 #include "sim/scene.h"
 #include "sim/world.h"
 
@@ -180,15 +182,16 @@ class LiveSource : public FrameSource {
   }
   SourceResult Next() override {
     SourceResult r;
-    while (true) {
-      auto f = slot_.Take(std::chrono::milliseconds(500));
-      if (f) {
-        r.status = SourceResult::Status::kFrame;
-        r.frame = std::move(*f);
-        return r;
-      }
-      if (ended_) return r;
+    auto f = slot_.Take(std::chrono::milliseconds(500));
+    if (f) {
+      r.status = SourceResult::Status::kFrame;
+      r.frame = std::move(*f);
+    } else if (ended_) {
+      r.error = name_ + ": no frame for 5 s";
+    } else {
+      r.status = SourceResult::Status::kIdle;
     }
+    return r;
   }
   bool live() const override { return true; }
   uint64_t dropped() const override { return slot_.dropped(); }
@@ -297,8 +300,8 @@ const std::vector<KindName>& Kinds() {
   static const std::vector<KindName> kinds = {
       {SourceKind::kImages, "images", "DIR", {}},
       {SourceKind::kVideo, "video", "PATH", {}},
-      {SourceKind::kCamera, "camera", "DEVICE", {"width", "height", "fps", "exposure"}},
-      {SourceKind::kGst, "gst", "PIPELINE", {}},
+      {SourceKind::kCamera, "camera", "DEVICE", {"width", "height", "fps", "exposure", "gain", "autofocus", "focus", "reopen", "reopen_after", "backoff", "backoff_max"}},
+      {SourceKind::kGst, "gst", "PIPELINE", {"drop", "reopen", "reopen_after", "backoff", "backoff_max"}},
       {SourceKind::kSim, "sim", "SCENE", {"frames", "live", "start", "zone"}},
   };
   return kinds;
@@ -342,7 +345,16 @@ SourceSpec ParseSourceSpec(const std::string& spec) {
   const KindName& k = Kind(*kind);
   SourceSpec out;
   out.kind = *kind;
-  out.target = k.params.empty() ? spec.substr(colon + 1) : SplitQuery(spec.substr(colon + 1), &out.params);
+  if (*kind == SourceKind::kGst) {
+    // A pipeline may hold '?' itself (a URI): only a trailing ?query without blanks or '!' is ours.
+    const std::string rest = spec.substr(colon + 1);
+    const auto q = rest.rfind('?');
+    const bool query = q != std::string::npos && rest.find_first_of(" \t\n!", q) == std::string::npos;
+    if (query) SplitQuery(rest.substr(q), &out.params);
+    out.target = query ? rest.substr(0, q) : rest;
+  } else {
+    out.target = k.params.empty() ? spec.substr(colon + 1) : SplitQuery(spec.substr(colon + 1), &out.params);
+  }
   if (out.target.empty()) throw ConfigError(spec, "", std::string("expected ") + k.name + ":" + k.target);
   for (const auto& [key, value] : out.params) {
     if (std::find(k.params.begin(), k.params.end(), key) == k.params.end()) {
@@ -364,8 +376,66 @@ CameraSettings ParseCameraSettings(const SourceSpec& s) {
   if (const auto v = Param<int64_t>(s, "height", 1, 16384, "a height of 1..16384 px")) c.height = static_cast<int>(*v);
   c.fps = Param<double>(s, "fps", 1e-3, 1000, "a frame rate in (0, 1000] Hz");
   c.exposure = Param<double>(s, "exposure", -1e9, 1e9, "a number (the driver's exposure units)");
+  c.gain = Param<double>(s, "gain", -1e9, 1e9, "a number (the driver's gain units)");
+  if (const auto v = Param<int64_t>(s, "autofocus", 0, 1, "0 (off) or 1 (on)")) c.autofocus = *v == 1;
+  c.focus = Param<double>(s, "focus", -1e9, 1e9, "a number (the driver's absolute focus units)");
   return c;
 }
+
+GstSettings ParseGstSettings(const SourceSpec& s) {
+  GstSettings g;
+  g.pipeline = s.target;
+  if (const auto v = Param<int64_t>(s, "drop", 0, 1, "0 (every frame) or 1 (the newest only)")) g.drop = *v == 1;
+  return g;
+}
+
+ReopenSettings ParseReopenSettings(const SourceSpec& s) {
+  ReopenSettings r;
+  if (const auto v = Param<int64_t>(s, "reopen", 0, 1, "0 (end with the source) or 1 (reopen it)")) r.enabled = *v == 1;
+  r.after_s = Param<double>(s, "reopen_after", 0.1, 3600, "0.1..3600 s");
+  r.backoff_s = Param<double>(s, "backoff", 0.01, 3600, "0.01..3600 s");
+  r.backoff_max_s = Param<double>(s, "backoff_max", 0.01, 3600, "0.01..3600 s");
+  return r;
+}
+
+namespace {
+
+// The live source `open` makes, wrapped in a ReopeningSource unless reopen=0. The first open
+// happens here, so a source that cannot be opened at start-up is a configuration error.
+std::unique_ptr<FrameSource> Live(const SourceSpec& spec, const std::string& spec_text, const SourceOpener& open) {
+  const ReopenSettings settings = ParseReopenSettings(spec);
+  ReopenOptions options;
+  if (settings.after_s) options.after_s = *settings.after_s;
+  if (settings.backoff_s) options.backoff_s = *settings.backoff_s;
+  if (settings.backoff_max_s) options.backoff_max_s = *settings.backoff_max_s;
+  std::string why;
+  if (!options.Check(&why)) throw ConfigError(spec_text, "", why);
+  auto first = open();
+  if (!settings.enabled) return first;
+  return std::make_unique<ReopeningSource>(std::move(first), open, options);
+}
+
+std::unique_ptr<FrameSource> OpenCamera(const CameraSettings& c) {
+  auto cap = std::make_unique<cv::VideoCapture>();
+  const bool ok = c.index ? cap->open(*c.index, cv::CAP_V4L2) : cap->open(c.device, cv::CAP_V4L2);
+  if (!ok) throw ConfigError(c.device, "", "camera: cannot open the device");
+  if (c.width) cap->set(cv::CAP_PROP_FRAME_WIDTH, *c.width);
+  if (c.height) cap->set(cv::CAP_PROP_FRAME_HEIGHT, *c.height);
+  if (c.fps) cap->set(cv::CAP_PROP_FPS, *c.fps);
+  // OpenCV's V4L2 back-end passes these through in the driver's units: exposure_time_absolute
+  // (auto_exposure 1 = manual), gain, focus_automatic_continuous, focus_absolute.
+  if (c.exposure) {
+    cap->set(cv::CAP_PROP_AUTO_EXPOSURE, 1);  // V4L2 manual mode
+    cap->set(cv::CAP_PROP_EXPOSURE, *c.exposure);
+  }
+  if (c.gain) cap->set(cv::CAP_PROP_GAIN, *c.gain);
+  if (c.autofocus) cap->set(cv::CAP_PROP_AUTOFOCUS, *c.autofocus ? 1 : 0);
+  if (c.focus) cap->set(cv::CAP_PROP_FOCUS, *c.focus);
+  cap->set(cv::CAP_PROP_BUFFERSIZE, 1);
+  return std::make_unique<LiveSource>(std::move(cap), "camera:" + c.device);
+}
+
+}  // namespace
 
 SimSettings ParseSimSettings(const SourceSpec& s) {
   SimSettings sim;
@@ -409,25 +479,14 @@ std::unique_ptr<FrameSource> OpenSource(const std::string& spec_text, const Sour
     }
     case SourceKind::kCamera: {
       const CameraSettings c = ParseCameraSettings(spec);
-      auto cap = std::make_unique<cv::VideoCapture>();
-      const bool ok = c.index ? cap->open(*c.index, cv::CAP_V4L2) : cap->open(c.device, cv::CAP_V4L2);
-      if (!ok) throw ConfigError(c.device, "", "camera: cannot open the device");
-      if (c.width) cap->set(cv::CAP_PROP_FRAME_WIDTH, *c.width);
-      if (c.height) cap->set(cv::CAP_PROP_FRAME_HEIGHT, *c.height);
-      if (c.fps) cap->set(cv::CAP_PROP_FPS, *c.fps);
-      if (c.exposure) {
-        cap->set(cv::CAP_PROP_AUTO_EXPOSURE, 1);  // V4L2 manual mode
-        cap->set(cv::CAP_PROP_EXPOSURE, *c.exposure);
-      }
-      cap->set(cv::CAP_PROP_BUFFERSIZE, 1);
-      return std::make_unique<LiveSource>(std::move(cap), "camera:" + c.device);
+      return Live(spec, spec_text, [c] { return OpenCamera(c); });
     }
     case SourceKind::kGst: {
-      auto cap = std::make_unique<cv::VideoCapture>();
-      if (!cap->open(spec.target, cv::CAP_GSTREAMER)) {
-        throw ConfigError(spec_text, "", "gst: cannot open the pipeline (it must end in appsink; is OpenCV built with GStreamer?)");
-      }
-      return std::make_unique<LiveSource>(std::move(cap), "gst");
+      const GstSettings g = ParseGstSettings(spec);
+      GstSourceOptions go;
+      go.pipeline = g.pipeline;
+      go.drop = g.drop;
+      return Live(spec, spec_text, [go] { return std::make_unique<GstSource>(go); });
     }
   }
   std::abort();  // every kind is handled above

@@ -75,10 +75,10 @@ TEST(OpenSource, BadSpecsNameTheSource) {
   expect("video:/nonexistent.mp4", "video: file not found");
   expect("sim:/nonexistent/scene.yaml", "/nonexistent/scene.yaml: file not found");
   expect("images:", "expected images:DIR");
-  expect("camera:/dev/video0?widht=640", "camera:/dev/video0?widht=640: widht: unknown parameter of camera: sources, expected width, height, fps or exposure");
+  expect("camera:/dev/video0?widht=640", "camera:/dev/video0?widht=640: widht: unknown parameter of camera: sources, expected width, height, fps, exposure, gain, autofocus, focus, reopen, reopen_after, backoff or backoff_max");
   expect("camera:/nonexistent/video99", "/nonexistent/video99: camera: cannot open the device");
   expect("camera:/dev/video0?width=wide", "camera:/dev/video0: width: expected a width of 1..16384 px, got 'wide'");
-  expect("gst:definitely-not-an-element ! appsink", "gst: cannot open the pipeline");
+  expect("gst:definitely-not-an-element ! appsink", "gst:definitely-not-an-element ! appsink: cannot parse the pipeline: no element");
   const fs::path corrupt = MakeDir("video_corrupt") / "clip.avi";
   std::ofstream(corrupt) << "RIFF but not really a video";
   expect("video:" + corrupt.string(), corrupt.string() + ": video: cannot open");

@@ -48,7 +48,7 @@ struct ZoneFrame {
 };
 
 // What a node's camera is doing; the values follow proto CameraState.
-enum class CameraState { kUnknown, kOk, kNoFrames, kEnded };
+enum class CameraState { kUnknown, kOk, kNoFrames, kEnded, kReopening };
 
 // A node's health (see proto NodeStatus).
 struct NodeStatus {
@@ -64,6 +64,8 @@ struct NodeStatus {
   double calibration_residual_px = 0;
   int64_t clock_offset_ns = 0;   // aggregator minus node
   double clock_rtt_ms = 0;
+  uint64_t source_reopens = 0;   // live source reopened after failing or going silent
+  std::string source_error;      // why the live source failed, while reopening; "" otherwise
   // Field by field, exact; a NaN field (unknown) never compares equal.
   bool operator==(const NodeStatus&) const = default;
 };

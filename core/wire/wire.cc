@@ -158,6 +158,8 @@ std::string Encode(const messages::NodeStatus& m) {
   p.set_calibration_residual_px(m.calibration_residual_px);
   p.set_clock_offset_ns(m.clock_offset_ns);
   p.set_clock_rtt_ms(m.clock_rtt_ms);
+  p.set_source_reopens(m.source_reopens);
+  p.set_source_error(m.source_error);
   return p.SerializeAsString();
 }
 
@@ -177,11 +179,13 @@ std::optional<messages::NodeStatus> DecodeNodeStatus(const std::string& bytes, s
   m.cpu_temperature_c = p->cpu_temperature_c();
   m.load_1m = p->load_1m();
   const int state = p->camera_state();
-  m.camera_state = state >= 0 && state <= 3 ? static_cast<messages::CameraState>(state) : messages::CameraState::kUnknown;
+  m.camera_state = state >= 0 && state <= 4 ? static_cast<messages::CameraState>(state) : messages::CameraState::kUnknown;
   m.calibration_id = p->calibration_id();
   m.calibration_residual_px = p->calibration_residual_px();
   m.clock_offset_ns = p->clock_offset_ns();
   m.clock_rtt_ms = p->clock_rtt_ms();
+  m.source_reopens = p->source_reopens();
+  m.source_error = p->source_error();
   return m;
 }
 

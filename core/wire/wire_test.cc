@@ -103,6 +103,8 @@ messages::NodeStatus SampleStatus() {
   s.calibration_residual_px = 0.31;
   s.clock_offset_ns = -1234567;
   s.clock_rtt_ms = 0.9;
+  s.source_reopens = 2;
+  s.source_error = "gst: pipeline error: Could not open device";
   return s;
 }
 
@@ -166,7 +168,8 @@ TEST(Wire, ZoneFrameRoundTripsWhole) {
 TEST(Wire, NodeStatusRoundTripsWholeInEveryCameraState) {
   const auto s = SampleStatus();
   ExpectEveryFieldSet<pb::NodeStatus>(Encode(s));
-  for (const auto state : {messages::CameraState::kUnknown, messages::CameraState::kOk, messages::CameraState::kNoFrames, messages::CameraState::kEnded}) {
+  for (const auto state : {messages::CameraState::kUnknown, messages::CameraState::kOk, messages::CameraState::kNoFrames, messages::CameraState::kEnded,
+                           messages::CameraState::kReopening}) {
     auto t = s;
     t.camera_state = state;
     ExpectRoundTripsWhole(t, &DecodeNodeStatus, std::to_string(static_cast<int>(state)));
