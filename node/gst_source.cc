@@ -37,14 +37,14 @@ void InitGstreamer() {
   if (!failure.empty()) throw std::runtime_error("gst: cannot initialise GStreamer: " + failure);
 }
 
-// "ELEMENT: MESSAGE (DEBUG)" of an error or warning message.
-std::string MessageText(GstMessage* message) {
+// "ELEMENT: MESSAGE" of an error or warning message, with " (DEBUG)" when `debug_too`.
+std::string MessageText(GstMessage* message, bool debug_too = true) {
   GError* error = nullptr;
   gchar* debug = nullptr;
   if (GST_MESSAGE_TYPE(message) == GST_MESSAGE_ERROR) gst_message_parse_error(message, &error, &debug);
   else gst_message_parse_warning(message, &error, &debug);
   std::string text = std::string(GST_OBJECT_NAME(GST_MESSAGE_SRC(message))) + ": " + (error ? error->message : "unknown error");
-  if (debug) text += " (" + std::string(debug) + ")";
+  if (debug && debug_too) text += " (" + std::string(debug) + ")";
   if (error) g_error_free(error);
   g_free(debug);
   return text;
@@ -131,7 +131,11 @@ struct GstSource::Impl {
   void PollBus() {
     while (GstMessage* m = gst_bus_pop_filtered(bus, static_cast<GstMessageType>(GST_MESSAGE_ERROR | GST_MESSAGE_WARNING))) {
       if (GST_MESSAGE_TYPE(m) == GST_MESSAGE_ERROR) {
-        if (error.empty()) error = "gst: " + MessageText(m);
+        if (error.empty()) {
+          // The short text is the source's state; the element's debug detail goes to the log.
+          error = "gst: " + MessageText(m, false);
+          BE_LOG_DEBUG("gst: {}", MessageText(m));
+        }
       } else {
         BE_LOG_WARN("gst: {}", MessageText(m));
       }
@@ -144,7 +148,8 @@ struct GstSource::Impl {
     r.error = error;
     if (!ended) {
       ended = true;
-      if (!error.empty()) BE_LOG_WARN("{}", error);
+      // No warning here: a ReopeningSource warns once per outage, node_run when the source ends.
+      if (!error.empty()) BE_LOG_DEBUG("{}", error);
       gst_element_set_state(pipeline, GST_STATE_NULL);
     }
     return r;

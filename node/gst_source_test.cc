@@ -191,9 +191,22 @@ TEST(GstSource, BadPipelinesAreConfigErrorsNamingTheSource) {
 }
 
 TEST(GstSource, AnErrorWhileRunningEndsTheSourceWithItsTextAndNoCrash) {
-  // Negotiation fails in the streaming thread, after the pipeline started.
+  // A PNG whose image data is corrupt: the pipeline starts, then decoding fails in its thread.
+  const fs::path dir = fs::path(testing::TempDir()) / "gst_corrupt";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::vector<uint8_t> png;
+  cv::imencode(".png", Pattern(3), png);
+  const std::string text(png.begin(), png.end());
+  const size_t idat = text.find("IDAT");
+  ASSERT_NE(idat, std::string::npos);
+  for (size_t i = idat + 4; i < idat + 40 && i < png.size(); ++i) png[i] = 0xFF;
+  std::FILE* f = std::fopen((dir / "f_0000.png").c_str(), "wb");
+  ASSERT_TRUE(f);
+  std::fwrite(png.data(), 1, png.size(), f);
+  std::fclose(f);
   GstSourceOptions o;
-  o.pipeline = "videotestsrc ! video/x-raw,format=RGB16 ! appsink name=birdseye caps=video/x-raw,format=GRAY8";
+  o.pipeline = FilesPipeline(dir, "appsink name=birdseye");
   GstSource source(o);
   SourceResult r;
   for (int i = 0; i < 20; ++i) {
@@ -202,13 +215,13 @@ TEST(GstSource, AnErrorWhileRunningEndsTheSourceWithItsTextAndNoCrash) {
   }
   EXPECT_EQ(r.status, SourceResult::Status::kEnd);
   EXPECT_EQ(r.error.rfind("gst: ", 0), 0u) << r.error;
-  EXPECT_NE(r.error.find("not-negotiated"), std::string::npos) << r.error;
+  EXPECT_NE(r.error.find("multifilesrc"), std::string::npos) << r.error;
   EXPECT_EQ(source.Next().status, SourceResult::Status::kEnd);
   // Through OpenSource the same pipeline is reopened: the node sees an outage, not an end.
   auto reopening = OpenSource("gst:" + o.pipeline + "?backoff=0.05&backoff_max=0.1", {});
   for (int i = 0; i < 20 && !reopening->health().reopening; ++i) EXPECT_EQ(reopening->Next().status, SourceResult::Status::kIdle);
   EXPECT_TRUE(reopening->health().reopening);
-  EXPECT_NE(reopening->health().error.find("not-negotiated"), std::string::npos) << reopening->health().error;
+  EXPECT_NE(reopening->health().error.find("gst: "), std::string::npos) << reopening->health().error;
   for (int i = 0; i < 10; ++i) EXPECT_EQ(reopening->Next().status, SourceResult::Status::kIdle);
   EXPECT_GE(reopening->health().reopens, 1u);
 }

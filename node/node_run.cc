@@ -187,7 +187,10 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
   };
   while (o.max_frames < 0 || static_cast<int64_t>(summary.frames) < o.max_frames) {
     SourceResult next = source->Next();
-    if (next.status == SourceResult::Status::kEnd) break;
+    if (next.status == SourceResult::Status::kEnd) {
+      if (!next.error.empty()) BE_LOG_WARN("{}: {}", source->Describe(), next.error);
+      break;
+    }
     if (next.status == SourceResult::Status::kIdle) {
       // A live source without a frame (a camera being reopened): keep the link and status going.
       const int64_t idle_ns = util::WallNs();
