@@ -303,3 +303,47 @@ TEST(VideoSource, EveryFrameOfAFileInOrder) {
 
 }  // namespace
 }  // namespace birdseye::node
+
+namespace birdseye::node {
+namespace {
+
+TEST(ParseCameraSettings, ControlsAndReopenParameters) {
+  const SourceSpec spec = ParseSourceSpec("camera:/dev/video0?exposure=300&gain=16&autofocus=0&focus=120&reopen_after=3&backoff=1&backoff_max=8");
+  const CameraSettings c = ParseCameraSettings(spec);
+  EXPECT_EQ(c.exposure, 300.0);
+  EXPECT_EQ(c.gain, 16.0);
+  EXPECT_EQ(c.autofocus, false);
+  EXPECT_EQ(c.focus, 120.0);
+  const ReopenSettings r = ParseReopenSettings(spec);
+  EXPECT_TRUE(r.enabled);
+  EXPECT_EQ(r.after_s, 3.0);
+  EXPECT_EQ(r.backoff_s, 1.0);
+  EXPECT_EQ(r.backoff_max_s, 8.0);
+  const CameraSettings plain = ParseCameraSettings(ParseSourceSpec("camera:0"));
+  EXPECT_FALSE(plain.gain || plain.autofocus || plain.focus);
+  EXPECT_FALSE(ParseReopenSettings(ParseSourceSpec("camera:0?reopen=0")).enabled);
+  auto error = [](const std::string& spec) {
+    try {
+      const SourceSpec s = ParseSourceSpec(spec);
+      ParseCameraSettings(s);
+      ParseReopenSettings(s);
+    } catch (const util::ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(error("camera:0?autofocus=2"), "camera:0: autofocus: expected 0 (off) or 1 (on), got '2'");
+  EXPECT_EQ(error("camera:0?gain=high"), "camera:0: gain: expected a number (the driver's gain units), got 'high'");
+  EXPECT_EQ(error("camera:0?reopen_after=0"), "camera:0: reopen_after: expected 0.1..3600 s, got '0'");
+  EXPECT_EQ(error("camera:0?reopen=yes"), "camera:0: reopen: expected 0 (end with the source) or 1 (reopen it), got 'yes'");
+  // backoff_max below backoff is caught when the source opens, naming the source string.
+  try {
+    OpenSource("camera:/nonexistent/video9?backoff=5&backoff_max=1", {});
+    ADD_FAILURE() << "no error";
+  } catch (const util::ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()), "camera:/nonexistent/video9?backoff=5&backoff_max=1: backoff_max: expected backoff (5)..3600 s, got 1");
+  }
+}
+
+}  // namespace
+}  // namespace birdseye::node
