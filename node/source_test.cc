@@ -75,10 +75,10 @@ TEST(OpenSource, BadSpecsNameTheSource) {
   expect("video:/nonexistent.mp4", "video: file not found");
   expect("sim:/nonexistent/scene.yaml", "/nonexistent/scene.yaml: file not found");
   expect("images:", "expected images:DIR");
-  expect("camera:/dev/video0?widht=640", "camera:/dev/video0?widht=640: widht: unknown parameter of camera: sources, expected width, height, fps or exposure");
+  expect("camera:/dev/video0?widht=640", "camera:/dev/video0?widht=640: widht: unknown parameter of camera: sources, expected width, height, fps, exposure, gain, autofocus, focus, reopen, reopen_after, backoff or backoff_max");
   expect("camera:/nonexistent/video99", "/nonexistent/video99: camera: cannot open the device");
   expect("camera:/dev/video0?width=wide", "camera:/dev/video0: width: expected a width of 1..16384 px, got 'wide'");
-  expect("gst:definitely-not-an-element ! appsink", "gst: cannot open the pipeline");
+  expect("gst:definitely-not-an-element ! appsink", "gst:definitely-not-an-element ! appsink: cannot parse the pipeline: no element");
   const fs::path corrupt = MakeDir("video_corrupt") / "clip.avi";
   std::ofstream(corrupt) << "RIFF but not really a video";
   expect("video:" + corrupt.string(), corrupt.string() + ": video: cannot open");
@@ -250,6 +250,50 @@ TEST(VideoSource, EveryFrameOfAFileInOrder) {
     EXPECT_NEAR(cv::mean(r.frame.gray)[0], n * 50, 6);
   }
   EXPECT_EQ(n, 5);
+}
+
+}  // namespace
+}  // namespace birdseye::node
+
+namespace birdseye::node {
+namespace {
+
+TEST(ParseCameraSettings, ControlsAndReopenParameters) {
+  const SourceSpec spec = ParseSourceSpec("camera:/dev/video0?exposure=300&gain=16&autofocus=0&focus=120&reopen_after=3&backoff=1&backoff_max=8");
+  const CameraSettings c = ParseCameraSettings(spec);
+  EXPECT_EQ(c.exposure, 300.0);
+  EXPECT_EQ(c.gain, 16.0);
+  EXPECT_EQ(c.autofocus, false);
+  EXPECT_EQ(c.focus, 120.0);
+  const ReopenSettings r = ParseReopenSettings(spec);
+  EXPECT_TRUE(r.enabled);
+  EXPECT_EQ(r.after_s, 3.0);
+  EXPECT_EQ(r.backoff_s, 1.0);
+  EXPECT_EQ(r.backoff_max_s, 8.0);
+  const CameraSettings plain = ParseCameraSettings(ParseSourceSpec("camera:0"));
+  EXPECT_FALSE(plain.gain || plain.autofocus || plain.focus);
+  EXPECT_FALSE(ParseReopenSettings(ParseSourceSpec("camera:0?reopen=0")).enabled);
+  auto error = [](const std::string& spec) {
+    try {
+      const SourceSpec s = ParseSourceSpec(spec);
+      ParseCameraSettings(s);
+      ParseReopenSettings(s);
+    } catch (const util::ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(error("camera:0?autofocus=2"), "camera:0: autofocus: expected 0 (off) or 1 (on), got '2'");
+  EXPECT_EQ(error("camera:0?gain=high"), "camera:0: gain: expected a number (the driver's gain units), got 'high'");
+  EXPECT_EQ(error("camera:0?reopen_after=0"), "camera:0: reopen_after: expected 0.1..3600 s, got '0'");
+  EXPECT_EQ(error("camera:0?reopen=yes"), "camera:0: reopen: expected 0 (end with the source) or 1 (reopen it), got 'yes'");
+  // backoff_max below backoff is caught when the source opens, naming the source string.
+  try {
+    OpenSource("camera:/nonexistent/video9?backoff=5&backoff_max=1", {});
+    ADD_FAILURE() << "no error";
+  } catch (const util::ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()), "camera:/nonexistent/video9?backoff=5&backoff_max=1: backoff_max: expected backoff (5)..3600 s, got 1");
+  }
 }
 
 }  // namespace
