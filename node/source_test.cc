@@ -73,7 +73,6 @@ TEST(OpenSource, BadSpecsNameTheSource) {
   expect("images:/nonexistent/dir", "/nonexistent/dir: images: folder not found");
   expect("images:" + MakeDir("images_empty").string(), "no image files");
   expect("video:/nonexistent.mp4", "video: file not found");
-  expect("sim:/nonexistent/scene.yaml", "/nonexistent/scene.yaml: file not found");
   expect("images:", "expected images:DIR");
   expect("camera:/dev/video0?widht=640", "camera:/dev/video0?widht=640: widht: unknown parameter of camera: sources, expected width, height, fps or exposure");
   expect("camera:/nonexistent/video99", "/nonexistent/video99: camera: cannot open the device");

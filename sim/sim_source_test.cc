@@ -161,6 +161,7 @@ TEST(SimFileKind, ReadFromTheKindKeyNotFromTheText) {
   EXPECT_EQ(ErrorOf([&] { LoadSimFileKind((dir / "broken.yaml").string()); }).rfind((dir / "broken.yaml").string() + ": ", 0), 0u);
   EXPECT_EQ(ErrorOf([&] { LoadSimFileKind((dir / "list.yaml").string()); }).rfind((dir / "list.yaml").string() + ": ", 0), 0u);
   EXPECT_EQ(ErrorOf([&] { LoadSimFileKind((dir / "missing.yaml").string()); }).rfind((dir / "missing.yaml").string() + ": ", 0), 0u);
+  EXPECT_NE(ErrorOf([&] { OpenSource("sim:/nonexistent/scene.yaml", {}); }).find("/nonexistent/scene.yaml: file not found"), std::string::npos);
   // A scene file whose comment reads "kind: world" opens as the scene it is.
   const std::string scene = SmallScene(dir);
   std::ofstream(scene, std::ios::app) << "# kind: world\n";
