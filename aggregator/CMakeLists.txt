@@ -12,7 +12,7 @@ birdseye_add_test(aggregator/ingest_router_test SOURCES ingest_router_test.cc DE
 birdseye_add_test(aggregator/aggregator_flags_test SOURCES aggregator_flags_test.cc DEPS birdseye_aggregator_app)
 birdseye_add_library(birdseye_aggregator_app
   SOURCES app.cc
-  DEPS birdseye_ingest cppzmq)
+  DEPS birdseye_ingest birdseye_service cppzmq)
 add_executable(birdseye-aggregator main.cc)
 target_link_libraries(birdseye-aggregator PRIVATE birdseye_aggregator_app CLI11::CLI11)
 if(BIRDSEYE_BUILD_BENCHMARKS)

@@ -12,6 +12,8 @@
 #include "core/util/clock.h"
 #include "core/util/config_error.h"
 #include "core/util/logging.h"
+#include "core/util/service.h"
+#include "core/util/version.h"
 #include "core/wire/wire.h"
 
 namespace birdseye::aggregator {
@@ -46,6 +48,8 @@ int RunAggregator(const AppOptions& o, std::atomic<bool>* stop, AppSummary* summ
     std::fprintf(stderr, "birdseye-aggregator: error: %s\n", e.what());
     return 2;
   }
+  const std::string version = util::VersionLine("birdseye-aggregator");
+  BE_LOG_INFO("{}", version);
   BE_LOG_INFO("{}", DescribeAppOptions(o));
   zmq::context_t context(1);
   zmq::socket_t ingest(context, zmq::socket_type::pull);
@@ -69,6 +73,7 @@ int RunAggregator(const AppOptions& o, std::atomic<bool>* stop, AppSummary* summ
     record::RecorderOptions ro;
     ro.dir = o.record_dir;
     ro.segment_seconds = o.segment_seconds;
+    ro.mcap.library = version;
     recorder = std::make_unique<record::Recorder>(ro);
     if (!recorder->Start(&why)) {
       std::fprintf(stderr, "birdseye-aggregator: error: %s\n", why.c_str());
@@ -82,7 +87,15 @@ int RunAggregator(const AppOptions& o, std::atomic<bool>* stop, AppSummary* summ
     pub.send(zmq::buffer(topic), zmq::send_flags::sndmore | zmq::send_flags::dontwait);
     pub.send(zmq::buffer(bytes), zmq::send_flags::dontwait);
   };
-  IngestRouter router(layout, o.core, o.router, std::move(sinks));
+  IngestRouterOptions router_options = o.router;
+  router_options.aggregator_version = version;
+  IngestRouter router(layout, o.core, router_options, std::move(sinks));
+  // Sockets bound and the recorder open: systemd may start the units that need us.
+  util::ServiceNotifier notifier;
+  notifier.Ready();
+  notifier.Status("started: listening on " + o.listen);
+  int64_t service_status_due = 0;
+  size_t tracks = 0, zones = 0;  // in the latest world state
 
   const int64_t period_ns = static_cast<int64_t>(1e9 / o.rate_hz);
   const int64_t start_ns = util::WallNs();
@@ -91,6 +104,8 @@ int RunAggregator(const AppOptions& o, std::atomic<bool>* stop, AppSummary* summ
   while (!stop->load()) {
     int64_t now = util::WallNs();
     if (o.run_seconds > 0 && (now - start_ns) * 1e-9 >= o.run_seconds) break;
+    // The poll loop feeds the watchdog: a hung loop stops the pings and systemd restarts us.
+    notifier.Watchdog(util::MonotonicNs());
     const int64_t wait_ms = std::max<int64_t>(0, (next_tick - now) / 1'000'000);
     try {
       zmq::poll(items, 2, std::chrono::milliseconds(std::min<int64_t>(wait_ms, 100)));
@@ -132,9 +147,17 @@ int RunAggregator(const AppOptions& o, std::atomic<bool>* stop, AppSummary* summ
     }
     now = util::WallNs();
     if (now >= next_tick) {
-      router.Tick(now);
+      const messages::WorldState w = router.Tick(now);
+      tracks = w.tracks.size();
+      zones = w.zones.size();
       next_tick += period_ns;
       if (next_tick < now) next_tick = now + period_ns;  // fell behind: skip, do not burst
+    }
+    if (notifier.enabled() && now >= service_status_due) {
+      service_status_due = now + 1'000'000'000;
+      const auto s = router.summary();
+      notifier.Status(fmt::format("{} zones, {} robots, {} frames, {} messages ({} malformed), {} recorded", zones, tracks,
+                                  s.frames, s.messages, s.malformed, s.recorded));
     }
     if (now - last_log > 5'000'000'000) {
       last_log = now;
@@ -144,6 +167,7 @@ int RunAggregator(const AppOptions& o, std::atomic<bool>* stop, AppSummary* summ
                   s.recorded);
     }
   }
+  notifier.Stopping();
   AppSummary summary;
   summary.ingest = router.summary();
   if (recorder) {

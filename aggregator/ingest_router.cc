@@ -122,6 +122,7 @@ std::optional<std::string> IngestRouter::HandlePing(const std::string& bytes, in
 messages::WorldState IngestRouter::Tick(int64_t now) {
   std::vector<messages::Event> events;
   messages::WorldState w = aggregator_.Tick(now, &events);
+  w.aggregator_version = options_.aggregator_version;
   const std::string bytes = wire::Encode(w);
   Publish(wire::kTopicWorld, bytes);
   ++summary_.world_published;

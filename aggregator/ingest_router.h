@@ -51,6 +51,7 @@ struct IngestSinks {
 struct IngestRouterOptions {
   double scene_rate_hz = 5;  // foxglove.SceneUpdate (/map) rate in the log, Hz
   double clock_warn_ms = 5;  // warn when a node's clock is further off than this, ms
+  std::string aggregator_version;  // stamped on every published WorldState (util::VersionLine), "" none
   // True when in range; otherwise false with *why naming --scene-rate or --clock-warn.
   bool Check(std::string* why = nullptr) const;
 };

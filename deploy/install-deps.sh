@@ -12,6 +12,7 @@ packages=(
   libgtest-dev libbenchmark-dev
   xvfb xauth libgl1-mesa-dri
   nodejs
+  libsystemd-dev
 )
 
 missing=()

@@ -37,6 +37,7 @@ int Main(int argc, char** argv) {
   app.add_option("--min-margin", det.min_decision_margin, "least decision margin accepted (0..255)")->capture_default_str();
   app.add_option("--refine", o.pipeline.refiner.enabled, "refine corners on undistorted edges (true/false)")->capture_default_str();
   app.add_option("--corner-sigma", o.pipeline.mapper.corner_sigma_px, "corner noise for covariances, px (0..10)")->capture_default_str();
+  app.add_option("--stall-timeout", o.stall.stall_timeout_s, "no frame for this long: warn and stop feeding the systemd watchdog, s (0.1..3600)")->capture_default_str();
   app.add_option("--file-fps", o.source_options.file_fps, "frame rate of images: timestamps, Hz (0.01..10000)")->capture_default_str();
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off")->capture_default_str();
   return util::RunTool(app, argc, argv, "birdseye-node", log_level, [&] {
@@ -44,6 +45,7 @@ int Main(int argc, char** argv) {
     if (!mode) throw std::invalid_argument("--mapping: expected ray or homography, got '" + mapping + "'");
     o.pipeline.mapper.mode = *mode;
     // Run checks the options (NodeOptions::Check) and reports the first bad one.
+    util::InstallStopSignals();
     return node::Run(o);
   });
 }

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <fstream>
 #include <memory>
+#include <mutex>
 #include <thread>
 
 #include <zmq.hpp>
@@ -14,6 +15,8 @@
 #include "core/util/clock.h"
 #include "core/util/config_error.h"
 #include "core/util/logging.h"
+#include "core/util/service.h"
+#include "core/util/version.h"
 #include "core/vision/zone.h"
 #include "core/wire/wire.h"
 #include "node/aggregator_link.h"
@@ -38,6 +41,69 @@ double LoadAverage() {
 
 std::string OrNone(const std::string& s) { return s.empty() ? "(none)" : s; }
 
+// The service side of a run: a heartbeat thread that feeds the watchdog while frames arrive
+// (StallWatch), warns once when they stop, and ends a process whose loop cannot see a stop
+// request because the source blocks. The loop reports frames through Frame().
+class Heartbeat {
+ public:
+  Heartbeat(util::ServiceNotifier* notifier, const util::StallWatchOptions& options, std::string source)
+      : notifier_(notifier), watch_(options), timeout_s_(options.stall_timeout_s), source_(std::move(source)) {
+    watch_.Start(util::MonotonicNs());
+    thread_ = std::thread([this] { Loop(); });
+  }
+  ~Heartbeat() {
+    done_ = true;
+    if (thread_.joinable()) thread_.join();
+  }
+  // A frame arrived (the loop's thread).
+  void Frame() {
+    const int64_t now = util::MonotonicNs();
+    std::lock_guard<std::mutex> lock(mutex_);
+    const int64_t silent = watch_.silent_ns(now);
+    if (watch_.Frame(now)) BE_LOG_INFO("{}: frames again after {:.1f} s; the watchdog is fed again", source_, silent * 1e-9);
+  }
+
+ private:
+  void Loop() {
+    int64_t stop_seen_ns = 0;
+    while (!done_) {
+      const int64_t now = util::MonotonicNs();
+      util::StallWatch::State state;
+      int64_t silent;
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        state = watch_.Tick(now);
+        silent = watch_.silent_ns(now);
+      }
+      if (state == util::StallWatch::State::kHealthy) {
+        notifier_->Watchdog(now);
+      } else if (state == util::StallWatch::State::kStalledNow) {
+        BE_LOG_WARN("{}: no frame for {:.1f} s (--stall-timeout {} s): stalled; the systemd watchdog is no longer fed",
+                    source_, silent * 1e-9, timeout_s_);
+        notifier_->Status(fmt::format("stalled: no frame from {} for more than {} s", source_, timeout_s_));
+      }
+      if (util::StopRequested()) {
+        if (stop_seen_ns == 0) stop_seen_ns = now;
+        // The loop checks the flag after every frame; a source that blocks never lets it.
+        if (now - stop_seen_ns > 2'000'000'000 && silent > 2'000'000'000) {
+          BE_LOG_WARN("stop requested while {} delivers nothing: exiting without waiting for it", source_);
+          notifier_->Stopping();
+          std::fflush(nullptr);
+          std::_Exit(0);
+        }
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+  }
+  util::ServiceNotifier* notifier_;
+  std::mutex mutex_;
+  util::StallWatch watch_;
+  double timeout_s_;
+  std::string source_;
+  std::atomic<bool> done_{false};
+  std::thread thread_;
+};
+
 }  // namespace
 
 bool NodeOptions::Check(std::string* why) const {
@@ -51,6 +117,7 @@ bool NodeOptions::Check(std::string* why) const {
   if (max_frames < -1) return fail("--max-frames: expected -1 (all) or a count >= 0, got " + std::to_string(max_frames));
   if (!pipeline.Check(why)) return false;  // --decimate, --threads, --blur, --max-hamming, --min-margin, --corner-sigma
   if (!source_options.Check(why)) return false;
+  if (!stall.Check(why)) return false;  // --stall-timeout
   // The link's ranges are checked even without --aggregator, so that a bad value never waits
   // for the day an aggregator is given.
   LinkOptions link = MakeLinkOptions(*this, "node");
@@ -84,11 +151,12 @@ std::string ToString(const NodeOptions& o) {
   return fmt::format(
       "zone={} field={} source={} output={} max-frames={} aggregator={} clock-endpoint={} node-id={} publish={} "
       "realtime={} queue-limit={} ping-period={}s clock-window={} mapping={} decimate={} threads={} blur={}px max-hamming={} "
-      "min-margin={} refine={} corner-sigma={}px file-fps={}Hz",
+      "min-margin={} refine={} corner-sigma={}px file-fps={}Hz stall-timeout={}s",
       o.zone_path, o.field_path, o.source, OrNone(o.output), o.max_frames, OrNone(o.aggregator),
       OrNone(o.clock_endpoint), OrNone(o.node_id), OrNone(o.publish), o.realtime, o.queue_limit, o.ping_period_s, o.clock_window,
       vision::ToString(o.pipeline.mapper.mode), d.decimate, d.threads, d.blur_sigma, d.max_hamming,
-      d.min_decision_margin, o.pipeline.refiner.enabled, o.pipeline.mapper.corner_sigma_px, o.source_options.file_fps);
+      d.min_decision_margin, o.pipeline.refiner.enabled, o.pipeline.mapper.corner_sigma_px, o.source_options.file_fps,
+      o.stall.stall_timeout_s);
 }
 
 int Run(const NodeOptions& o, NodeSummary* summary_out) {
@@ -143,6 +211,16 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
     return 2;
   }
 
+  util::ServiceNotifier notifier;
+  const std::string version = util::VersionLine("birdseye-node");
+  BE_LOG_INFO("{}", version);
+  // Also outside systemd: the stall warning, and the way out of a source that blocks on Ctrl-C.
+  auto heartbeat = std::make_unique<Heartbeat>(&notifier, o.stall, source->Describe());
+  notifier.Ready();
+  notifier.Status("started: " + source->Describe());
+  int64_t service_status_due_ns = 0;
+  size_t robots_in_view = 0;
+
   const auto start = std::chrono::steady_clock::now();
   auto last_log = start;
   const std::string node_id = effective.node_id;
@@ -174,12 +252,13 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
     st.calibration_residual_px = zone.residual_px;
     st.clock_offset_ns = link->clock_known() ? link->clock_offset_ns() : 0;
     st.clock_rtt_ms = link->clock_rtt_ms();
+    st.version = version;
     link->SendStatus(st);
     interval_start_ns = now;
     interval_frames = 0;
     interval_latency_ms = interval_detect_ms = interval_map_ms = 0;
   };
-  while (o.max_frames < 0 || static_cast<int64_t>(summary.frames) < o.max_frames) {
+  while ((o.max_frames < 0 || static_cast<int64_t>(summary.frames) < o.max_frames) && !util::StopRequested()) {
     SourceResult next = source->Next();
     if (next.status == SourceResult::Status::kEnd) break;
     if (next.status == SourceResult::Status::kBadFrame) {
@@ -200,6 +279,7 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
       }
       next.frame.t_capture_ns = due;
     }
+    heartbeat->Frame();
     pipeline::FeedError error;
     const auto result = pipe->Feed(next.frame, &error);
     if (error == pipeline::FeedError::kSizeMismatch) {
@@ -235,6 +315,14 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
     interval_detect_ms += result.detect_ms;
     interval_map_ms += result.map_ms;
     summary.detections += result.robots.size();
+    robots_in_view = result.robots.size();
+    if (notifier.enabled() && now_ns >= service_status_due_ns) {
+      service_status_due_ns = now_ns + 1'000'000'000;
+      const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      notifier.Status(fmt::format("{:.1f} fps, {} frames, {} robots in view{}", seconds > 0 ? summary.frames / seconds : 0.0,
+                                  summary.frames, robots_in_view,
+                                  link ? fmt::format(", {} sent, {} dropped", link->sent(), link->dropped()) : ""));
+    }
     if (now_ns >= status_due_ns) {
       send_status(now_ns);
       status_due_ns = now_ns + 1'000'000'000;
@@ -251,6 +339,9 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
     }
   }
   ended = true;
+  notifier.Stopping();
+  heartbeat.reset();
+  if (util::StopRequested()) BE_LOG_INFO("stop requested: shutting down");
   if (link) {
     // Give the queue a moment to drain to a present aggregator, never long.
     send_status(util::WallNs());

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "core/pipeline/zone_pipeline.h"
+#include "core/util/service.h"
 #include "node/aggregator_link.h"
 #include "node/source.h"
 
@@ -26,6 +27,7 @@ struct NodeOptions {
   int clock_window = 8;            // --clock-window: pings whose least-delay one gives the clock offset
   pipeline::ZonePipelineOptions pipeline;  // --decimate, --threads, --blur, --max-hamming, --min-margin, --refine, --corner-sigma, --mapping
   SourceOptions source_options;            // --file-fps
+  util::StallWatchOptions stall;           // --stall-timeout: no frame for this long stops the systemd watchdog pings
 
   // False with the first bad option (as typed on the command line) and its accepted range in *why.
   bool Check(std::string* why = nullptr) const;
@@ -53,7 +55,12 @@ struct NodeSummary {
 };
 
 // Checks the options, loads the zone and field, opens source, output and link, echoes the
-// effective options once at info level, then feeds every frame through the pipeline.
+// effective options once at info level, then feeds every frame through the pipeline until the
+// source ends, max_frames, or util::StopRequested() (SIGINT/SIGTERM after InstallStopSignals).
+// Under systemd (util::ServiceNotifier): READY=1 once the source is open and the link is up,
+// STATUS= once a second, STOPPING=1 when the loop ends, and WATCHDOG=1 pings from a heartbeat
+// thread only while frames keep arriving: no frame for longer than --stall-timeout (a silent
+// camera, a hung loop) logs one warning and stops the pings, so systemd restarts the node.
 // Exit status: 0 success; 2 bad options, configuration or input at start-up (message on stderr,
 // "birdseye-node: error: ...", naming the option or the file and field); 3 the run finished but
 // some inputs were unreadable.

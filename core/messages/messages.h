@@ -64,6 +64,7 @@ struct NodeStatus {
   double calibration_residual_px = 0;
   int64_t clock_offset_ns = 0;   // aggregator minus node
   double clock_rtt_ms = 0;
+  std::string version;           // the node's build, util::VersionLine("birdseye-node")
   // Field by field, exact; a NaN field (unknown) never compares equal.
   bool operator==(const NodeStatus&) const = default;
 };
@@ -143,6 +144,7 @@ struct WorldState {
   uint64_t seq = 0;
   std::vector<Track> tracks;  // sorted by robot name
   std::vector<ZoneHealth> zones;
+  std::string aggregator_version;  // the aggregator's build, util::VersionLine("birdseye-aggregator")
   // Field by field, exact.
   bool operator==(const WorldState&) const = default;
 };

@@ -9,20 +9,23 @@
 #include <CLI/CLI.hpp>
 
 #include "core/util/logging.h"
+#include "core/util/version.h"
 
 namespace birdseye::util {
 
 // Parses argv into app, calls InitLogging(log_level) with the level as parsed (bind log_level
 // to app's --log-level), runs body() and returns its status. --help prints the help and returns
-// 0. Everything else that goes wrong before or inside body() prints one line
+// 0; --version prints VersionLine(program) ("birdseye-node 0.1.0 (git 8242bbf)") on stdout and
+// returns 0. Everything else that goes wrong before or inside body() prints one line
 // "PROGRAM: error: WHAT" on stderr and returns 2: a parse error ("... (see --help)"), an unknown
 // log level ("--log-level: ..."), or an exception escaping body().
 template <typename Body>
 int RunTool(CLI::App& app, int argc, char** argv, const std::string& program, const std::string& log_level, Body body) {
+  app.set_version_flag("--version", VersionLine(program), "print the version and exit");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --help-all
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --help-all, --version
     std::fprintf(stderr, "%s: error: %s (see --help)\n", program.c_str(), e.what());
     return 2;
   }

@@ -158,6 +158,7 @@ std::string Encode(const messages::NodeStatus& m) {
   p.set_calibration_residual_px(m.calibration_residual_px);
   p.set_clock_offset_ns(m.clock_offset_ns);
   p.set_clock_rtt_ms(m.clock_rtt_ms);
+  p.set_version(m.version);
   return p.SerializeAsString();
 }
 
@@ -182,6 +183,7 @@ std::optional<messages::NodeStatus> DecodeNodeStatus(const std::string& bytes, s
   m.calibration_residual_px = p->calibration_residual_px();
   m.clock_offset_ns = p->clock_offset_ns();
   m.clock_rtt_ms = p->clock_rtt_ms();
+  m.version = p->version();
   return m;
 }
 
@@ -218,6 +220,7 @@ std::string Encode(const messages::WorldState& m) {
     q->set_capture_to_aggregator_ms(z.capture_to_aggregator_ms);
     q->set_transport_ms(z.transport_ms);
   }
+  p.set_aggregator_version(m.aggregator_version);
   return p.SerializeAsString();
 }
 
@@ -251,6 +254,7 @@ std::optional<messages::WorldState> DecodeWorldState(const std::string& bytes, s
     m.zones.push_back({q.node_id(), q.stale(), q.fps(), q.last_frame_ns(), q.clock_offset_ns(), q.calibration_id(), q.frames(),
                        q.capture_to_aggregator_ms(), q.transport_ms()});
   }
+  m.aggregator_version = p->aggregator_version();
   return m;
 }
 

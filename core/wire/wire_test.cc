@@ -103,6 +103,7 @@ messages::NodeStatus SampleStatus() {
   s.calibration_residual_px = 0.31;
   s.clock_offset_ns = -1234567;
   s.clock_rtt_ms = 0.9;
+  s.version = "birdseye-node 0.1.0 (git 8242bbf)";
   return s;
 }
 
@@ -132,6 +133,7 @@ messages::WorldState SampleWorld() {
   w.tracks[1].state = messages::TrackState::kConfirmed;
   w.tracks[1].x = 3.5;
   w.zones = {{"zone1", true, 14.5, 4'000'000'000, 1000, "abc", 77, 12.5, 0.4}, {"zone2", false, 29.5, 4'900'000'000, -20, "def", 78, 13.5, 0.6}};
+  w.aggregator_version = "birdseye-aggregator 0.1.0 (git 8242bbf-dirty)";
   return w;
 }
 
