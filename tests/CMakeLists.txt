@@ -18,3 +18,12 @@ birdseye_add_test(tests/viewer_test SOURCES viewer_test.cc shell.cc
 add_dependencies(tests_viewer_test birdseye-viewer)
 birdseye_add_test(tests/eval_test SOURCES eval_test.cc shell.cc DEPS birdseye_util nlohmann_json::nlohmann_json LABELS e2e)
 add_dependencies(tests_eval_test birdseye-sim birdseye-node birdseye-eval birdseye-plan)
+birdseye_add_test(tests/service_test SOURCES service_test.cc shell.cc
+  DEPS birdseye_util birdseye_record birdseye_wire nlohmann_json::nlohmann_json LABELS e2e)
+foreach(program birdseye-node birdseye-aggregator birdseye-belief birdseye-log birdseye-calib birdseye-sim birdseye-demo
+        birdseye-eval birdseye-plan birdseye-viewer)
+  if(TARGET ${program})
+    add_dependencies(tests_service_test ${program})
+  endif()
+endforeach()
+set_tests_properties(tests/service_test PROPERTIES RUN_SERIAL TRUE)
