@@ -214,10 +214,11 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
   util::ServiceNotifier notifier;
   const std::string version = util::VersionLine("birdseye-node");
   BE_LOG_INFO("{}", version);
-  // Also outside systemd: the stall warning, and the way out of a source that blocks on Ctrl-C.
-  auto heartbeat = std::make_unique<Heartbeat>(&notifier, o.stall, source->Describe());
   notifier.Ready();
   notifier.Status("started: " + source->Describe());
+  // After READY=1, so that no ping comes first. Also outside systemd: the stall warning, and
+  // the way out of a source that blocks on Ctrl-C.
+  auto heartbeat = std::make_unique<Heartbeat>(&notifier, o.stall, source->Describe());
   int64_t service_status_due_ns = 0;
   size_t robots_in_view = 0;
 

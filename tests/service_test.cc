@@ -182,7 +182,7 @@ TEST_F(Service, NodeAndAggregatorNotifyReadyWatchdogStatusAndStopping) {
   for (const auto* s : {&node_socket, &agg_socket}) {
     const auto n = s->notices();
     ASSERT_FALSE(n.empty());
-    EXPECT_EQ(n.front().text.rfind("READY=1", 0) == 0 || n.front().text.rfind("STATUS=", 0) == 0, true) << s->Dump();
+    EXPECT_EQ(n.front().text, "READY=1") << "nothing, not even a ping, before READY: " << s->Dump();
     EXPECT_LT(s->Last("READY=1"), t0);
   }
   bool node_fps = false, agg_robots = false;
