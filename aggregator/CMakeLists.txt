@@ -20,8 +20,6 @@ find_library(CIVETWEB_LIBRARY civetweb REQUIRED)
 birdseye_add_library(birdseye_aggregator_metrics
   SOURCES metrics.cc
   DEPS birdseye_ingest)
-# TODO(lead): part S's version string replaces PROJECT_VERSION in birdseye_build_info.
-target_compile_definitions(birdseye_aggregator_metrics PRIVATE BIRDSEYE_METRICS_VERSION="${PROJECT_VERSION}")
 if(BIRDSEYE_BUILD_TESTS)
   birdseye_add_library(birdseye_metrics_testing SOURCES metrics_testing.cc DEPS)
 endif()
@@ -29,7 +27,7 @@ birdseye_add_test(aggregator/metrics_test SOURCES metrics_test.cc DEPS birdseye_
 birdseye_add_library(birdseye_aggregator_app
   SOURCES app.cc metrics_server.cc
   DEPS birdseye_ingest
-  PRIVATE_DEPS birdseye_aggregator_metrics birdseye_record birdseye_wire birdseye_util cppzmq)
+  PRIVATE_DEPS birdseye_service birdseye_aggregator_metrics birdseye_record birdseye_wire birdseye_util cppzmq)
 target_include_directories(birdseye_aggregator_app PRIVATE ${CIVETWEB_INCLUDE_DIR})
 target_link_libraries(birdseye_aggregator_app PRIVATE ${CIVETWEB_LIBRARY})
 birdseye_add_test(aggregator/metrics_server_test SOURCES metrics_server_test.cc

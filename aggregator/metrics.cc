@@ -7,6 +7,8 @@
 
 #include <spdlog/fmt/fmt.h>
 
+#include "core/util/version.h"
+
 namespace birdseye::aggregator {
 namespace {
 
@@ -228,7 +230,10 @@ std::string RenderMetrics(const MetricsState& s) {
   return e.Take();
 }
 
-std::string MetricsBuildVersion() { return BIRDSEYE_METRICS_VERSION; }
+std::string MetricsBuildVersion() {
+  const std::string git = util::GitDescribe();
+  return util::ProjectVersion() + (git.empty() ? "" : " (git " + git + ")");
+}
 
 MetricsState MetricsStateOf(const IngestRouter& router, messages::WorldState world, const field::FieldLayout& layout,
                             const RecordingCounters& recording, int64_t start_ns, int64_t now_ns) {

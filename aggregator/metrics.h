@@ -37,8 +37,8 @@ struct MetricsState {
   RecordingCounters recording;
 };
 
-// The version birdseye_build_info shows: the project version baked in at build time.
-// TODO(lead): part S's version string (project version + git describe) replaces it.
+// The version birdseye_build_info shows: the project version and git describe baked in at build
+// time (util::ProjectVersion, util::GitDescribe), e.g. "0.1.0 (git 8242bbf)".
 std::string MetricsBuildVersion();
 
 // The state to publish after a tick: router's counters and node statuses, the tick's world,

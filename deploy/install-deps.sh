@@ -13,7 +13,7 @@ packages=(
   libgstreamer1.0-dev libgstreamer-plugins-base1.0-dev gstreamer1.0-plugins-base gstreamer1.0-plugins-good
   xvfb xauth libgl1-mesa-dri
   nodejs
-  dpkg-dev file systemd
+  dpkg-dev file systemd libsystemd-dev
 )
 
 missing=()

@@ -3,7 +3,7 @@ pkg_check_modules(GSTREAMER REQUIRED IMPORTED_TARGET gstreamer-1.0 gstreamer-app
 birdseye_add_library(birdseye_node
   SOURCES source.cc gst_source.cc reopening_source.cc latest_frame.cc frame_message.cc jsonl_writer.cc clock_estimator.cc aggregator_link.cc node_run.cc
   DEPS birdseye_pipeline birdseye_wire cppzmq opencv_core
-  PRIVATE_DEPS birdseye_util opencv_videoio opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
+  PRIVATE_DEPS birdseye_service birdseye_util opencv_videoio opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
 # GStreamer stays out of the node's headers: the gst: source's C API is private to it.
 target_link_libraries(birdseye_node PRIVATE PkgConfig::GSTREAMER)
 # Where OpenSource looks for source plugins (sim:) besides $BIRDSEYE_PLUGIN_DIR and ../lib/.

@@ -38,6 +38,15 @@ if(BIRDSEYE_BUILD_DEMO)
   birdseye_add_test(tests/metrics_test SOURCES metrics_test.cc
     DEPS birdseye_metrics_testing birdseye_util cppzmq LABELS e2e)
   add_dependencies(tests_metrics_test birdseye-demo birdseye-node birdseye-source-sim birdseye-aggregator)
+  birdseye_add_test(tests/service_test SOURCES service_test.cc shell.cc
+    DEPS birdseye_util birdseye_record birdseye_wire nlohmann_json::nlohmann_json LABELS e2e)
+  foreach(program birdseye-node birdseye-source-sim birdseye-aggregator birdseye-belief birdseye-log birdseye-calib
+          birdseye-sim birdseye-demo birdseye-eval birdseye-plan birdseye-viewer)
+    if(TARGET ${program})
+      add_dependencies(tests_service_test ${program})
+    endif()
+  endforeach()
+  set_tests_properties(tests/service_test PROPERTIES RUN_SERIAL TRUE)
 endif()
 birdseye_add_test(tests/mcap_compat_test SOURCES mcap_compat_test.cc
   DEPS birdseye_record birdseye_wire nlohmann_json::nlohmann_json LABELS e2e)

@@ -66,6 +66,7 @@ struct NodeStatus {
   double clock_rtt_ms = 0;
   uint64_t source_reopens = 0;   // live source reopened after failing or going silent
   std::string source_error;      // why the live source failed, while reopening; "" otherwise
+  std::string version;           // the node's build, util::VersionLine("birdseye-node")
   // Field by field, exact; a NaN field (unknown) never compares equal.
   bool operator==(const NodeStatus&) const = default;
 };
@@ -145,6 +146,7 @@ struct WorldState {
   uint64_t seq = 0;
   std::vector<Track> tracks;  // sorted by robot name
   std::vector<ZoneHealth> zones;
+  std::string aggregator_version;  // the aggregator's build, util::VersionLine("birdseye-aggregator")
   // Field by field, exact.
   bool operator==(const WorldState&) const = default;
 };

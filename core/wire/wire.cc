@@ -160,6 +160,7 @@ std::string Encode(const messages::NodeStatus& m) {
   p.set_clock_rtt_ms(m.clock_rtt_ms);
   p.set_source_reopens(m.source_reopens);
   p.set_source_error(m.source_error);
+  p.set_version(m.version);
   return p.SerializeAsString();
 }
 
@@ -186,6 +187,7 @@ std::optional<messages::NodeStatus> DecodeNodeStatus(const std::string& bytes, s
   m.clock_rtt_ms = p->clock_rtt_ms();
   m.source_reopens = p->source_reopens();
   m.source_error = p->source_error();
+  m.version = p->version();
   return m;
 }
 
@@ -222,6 +224,7 @@ std::string Encode(const messages::WorldState& m) {
     q->set_capture_to_aggregator_ms(z.capture_to_aggregator_ms);
     q->set_transport_ms(z.transport_ms);
   }
+  p.set_aggregator_version(m.aggregator_version);
   return p.SerializeAsString();
 }
 
@@ -255,6 +258,7 @@ std::optional<messages::WorldState> DecodeWorldState(const std::string& bytes, s
     m.zones.push_back({q.node_id(), q.stale(), q.fps(), q.last_frame_ns(), q.clock_offset_ns(), q.calibration_id(), q.frames(),
                        q.capture_to_aggregator_ms(), q.transport_ms()});
   }
+  m.aggregator_version = p->aggregator_version();
   return m;
 }
 
