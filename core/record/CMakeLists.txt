@@ -1,3 +1,7 @@
-birdseye_add_library(birdseye_record SOURCES mcap.cc recorder.cc log_reader.cc DEPS birdseye_util ZLIB::ZLIB)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
+pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
+birdseye_add_library(birdseye_record SOURCES mcap.cc recorder.cc log_reader.cc DEPS birdseye_util)
+target_link_libraries(birdseye_record PRIVATE PkgConfig::ZSTD PkgConfig::LZ4)
 birdseye_add_test(record/mcap_test SOURCES mcap_test.cc DEPS birdseye_record)
 birdseye_add_test(record/recorder_test SOURCES recorder_test.cc DEPS birdseye_record)

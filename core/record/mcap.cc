@@ -1,13 +1,136 @@
 #include "core/record/mcap.h"
 
-#include "core/util/config_error.h"
+#include <lz4frame.h>
+#include <zstd.h>
+
+#include <array>
 #include <cstring>
 #include <fstream>
 #include <sstream>
 
-#include <zlib.h>
+#include "core/util/config_error.h"
 
 namespace birdseye::record {
+
+namespace {
+
+// CRC-32 (ISO-HDLC: reflected polynomial 0xEDB88320, as zlib's crc32), what MCAP's CRC fields hold.
+constexpr std::array<uint32_t, 256> kCrcTable = [] {
+  std::array<uint32_t, 256> t{};
+  for (uint32_t i = 0; i < 256; ++i) {
+    uint32_t c = i;
+    for (int k = 0; k < 8; ++k) c = (c & 1) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
+    t[i] = c;
+  }
+  return t;
+}();
+uint32_t Crc32(const char* data, size_t size) {
+  uint32_t c = 0xFFFFFFFFu;
+  for (size_t i = 0; i < size; ++i) c = kCrcTable[(c ^ static_cast<uint8_t>(data[i])) & 0xff] ^ (c >> 8);
+  return c ^ 0xFFFFFFFFu;
+}
+
+// A chunk claiming more than this uncompressed is damaged: ours hold about chunk_bytes (1 MiB),
+// and a corrupt size field must not make the reader allocate gigabytes.
+constexpr uint64_t kMaxChunkBytes = uint64_t{256} << 20;
+
+}  // namespace
+
+std::string ToString(Compression compression) {
+  switch (compression) {
+    case Compression::kZstd: return "zstd";
+    case Compression::kLz4: return "lz4";
+    case Compression::kNone: break;
+  }
+  return "";
+}
+
+std::optional<Compression> ParseCompression(const std::string& name) {
+  if (name == "zstd") return Compression::kZstd;
+  if (name == "lz4") return Compression::kLz4;
+  if (name == "none") return Compression::kNone;
+  return std::nullopt;
+}
+
+std::string CompressChunk(Compression compression, const std::string& bytes, int zstd_level) {
+  std::string out;
+  switch (compression) {
+    case Compression::kNone:
+      return bytes;
+    case Compression::kZstd: {
+      out.resize(ZSTD_compressBound(bytes.size()));
+      const size_t n = ZSTD_compress(out.data(), out.size(), bytes.data(), bytes.size(), zstd_level);
+      if (ZSTD_isError(n)) return {};
+      out.resize(n);
+      return out;
+    }
+    case Compression::kLz4: {
+      // The frame says its content size; no block checksums (the chunk CRC covers the records,
+      // and some readers mis-parse them).
+      LZ4F_preferences_t prefs{};
+      prefs.frameInfo.contentSize = bytes.size();
+      out.resize(LZ4F_compressFrameBound(bytes.size(), &prefs));
+      const size_t n = LZ4F_compressFrame(out.data(), out.size(), bytes.data(), bytes.size(), &prefs);
+      if (LZ4F_isError(n)) return {};
+      out.resize(n);
+      return out;
+    }
+  }
+  return {};
+}
+
+std::optional<std::string> DecompressChunk(const std::string& name, const char* data, size_t size,
+                                           uint64_t uncompressed_size, std::string* why) {
+  auto fail = [&](const std::string& what) -> std::optional<std::string> {
+    if (why) *why = what;
+    return std::nullopt;
+  };
+  if (name.empty()) {
+    if (size != uncompressed_size) {
+      return fail("uncompressed chunk of " + std::to_string(size) + " bytes says " + std::to_string(uncompressed_size));
+    }
+    return std::string(data, size);
+  }
+  if (name != "zstd" && name != "lz4") return fail("unknown compression '" + name + "'");
+  if (uncompressed_size > kMaxChunkBytes) {
+    return fail(name + " chunk claims " + std::to_string(uncompressed_size) + " bytes uncompressed (more than 256 MiB)");
+  }
+  std::string out(uncompressed_size, '\0');
+  if (name == "zstd") {
+    const size_t n = ZSTD_decompress(out.data(), out.size(), data, size);
+    if (ZSTD_isError(n)) return fail(std::string("zstd: ") + ZSTD_getErrorName(n));
+    if (n != uncompressed_size) {
+      return fail("zstd: " + std::to_string(n) + " bytes decoded, the chunk says " + std::to_string(uncompressed_size));
+    }
+    return out;
+  }
+  LZ4F_dctx* dctx = nullptr;
+  if (LZ4F_isError(LZ4F_createDecompressionContext(&dctx, LZ4F_VERSION))) return fail("lz4: no decompression context");
+  size_t in_at = 0, out_at = 0;
+  std::string error;
+  // One frame: LZ4F_decompress returns 0 when it is complete, a hint > 0 while it needs more input.
+  for (;;) {
+    size_t in_n = size - in_at, out_n = out.size() - out_at;
+    const size_t hint = LZ4F_decompress(dctx, out.data() + out_at, &out_n, data + in_at, &in_n, nullptr);
+    if (LZ4F_isError(hint)) {
+      error = std::string("lz4: ") + LZ4F_getErrorName(hint);
+      break;
+    }
+    in_at += in_n;
+    out_at += out_n;
+    if (hint == 0) break;
+    if (in_n == 0 && out_n == 0) {
+      error = in_at == size ? "lz4: the frame ends early" : "lz4: decodes to more than the chunk says";
+      break;
+    }
+  }
+  LZ4F_freeDecompressionContext(dctx);
+  if (!error.empty()) return fail(error);
+  if (out_at != uncompressed_size) {
+    return fail("lz4: " + std::to_string(out_at) + " bytes decoded, the chunk says " + std::to_string(uncompressed_size));
+  }
+  return out;
+}
 
 bool McapWriterOptions::Check(std::string* why) const {
   if (!(chunk_seconds > 0)) {
@@ -16,6 +139,10 @@ bool McapWriterOptions::Check(std::string* why) const {
   }
   if (chunk_bytes == 0) {
     if (why) *why = "mcap chunk_bytes: expected > 0";
+    return false;
+  }
+  if (zstd_level < 1 || zstd_level > 19) {
+    if (why) *why = "mcap zstd_level: expected 1..19, got " + std::to_string(zstd_level);
     return false;
   }
   return true;
@@ -157,23 +284,29 @@ void McapWriter::Write(uint16_t channel_id, uint64_t log_time, uint64_t publish_
 
 void McapWriter::CloseChunk() {
   if (!file_ || chunk_empty_) return;
+  Compression compression = options_.compression;
+  std::string records = CompressChunk(compression, chunk_records_, options_.zstd_level);
+  if (records.empty()) {  // the compressor failed (out of memory): keep the data, uncompressed
+    compression = Compression::kNone;
+    records = chunk_records_;
+  }
   std::string body;
   Le<uint64_t>(&body, chunk_start_);
   Le<uint64_t>(&body, chunk_end_);
   Le<uint64_t>(&body, chunk_records_.size());
-  const uint32_t crc = static_cast<uint32_t>(
-      crc32(0L, reinterpret_cast<const Bytef*>(chunk_records_.data()), static_cast<uInt>(chunk_records_.size())));
-  Le<uint32_t>(&body, crc);
-  Str(&body, "");  // no compression
-  Le<uint64_t>(&body, chunk_records_.size());
-  body.append(chunk_records_);
+  Le<uint32_t>(&body, Crc32(chunk_records_.data(), chunk_records_.size()));  // of the uncompressed records
+  Str(&body, ToString(compression));
+  Le<uint64_t>(&body, records.size());
+  body.append(records);
   ChunkIndex index;
+  index.compression = compression;
   index.start_time = chunk_start_;
   index.end_time = chunk_end_;
   index.offset = offset_;
   const std::string chunk = Record(kChunk, body);
   index.length = chunk.size();
-  index.size = chunk_records_.size();
+  index.compressed_size = records.size();
+  index.uncompressed_size = chunk_records_.size();
   WriteRaw(chunk);
   const uint64_t indexes_start = offset_;
   for (const auto& [channel, entries] : chunk_index_entries_) {
@@ -235,9 +368,9 @@ void McapWriter::Close() {
       Le<uint64_t>(&b, o);
     }
     Le<uint64_t>(&b, ci.message_index_length);
-    Str(&b, "");
-    Le<uint64_t>(&b, ci.size);
-    Le<uint64_t>(&b, ci.size);
+    Str(&b, ToString(ci.compression));
+    Le<uint64_t>(&b, ci.compressed_size);
+    Le<uint64_t>(&b, ci.uncompressed_size);
     WriteRaw(Record(kChunkIndex, b));
   }
   std::string footer;
@@ -325,19 +458,18 @@ bool HandleRecord(uint8_t op, Cursor body, McapContents* out, bool keep, uint64_
           !body.Get(&len) || body.left() < len) {
         return fail("malformed chunk");
       }
-      if (!compression.empty()) return fail("compressed chunk ('" + compression + "') is not supported");
       // A damaged chunk costs only its own messages: its length is known, so skip it whole
       // (nothing of it is kept) and go on with the next record.
       auto damaged = [&](const std::string& what) {
         if (out->damaged_chunks++ == 0) out->damage = "chunk at byte " + std::to_string(at) + ": " + what;
         return true;
       };
-      if (crc != 0) {
-        const uint32_t actual = static_cast<uint32_t>(crc32(0L, reinterpret_cast<const Bytef*>(body.here()), static_cast<uInt>(len)));
-        if (actual != crc) return damaged("CRC mismatch; skipped");
-      }
+      std::string decode_error;
+      const auto records = DecompressChunk(compression, body.here(), len, size, &decode_error);
+      if (!records) return damaged(decode_error + "; skipped");
+      if (crc != 0 && Crc32(records->data(), records->size()) != crc) return damaged("CRC mismatch; skipped");
       const size_t kept = out->messages.size();
-      Cursor inner(body.here(), len);
+      Cursor inner(records->data(), records->size());
       if (!ReadRecords(&inner, out, keep, false, at)) {
         out->messages.resize(kept);  // none of a damaged chunk's messages
         const std::string what = out->error;

@@ -1,6 +1,7 @@
 #pragma once
 // MCAP files, written from the public specification (mcap.dev/spec), version 0: chunked,
-// uncompressed, with message indexes, a summary (schemas, channels, statistics, chunk indexes)
+// chunks compressed with zstd (default), lz4 (the LZ4 frame format) or not at all, with message
+// indexes, a summary (schemas, channels, statistics, chunk indexes)
 // and a footer. Chunks are closed and flushed to disk at least every `chunk_seconds` of log
 // time, so a process killed with SIGKILL leaves a file whose every closed chunk is readable by
 // a streaming reader: at most one chunk (default 0.25 s) is lost.
@@ -13,12 +14,31 @@
 
 namespace birdseye::record {
 
+// How chunk records are compressed; the chunk's `compression` field is ToString's ("" for none).
+enum class Compression { kNone, kLz4, kZstd };
+// "zstd", "lz4" or "" (kNone), exactly as the MCAP specification spells them in a chunk.
+std::string ToString(Compression compression);
+// The --compression flag's values: "zstd", "lz4", "none".
+std::optional<Compression> ParseCompression(const std::string& name);
+// Compresses bytes as the MCAP chunk `compression` says (a whole zstd frame with its content size,
+// or one LZ4 frame; zstd_level 1..19); kNone returns them unchanged. "" when the compressor
+// fails. Never throws.
+std::string CompressChunk(Compression compression, const std::string& bytes, int zstd_level = 3);
+// Reverses CompressChunk for a chunk whose `compression` field is name ("", "zstd", "lz4") and
+// whose records are uncompressed_size bytes; nullopt with *why when the name is unknown, the
+// data does not decode or it decodes to another size.
+std::optional<std::string> DecompressChunk(const std::string& name, const char* data, size_t size,
+                                           uint64_t uncompressed_size, std::string* why);
+
 struct McapWriterOptions {
   double chunk_seconds = 0.25;          // close a chunk when its log-time span reaches this, s
   size_t chunk_bytes = 1 << 20;         // or when it holds this many bytes
   std::string profile;                  // header profile ("" : none)
   std::string library = "birdseye";
-  // False with *why naming the field when chunk_seconds or chunk_bytes is not positive.
+  Compression compression = Compression::kZstd;  // chunk compression (--compression)
+  int zstd_level = 3;                   // zstd level when compression is zstd, 1 (fast) .. 19
+  // False with *why naming the field when chunk_seconds or chunk_bytes is not positive or
+  // zstd_level is outside 1..19.
   bool Check(std::string* why = nullptr) const;
 };
 
@@ -47,13 +67,16 @@ class McapWriter {
   void Close();
 
   uint64_t message_count() const { return message_count_; }
+  // Bytes handed to the file so far (the open chunk's records not included).
+  uint64_t bytes_written() const { return offset_; }
   const std::string& path() const { return path_; }
 
  private:
   struct ChunkIndex {
     uint64_t start_time, end_time, offset, length, message_index_length;
     std::map<uint16_t, uint64_t> message_index_offsets;
-    uint64_t size;
+    Compression compression;
+    uint64_t compressed_size, uncompressed_size;
   };
   struct Schema {
     uint16_t id;
@@ -106,13 +129,14 @@ struct McapContents {
   std::vector<McapMessage> messages;
   bool complete = false;   // footer and trailing magic found
   std::string error;       // where and why reading stopped early ("" when complete)
-  size_t damaged_chunks = 0;  // chunks skipped for a CRC mismatch or a malformed inner record
+  size_t damaged_chunks = 0;  // chunks skipped: CRC mismatch, undecodable compressed data, malformed inner record
   std::string damage;         // the first of them: where and why ("" when none)
 };
 
 // Reads every record in file order; stops at the first truncated or malformed top-level record
 // and says so in `error`, keeping what came before. A chunk whose CRC does not match or whose
-// inner records are malformed is skipped whole (its framing is intact, so the chunks after it
+// compressed records do not decode (or use an unknown compression) or whose inner records are
+// malformed is skipped whole (its framing is intact, so the chunks after it
 // are still read) and counted in damaged_chunks. Never throws. messages may be skipped (counted only)
 // when keep_messages is false.
 McapContents ReadMcap(const std::string& path, bool keep_messages = true);

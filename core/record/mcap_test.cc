@@ -18,9 +18,10 @@ void WriteLetters(McapWriter* w, const std::string& path) {
   for (int i = 0; i < 300; ++i) w->Write(ch, i * 10'000'000ull, 0, std::string(50, 'a' + i % 26));
 }
 
-McapWriterOptions TenthSecondChunks() {
+McapWriterOptions TenthSecondChunks(Compression compression = Compression::kNone) {
   McapWriterOptions o;
   o.chunk_seconds = 0.1;
+  o.compression = compression;
   return o;
 }
 
@@ -89,7 +90,7 @@ TEST(Mcap, ADamagedChunkCostsOnlyItsOwnMessages) {
   // longer matches; the chunks before and after it are still read, in order.
   const std::string path = Temp("damaged.mcap");
   {
-    McapWriter w(TenthSecondChunks());
+    McapWriter w(TenthSecondChunks(Compression::kNone));
     WriteLetters(&w, path);
     w.Close();
   }
@@ -126,6 +127,159 @@ TEST(Mcap, ADamagedChunkCostsOnlyItsOwnMessages) {
   for (int i : missing) holds_u = holds_u || i % 26 == 'u' - 'a';
   EXPECT_TRUE(holds_u);
   EXPECT_EQ(c.messages.back().log_time_ns, 299 * 10'000'000ull);
+}
+
+// One top-level chunk record as found by walking the file: where it starts and its fields.
+struct ChunkAt {
+  size_t offset;               // of the opcode byte
+  std::string compression;     // the chunk's `compression` field
+  uint64_t uncompressed_size;  // its `uncompressed_size` field
+  size_t records_offset, records_size;  // the (compressed) records inside the file
+};
+uint64_t LeAt(const std::string& b, size_t at, int n) {
+  uint64_t v = 0;
+  for (int k = 0; k < n; ++k) v |= static_cast<uint64_t>(static_cast<uint8_t>(b[at + k])) << (8 * k);
+  return v;
+}
+// Walks the records after the magic (opcode u8, length u64) as the specification frames them.
+std::vector<ChunkAt> Chunks(const std::string& b) {
+  std::vector<ChunkAt> out;
+  for (size_t at = 8; at + 9 <= b.size();) {
+    const uint8_t op = static_cast<uint8_t>(b[at]);
+    const uint64_t len = LeAt(b, at + 1, 8);
+    if (op == 0x06) {
+      const size_t body = at + 9;
+      ChunkAt c;
+      c.offset = at;
+      c.uncompressed_size = LeAt(b, body + 16, 8);
+      const uint64_t name_len = LeAt(b, body + 28, 4);
+      c.compression = b.substr(body + 32, name_len);
+      c.records_size = LeAt(b, body + 32 + name_len, 8);
+      c.records_offset = body + 32 + name_len + 8;
+      out.push_back(c);
+    }
+    if (op == 0x02) break;  // footer
+    at += 9 + len;
+  }
+  return out;
+}
+
+class McapCompression : public testing::TestWithParam<Compression> {};
+
+TEST_P(McapCompression, ChunksSayTheirCompressionAndReadBackExactly) {
+  const std::string path = Temp("compressed_" + ToString(GetParam()) + ".mcap");
+  {
+    McapWriter w(TenthSecondChunks(GetParam()));
+    WriteLetters(&w, path);
+    w.Close();
+  }
+  const std::string bytes = ReadBytes(path);
+  const auto chunks = Chunks(bytes);
+  // 3 s of 10 ms messages; a chunk closes when it spans 0.1 s: 11 messages each, 3 in the last.
+  ASSERT_EQ(chunks.size(), 28u);
+  const std::string expected_name = GetParam() == Compression::kZstd ? "zstd" : GetParam() == Compression::kLz4 ? "lz4" : "";
+  uint64_t uncompressed = 0, stored = 0;
+  for (const auto& c : chunks) {
+    EXPECT_EQ(c.compression, expected_name);
+    if (GetParam() == Compression::kNone) {
+      EXPECT_EQ(c.records_size, c.uncompressed_size);
+    }
+    uncompressed += c.uncompressed_size;
+    stored += c.records_size;
+  }
+  // Each message record: opcode 1 + length 8 + channel 2 + sequence 4 + two times 8 + 50 letters.
+  EXPECT_EQ(uncompressed, 300u * 81u);
+  if (GetParam() != Compression::kNone) {
+    EXPECT_LT(stored, uncompressed / 2);  // runs of one letter
+  }
+  const auto read = ReadMcap(path);
+  EXPECT_TRUE(read.complete) << read.error;
+  EXPECT_EQ(read.damaged_chunks, 0u) << read.damage;
+  ASSERT_EQ(read.messages.size(), 300u);
+  for (int i = 0; i < 300; ++i) {
+    EXPECT_EQ(read.messages[i].log_time_ns, i * 10'000'000ull);
+    EXPECT_EQ(read.messages[i].data, std::string(50, 'a' + i % 26));
+  }
+}
+
+TEST_P(McapCompression, AFlippedByteInOneChunkCostsOnlyThatChunk) {
+  const std::string path = Temp("flipped_" + ToString(GetParam()) + ".mcap");
+  {
+    McapWriter w(TenthSecondChunks(GetParam()));
+    WriteLetters(&w, path);
+    w.Close();
+  }
+  std::string bytes = ReadBytes(path);
+  const auto chunks = Chunks(bytes);
+  ASSERT_EQ(chunks.size(), 28u);
+  // Chunk 12 holds messages 132..142; flip a byte in the middle of its (compressed) records.
+  const auto& c = chunks[12];
+  bytes[c.records_offset + c.records_size / 2] ^= 0x40;
+  const std::string broken = Temp("flipped_copy.mcap");
+  std::ofstream(broken, std::ios::binary).write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  const auto read = ReadMcap(broken);
+  EXPECT_TRUE(read.complete) << read.error;
+  EXPECT_EQ(read.damaged_chunks, 1u);
+  EXPECT_NE(read.damage.find("skipped"), std::string::npos) << read.damage;
+  ASSERT_EQ(read.messages.size(), 289u);
+  for (size_t k = 0; k < read.messages.size(); ++k) {
+    const uint64_t i = k < 132 ? k : k + 11;
+    EXPECT_EQ(read.messages[k].log_time_ns, i * 10'000'000ull);
+    EXPECT_EQ(read.messages[k].data, std::string(50, static_cast<char>('a' + i % 26)));
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(All, McapCompression, testing::Values(Compression::kNone, Compression::kLz4, Compression::kZstd),
+                         [](const auto& info) { return info.param == Compression::kNone ? std::string("none") : ToString(info.param); });
+
+TEST(Mcap, AnUnknownCompressionIsADamagedChunkNotAStop) {
+  const std::string path = Temp("unknown_compression.mcap");
+  {
+    McapWriter w(TenthSecondChunks(Compression::kZstd));
+    WriteLetters(&w, path);
+    w.Close();
+  }
+  std::string bytes = ReadBytes(path);
+  const auto chunks = Chunks(bytes);
+  ASSERT_EQ(chunks.size(), 28u);
+  bytes.replace(chunks[3].records_offset - 8 - 4, 4, "zstx");  // the name just before compressed_size
+  const std::string renamed = Temp("unknown_compression_copy.mcap");
+  std::ofstream(renamed, std::ios::binary).write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  const auto read = ReadMcap(renamed);
+  EXPECT_TRUE(read.complete) << read.error;
+  EXPECT_EQ(read.damaged_chunks, 1u);
+  EXPECT_NE(read.damage.find("unknown compression 'zstx'"), std::string::npos) << read.damage;
+  EXPECT_EQ(read.messages.size(), 289u);
+}
+
+TEST(Compression, NamesAreTheSpecificationsAndTheFlags) {
+  EXPECT_EQ(ToString(Compression::kZstd), "zstd");
+  EXPECT_EQ(ToString(Compression::kLz4), "lz4");
+  EXPECT_EQ(ToString(Compression::kNone), "");
+  EXPECT_EQ(ParseCompression("zstd"), Compression::kZstd);
+  EXPECT_EQ(ParseCompression("lz4"), Compression::kLz4);
+  EXPECT_EQ(ParseCompression("none"), Compression::kNone);
+  EXPECT_EQ(ParseCompression(""), std::nullopt);
+  EXPECT_EQ(ParseCompression("gzip"), std::nullopt);
+  EXPECT_EQ(McapWriterOptions().compression, Compression::kZstd);  // the default
+}
+
+TEST(Compression, DecompressRejectsAWrongSizeAndGarbage) {
+  std::string payload;
+  for (int i = 0; i < 5000; ++i) payload += static_cast<char>((i * 7919) % 251);
+  for (const auto c : {Compression::kLz4, Compression::kZstd}) {
+    const std::string packed = CompressChunk(c, payload);
+    ASSERT_FALSE(packed.empty());
+    std::string why;
+    const auto back = DecompressChunk(ToString(c), packed.data(), packed.size(), payload.size(), &why);
+    ASSERT_TRUE(back) << why;
+    EXPECT_EQ(*back, payload);
+    EXPECT_FALSE(DecompressChunk(ToString(c), packed.data(), packed.size(), payload.size() + 1, &why));
+    EXPECT_FALSE(DecompressChunk(ToString(c), packed.data(), packed.size() / 2, payload.size(), &why));
+    EXPECT_FALSE(DecompressChunk(ToString(c), payload.data(), payload.size(), payload.size(), &why));
+    EXPECT_FALSE(DecompressChunk(ToString(c), packed.data(), packed.size(), uint64_t{1} << 40, &why));
+    EXPECT_NE(why.find("256 MiB"), std::string::npos) << why;
+  }
 }
 
 }  // namespace
