@@ -37,7 +37,6 @@ endif()
 # core; the apps (node, calib) on top.
 find_package(Protobuf REQUIRED)
 find_package(cppzmq REQUIRED)
-find_package(ZLIB REQUIRED)
 
 add_subdirectory(proto)
 add_subdirectory(core)

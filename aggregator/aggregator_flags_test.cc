@@ -127,8 +127,12 @@ TEST(AggregatorFlags, ChecksNameTheOption) {
   a.core.stale_after_s = 0;
   EXPECT_EQ(why_of(a).rfind("--stale-after", 0), 0u);
   a.core = {};
+  a.record_keep = -1;
+  EXPECT_EQ(why_of(a).rfind("--keep", 0), 0u);
+  a.record_keep = 0;
   EXPECT_TRUE(a.Check(&why)) << why;
   EXPECT_NE(DescribeAppOptions(a).find("birdseye-aggregator: field=field.yaml listen=tcp://*:5555"), std::string::npos);
+  EXPECT_NE(DescribeAppOptions(a).find(" compression=zstd keep=0 max-bytes=0 "), std::string::npos) << DescribeAppOptions(a);
 }
 
 }  // namespace

@@ -16,21 +16,36 @@
 
 namespace birdseye::aggregator {
 
+namespace {
+// The recorder's options from the aggregator's flags (record_dir non-empty).
+record::RecorderOptions RecorderOptionsOf(const AppOptions& o) {
+  record::RecorderOptions ro;
+  ro.dir = o.record_dir;
+  ro.segment_seconds = o.segment_seconds;
+  ro.keep = o.record_keep;
+  ro.max_bytes = o.record_max_bytes;
+  ro.mcap.compression = o.compression;
+  return ro;
+}
+}  // namespace
+
 bool AppOptions::Check(std::string* why) const {
   auto fail = [why](const std::string& reason) { return util::Reject(why, reason); };
   if (field_path.empty()) return fail("--field is required");
   if (listen.empty() || publish.empty() || clock.empty()) return fail("--listen, --publish and --clock must not be empty");
   if (!(rate_hz > 0 && rate_hz <= 1000)) return fail("--rate must be within (0, 1000] Hz");
   if (!(segment_seconds > 0)) return fail("--segment-seconds must be > 0 s");
+  if (!record_dir.empty() && !RecorderOptionsOf(*this).Check(why)) return false;
   return router.Check(why) && core.Check(why);
 }
 
 std::string DescribeAppOptions(const AppOptions& o) {
   return fmt::format(
-      "birdseye-aggregator: field={} listen={} publish={} clock={} record={} rate={} segment-seconds={} seconds={} "
-      "scene-rate={} clock-warn={} {}",
+      "birdseye-aggregator: field={} listen={} publish={} clock={} record={} rate={} segment-seconds={} compression={} "
+      "keep={} max-bytes={} seconds={} scene-rate={} clock-warn={} {}",
       o.field_path, o.listen, o.publish, o.clock, o.record_dir.empty() ? "(off)" : o.record_dir, o.rate_hz, o.segment_seconds,
-      o.run_seconds, o.router.scene_rate_hz, o.router.clock_warn_ms, DescribeAggregatorOptions(o.core));
+      record::FlagName(o.compression), o.record_keep,
+      o.record_max_bytes, o.run_seconds, o.router.scene_rate_hz, o.router.clock_warn_ms, DescribeAggregatorOptions(o.core));
 }
 
 int RunAggregator(const AppOptions& o, std::atomic<bool>* stop, AppSummary* summary_out) {
@@ -66,10 +81,7 @@ int RunAggregator(const AppOptions& o, std::atomic<bool>* stop, AppSummary* summ
   std::unique_ptr<RecorderSink> recorder_sink;
   IngestSinks sinks;
   if (!o.record_dir.empty()) {
-    record::RecorderOptions ro;
-    ro.dir = o.record_dir;
-    ro.segment_seconds = o.segment_seconds;
-    recorder = std::make_unique<record::Recorder>(ro);
+    recorder = std::make_unique<record::Recorder>(RecorderOptionsOf(o));
     if (!recorder->Start(&why)) {
       std::fprintf(stderr, "birdseye-aggregator: error: %s\n", why.c_str());
       return 2;

@@ -10,6 +10,7 @@
 
 #include "aggregator/aggregator.h"
 #include "aggregator/ingest_router.h"
+#include "core/record/mcap.h"
 
 namespace birdseye::aggregator {
 
@@ -21,6 +22,9 @@ struct AppOptions {
   std::string record_dir = "recordings"; // MCAP segments go here ("": do not record)
   double rate_hz = 30;                   // world-state publication rate, Hz
   double segment_seconds = 60;           // MCAP segment length, s
+  record::Compression compression = record::Compression::kZstd;  // --compression of MCAP chunks
+  int record_keep = 0;                   // --keep: at most this many segments, the open one included (0: all)
+  uint64_t record_max_bytes = 0;         // --max-bytes: segments in all, bytes (0: no limit)
   double run_seconds = -1;               // stop after this long, s (<= 0: until SIGINT/SIGTERM)
   IngestRouterOptions router;            // /map scene rate, clock warning
   AggregatorOptions core;                // fusion settings

@@ -7,6 +7,7 @@
 
 #include "aggregator/aggregator_flags.h"
 #include "aggregator/app.h"
+#include "core/record/recording_flags.h"
 #include "core/util/tool_main.h"
 
 namespace {
@@ -26,6 +27,8 @@ int main(int argc, char** argv) {
   app.add_option("--record", o.record_dir, "folder for MCAP segments (\"\": off)")->capture_default_str();
   app.add_option("--rate", o.rate_hz, "world-state rate, Hz")->capture_default_str();
   app.add_option("--segment-seconds", o.segment_seconds, "MCAP segment length, s")->capture_default_str();
+  record::AddCompressionFlag(&app, &o.compression);
+  record::AddRetentionFlags(&app, &o.record_keep, &o.record_max_bytes);
   app.add_option("--seconds", o.run_seconds, "stop after this long, s (-1: until a signal)")->capture_default_str();
   app.add_option("--scene-rate", o.router.scene_rate_hz, "/map scene rate in the log, Hz")->capture_default_str();
   app.add_option("--clock-warn", o.router.clock_warn_ms, "warn when a node's clock is further off, ms")->capture_default_str();

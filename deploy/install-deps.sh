@@ -7,7 +7,8 @@ packages=(
   build-essential cmake pkg-config
   libapriltag-dev libopencv-dev libopencv-contrib-dev libeigen3-dev
   libyaml-cpp-dev libcli11-dev libspdlog-dev nlohmann-json3-dev
-  libzmq3-dev cppzmq-dev libprotobuf-dev protobuf-compiler zlib1g-dev
+  libzmq3-dev cppzmq-dev libprotobuf-dev protobuf-compiler
+  libzstd-dev liblz4-dev
   libimgui-dev libglfw3-dev libgl-dev
   libgtest-dev libbenchmark-dev
   xvfb xauth libgl1-mesa-dri

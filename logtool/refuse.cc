@@ -13,6 +13,7 @@
 #include "core/record/log_reader.h"
 #include "core/util/logging.h"
 #include "core/record/recorder.h"
+#include "core/record/recording_flags.h"
 #include "core/util/config_error.h"
 #include "core/wire/wire.h"
 
@@ -111,6 +112,7 @@ bool Refuse(const RefuseOptions& o, RefuseReport* report, std::string* why) {
   record::RecorderOptions ro;
   ro.dir = o.out;
   ro.segment_seconds = o.segment_seconds;
+  ro.mcap.compression = o.compression;
   record::Recorder recorder(ro);
   if (!recorder.Start(why)) return false;
   aggregator::RecorderSink sink(&recorder);
@@ -194,6 +196,7 @@ RefuseCommand::RefuseCommand(CLI::App* app) {
   command_->add_option("--out", options_.out, "folder for the re-fused recording")->required();
   command_->add_option("--rate", options_.rate_hz, "world-state ticks, Hz (0: at the recorded instants)")->capture_default_str();
   command_->add_option("--segment-seconds", options_.segment_seconds, "segment length of the new recording, s")->capture_default_str();
+  record::AddCompressionFlag(command_, &options_.compression);
   command_->add_option("--scene-rate", options_.router.scene_rate_hz, "/map scene rate in the log, Hz")->capture_default_str();
   command_->add_option("--clock-warn", options_.router.clock_warn_ms, "warn when a node's clock is further off, ms")->capture_default_str();
   flags_ = std::make_unique<aggregator::AggregatorFlags>(command_, &options_.core);
@@ -215,8 +218,10 @@ int RefuseCommand::Run() {
     std::fprintf(stderr, "birdseye-log: error: %s\n", why.c_str());
     return 2;
   }
-  BE_LOG_INFO("birdseye-log: refuse recording={} field={} out={} rate={} segment-seconds={} scene-rate={} clock-warn={} {}",
+  BE_LOG_INFO("birdseye-log: refuse recording={} field={} out={} rate={} segment-seconds={} compression={} scene-rate={} "
+              "clock-warn={} {}",
               options_.recording, options_.field_path, options_.out, options_.rate_hz, options_.segment_seconds,
+              record::FlagName(options_.compression),
               options_.router.scene_rate_hz, options_.router.clock_warn_ms, aggregator::DescribeAggregatorOptions(options_.core));
   RefuseReport report;
   if (!Refuse(options_, &report, &why)) {

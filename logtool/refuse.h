@@ -19,6 +19,7 @@
 
 #include "aggregator/aggregator.h"
 #include "aggregator/ingest_router.h"
+#include "core/record/mcap.h"
 
 namespace CLI {
 class App;
@@ -35,6 +36,7 @@ struct RefuseOptions {
   std::string out;                         // folder for the new segments (required; new or without .mcap files)
   double rate_hz = 0;                      // world-state ticks, Hz (0: at the recorded world states' instants)
   double segment_seconds = 60;             // segment length of NEW, s
+  record::Compression compression = record::Compression::kZstd;  // --compression of NEW's chunks
   aggregator::IngestRouterOptions router;  // /map scene rate, clock warning (as the aggregator's)
   aggregator::AggregatorOptions core;      // the fusion settings to re-fuse with
   // True when every option is in range; otherwise false with *why naming the option

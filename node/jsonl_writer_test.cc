@@ -93,5 +93,100 @@ TEST(JsonlWriter, AnUnwritablePathIsNamed) {
   }
 }
 
+std::string FreshDir(const std::string& name) {
+  const fs::path dir = fs::path(testing::TempDir()) / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir.string();
+}
+
+std::vector<std::string> Files(const std::string& dir) {
+  std::vector<std::string> out;
+  for (const auto& e : fs::directory_iterator(dir)) out.push_back(e.path().filename().string());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+// The "frame" fields of every line of path, in order.
+std::vector<int> Frames(const std::string& path) {
+  std::vector<int> out;
+  std::ifstream in(path);
+  for (std::string line; std::getline(in, line);) out.push_back(nlohmann::json::parse(line)["frame"].get<int>());
+  return out;
+}
+
+TEST(JsonlWriter, RotatedNamesNumberTheStem) {
+  EXPECT_EQ(RotatedPath("out/zone1.jsonl", 0), "out/zone1.0000.jsonl");
+  EXPECT_EQ(RotatedPath("out/zone1.jsonl", 12345), "out/zone1.12345.jsonl");
+  EXPECT_EQ(RotatedPath("zone1.log", 7), "zone1.log.0007.jsonl");
+}
+
+TEST(JsonlWriter, RotatesBySizeKeepsTheNewestAndLeavesOtherFiles) {
+  const std::string dir = FreshDir("jsonl_rotate");
+  for (const char* f : {"z.jsonl", "z.1.jsonl", "z.0001.jsonl.bak", "zz.0000.jsonl", "z.00x1.jsonl", "notes.txt"}) {
+    std::ofstream(dir + "/" + f) << "keep me\n";
+  }
+  const std::string line = FrameToJson(Result(), 100).dump() + "\n";
+  JsonlWriterOptions o;
+  o.path = dir + "/z.jsonl";
+  o.max_bytes = 3 * line.size() + 1;  // three lines a file (frames below 1000 print as wide as 100)
+  o.keep = 3;
+  {
+    JsonlWriter w(o);
+    for (int i = 100; i < 130; ++i) w.Write(FrameToJson(Result(), i));  // 30 lines: files 0..9
+    EXPECT_EQ(w.current_path(), dir + "/z.0009.jsonl");
+    EXPECT_EQ(w.dropped_lines(), 0u);
+  }
+  EXPECT_EQ(Files(dir), (std::vector<std::string>{"notes.txt", "z.0001.jsonl.bak", "z.0007.jsonl", "z.0008.jsonl", "z.0009.jsonl",
+                                                  "z.00x1.jsonl", "z.1.jsonl", "z.jsonl", "zz.0000.jsonl"}));
+  EXPECT_EQ(Frames(dir + "/z.0007.jsonl"), (std::vector<int>{121, 122, 123}));
+  EXPECT_EQ(Frames(dir + "/z.0009.jsonl"), (std::vector<int>{127, 128, 129}));
+  for (const auto& f : Files(dir)) {
+    if (f.rfind("z.000", 0) == 0 && f.size() == 12) continue;
+    std::ifstream in(dir + "/" + f);
+    std::string text;
+    std::getline(in, text);
+    EXPECT_EQ(text, "keep me") << f;
+  }
+  // A restart continues the numbering: nothing of the first run is overwritten.
+  JsonlWriter again(o);
+  again.Write(FrameToJson(Result(), 200));
+  EXPECT_EQ(again.current_path(), dir + "/z.0010.jsonl");
+  EXPECT_EQ(Frames(dir + "/z.0009.jsonl"), (std::vector<int>{127, 128, 129}));
+  EXPECT_FALSE(fs::exists(dir + "/z.0007.jsonl"));  // keep 3: 8, 9 and the new 10
+}
+
+TEST(JsonlWriter, EveryFileStaysWithinMaxBytesAndNoLineIsLost) {
+  const std::string dir = FreshDir("jsonl_sizes");
+  JsonlWriterOptions o;
+  o.path = dir + "/out.jsonl";
+  o.max_bytes = 2000;
+  {
+    JsonlWriter w(o);
+    for (int i = 0; i < 200; ++i) w.Write(FrameToJson(Result(), i));
+  }
+  std::vector<int> frames;
+  const auto files = Files(dir);
+  ASSERT_GT(files.size(), 5u);
+  for (const auto& f : files) {
+    EXPECT_LE(fs::file_size(dir + "/" + f), 2000u) << f;
+    const auto more = Frames(dir + "/" + f);
+    frames.insert(frames.end(), more.begin(), more.end());
+  }
+  ASSERT_EQ(frames.size(), 200u);
+  for (int i = 0; i < 200; ++i) EXPECT_EQ(frames[i], i);
+}
+
+TEST(JsonlWriterOptions, StandardOutputNeverRotates) {
+  std::string why;
+  EXPECT_TRUE((JsonlWriterOptions{"-", 0, 0}.Check(&why))) << why;
+  EXPECT_FALSE((JsonlWriterOptions{"-", 1000, 0}.Check(&why)));
+  EXPECT_EQ(why, "--output-max-bytes: standard output (jsonl:-) is never rotated; give jsonl:FILE");
+  EXPECT_FALSE((JsonlWriterOptions{"f.jsonl", 0, 3}.Check(&why)));
+  EXPECT_EQ(why, "--output-keep: needs --output-max-bytes (files are rotated by size)");
+  EXPECT_FALSE((JsonlWriterOptions{"f.jsonl", 1000, -1}.Check(&why)));
+  EXPECT_EQ(why, "--output-keep: expected >= 0 files (0: keep all), got -1");
+}
+
 }  // namespace
 }  // namespace birdseye::node

@@ -20,6 +20,10 @@ int Main(int argc, char** argv) {
   app.add_option("--field", o.field_path, "field layout YAML")->required();
   app.add_option("--source", o.source, "images:DIR | video:PATH | camera:/dev/videoN[?width=&height=&fps=&exposure=] | gst:PIPELINE | sim:SCENE.yaml[?frames=N&live=1&start=NS&zone=NAME]")->required();
   app.add_option("--output", o.output, "jsonl:FILE (jsonl:- for standard output; empty: none)")->capture_default_str();
+  app.add_option("--output-max-bytes", o.output_max_bytes, "rotate jsonl:FILE into FILE.NNNN.jsonl of at most SIZE bytes (500M = 500e6, 1GiB; 0: one file)")
+      ->transform(CLI::AsSizeValue(true))
+      ->capture_default_str();
+  app.add_option("--output-keep", o.output_keep, "keep the newest N rotated files, the open one included (0: all)")->capture_default_str();
   app.add_option("--aggregator", o.aggregator, "aggregator ingest endpoint, e.g. tcp://127.0.0.1:5555");
   app.add_option("--clock-endpoint", o.clock_endpoint, "aggregator clock endpoint (default: ingest port + 2)");
   app.add_option("--node-id", o.node_id, "node name on the wire (default: the zone's name)");

@@ -48,6 +48,7 @@ bool NodeOptions::Check(std::string* why) const {
   if (!output.empty() && (output.rfind("jsonl:", 0) != 0 || output.size() == 6)) {
     return fail("--output: expected jsonl:FILE (jsonl:- for standard output) or nothing, got '" + output + "'");
   }
+  if (!JsonlWriterOptions{output.empty() ? "" : output.substr(6), output_max_bytes, output_keep}.Check(why)) return false;
   if (max_frames < -1) return fail("--max-frames: expected -1 (all) or a count >= 0, got " + std::to_string(max_frames));
   if (!pipeline.Check(why)) return false;  // --decimate, --threads, --blur, --max-hamming, --min-margin, --corner-sigma
   if (!source_options.Check(why)) return false;
@@ -82,10 +83,10 @@ std::string DefaultClockEndpoint(const std::string& ingest) {
 std::string ToString(const NodeOptions& o) {
   const auto& d = o.pipeline.detector;
   return fmt::format(
-      "zone={} field={} source={} output={} max-frames={} aggregator={} clock-endpoint={} node-id={} publish={} "
+      "zone={} field={} source={} output={} output-max-bytes={} output-keep={} max-frames={} aggregator={} clock-endpoint={} node-id={} publish={} "
       "realtime={} queue-limit={} ping-period={}s clock-window={} mapping={} decimate={} threads={} blur={}px max-hamming={} "
       "min-margin={} refine={} corner-sigma={}px file-fps={}Hz",
-      o.zone_path, o.field_path, o.source, OrNone(o.output), o.max_frames, OrNone(o.aggregator),
+      o.zone_path, o.field_path, o.source, OrNone(o.output), o.output_max_bytes, o.output_keep, o.max_frames, OrNone(o.aggregator),
       OrNone(o.clock_endpoint), OrNone(o.node_id), OrNone(o.publish), o.realtime, o.queue_limit, o.ping_period_s, o.clock_window,
       vision::ToString(o.pipeline.mapper.mode), d.decimate, d.threads, d.blur_sigma, d.max_hamming,
       d.min_decision_margin, o.pipeline.refiner.enabled, o.pipeline.mapper.corner_sigma_px, o.source_options.file_fps);
@@ -114,7 +115,9 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
                               "--mapping homography needs the floor homography (register with at least 4 floor tags)");
     }
     source = OpenSource(o.source, o.source_options);
-    if (!o.output.empty()) writer = std::make_unique<JsonlWriter>(o.output.substr(6));
+    if (!o.output.empty()) {
+      writer = std::make_unique<JsonlWriter>(JsonlWriterOptions{o.output.substr(6), o.output_max_bytes, o.output_keep});
+    }
     const LinkOptions lo = MakeLinkOptions(o, zone.name);
     effective.node_id = lo.node_id;
     if (!o.aggregator.empty()) {

@@ -15,6 +15,8 @@ struct NodeOptions {
   std::string field_path;          // --field: field layout YAML (required)
   std::string source;              // --source: see source.h (required)
   std::string output = "jsonl:-";  // --output: jsonl:FILE ("-": stdout; "": none)
+  uint64_t output_max_bytes = 0;   // --output-max-bytes: rotate FILE past this many bytes (0: never; jsonl_writer.h)
+  int output_keep = 0;             // --output-keep: rotated files kept, the open one included (0: all)
   int64_t max_frames = -1;         // --max-frames: stop after this many frames (-1: until the source ends)
   std::string aggregator;          // --aggregator: aggregator ingest endpoint, e.g. tcp://127.0.0.1:5555 ("": none)
   std::string clock_endpoint;      // --clock-endpoint: aggregator clock endpoint ("": the ingest port + 2)

@@ -1,7 +1,9 @@
 // birdseye's MCAP files read by the reference reader, @mcap/core (tests/js, installed by
 // `quickstart.sh test`): a closed segment by both its stream and indexed readers, and a segment
-// whose writer died (flushed chunks, no summary) by its stream reader; and every message type
-// decoded by protobufjs through the schema embedded in the file alone, as Foxglove does.
+// whose writer died (flushed chunks, no summary) by its stream reader, each with chunks
+// compressed by zstd, lz4 and none, message for message and byte for byte as our own reader
+// reads them; and every message type decoded by protobufjs through the schema embedded in the
+// file alone, as Foxglove does.
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -16,6 +18,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "core/record/mcap.h"
 #include "core/record/recorder.h"
 #include "core/wire/foxglove.h"
 #include "core/wire/schemas.h"
@@ -26,8 +29,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::optional<nlohmann::json> RunScript(const std::string& script, const std::string& path) {
-  FILE* p = popen(("node tests/js/" + script + " '" + path + "' 2>&1").c_str(), "r");
+std::optional<nlohmann::json> RunScript(const std::string& script, const std::string& path, const std::string& flags = "") {
+  FILE* p = popen(("node tests/js/" + script + " '" + path + "' " + flags + " 2>&1").c_str(), "r");
   if (!p) return std::nullopt;
   std::string out;
   char buf[4096];
@@ -53,12 +56,14 @@ class McapCompat : public testing::Test {
   }
   // A recorder writing one long segment into a fresh folder of that name under the test's
   // temporary folder; null (and a failure) when it cannot start.
-  static std::unique_ptr<record::Recorder> StartRecorder(const std::string& name) {
+  static std::unique_ptr<record::Recorder> StartRecorder(const std::string& name,
+                                                        record::Compression compression = record::Compression::kZstd) {
     const std::string dir = testing::TempDir() + name;
     fs::remove_all(dir);
     record::RecorderOptions o;
     o.dir = dir;
     o.segment_seconds = 100;
+    o.mcap.compression = compression;
     auto r = std::make_unique<record::Recorder>(o);
     std::string why;
     if (!r->Start(&why)) {
@@ -75,13 +80,12 @@ int AddWireChannel(record::Recorder* r, const std::string& topic, wire::SchemaId
   return r->AddChannel(topic, s.name, s.encoding, s.data);
 }
 
-TEST_F(McapCompat, ClosedAndCrashedSegmentsAreReadableByTheReferenceReader) {
-  const auto recorder = StartRecorder("mcap_compat");
-  ASSERT_TRUE(recorder);
-  record::Recorder& r = *recorder;
-  const int world = AddWireChannel(&r, wire::kTopicWorld, wire::SchemaId::kWorldState);
-  const int pose = AddWireChannel(&r, "/robots/r1/pose", wire::SchemaId::kPoseInFrame);
-  const int scene = AddWireChannel(&r, "/map", wire::SchemaId::kSceneUpdate);
+// 10 s of a world at 30 Hz, its robot's pose, and the /map scene every second: 610 messages on
+// three channels.
+void WriteWorld(record::Recorder* r) {
+  const int world = AddWireChannel(r, wire::kTopicWorld, wire::SchemaId::kWorldState);
+  const int pose = AddWireChannel(r, "/robots/r1/pose", wire::SchemaId::kPoseInFrame);
+  const int scene = AddWireChannel(r, "/map", wire::SchemaId::kSceneUpdate);
   messages::WorldState w;
   messages::Track t;
   t.robot = "r1";
@@ -94,32 +98,86 @@ TEST_F(McapCompat, ClosedAndCrashedSegmentsAreReadableByTheReferenceReader) {
     w.t_ns = ns;
     w.seq = i;
     w.tracks = {t};
-    r.Write(world, ns, ns, wire::Encode(w));
-    r.Write(pose, ns, ns, wire::EncodePoseInFrame(t, ns));
-    if (i % 30 == 0) r.Write(scene, ns, ns, wire::EncodeSceneUpdate(layout, w));
+    r->Write(world, ns, ns, wire::Encode(w));
+    r->Write(pose, ns, ns, wire::EncodePoseInFrame(t, ns));
+    if (i % 30 == 0) r->Write(scene, ns, ns, wire::EncodeSceneUpdate(layout, w));
   }
+}
+
+std::string Base64(const std::string& bytes) {
+  static const char* kAlphabet = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  for (size_t i = 0; i < bytes.size(); i += 3) {
+    uint32_t v = static_cast<uint8_t>(bytes[i]) << 16;
+    if (i + 1 < bytes.size()) v |= static_cast<uint8_t>(bytes[i + 1]) << 8;
+    if (i + 2 < bytes.size()) v |= static_cast<uint8_t>(bytes[i + 2]);
+    out += kAlphabet[(v >> 18) & 63];
+    out += kAlphabet[(v >> 12) & 63];
+    out += i + 1 < bytes.size() ? kAlphabet[(v >> 6) & 63] : '=';
+    out += i + 2 < bytes.size() ? kAlphabet[v & 63] : '=';
+  }
+  return out;
+}
+
+// Our reader's messages of path as mcap_check.mjs --messages lists them: [topic, log time, base64].
+nlohmann::json OurList(const std::string& path, bool expect_complete) {
+  const auto c = record::ReadMcap(path);
+  EXPECT_EQ(c.complete, expect_complete) << c.error;
+  EXPECT_EQ(c.damaged_chunks, 0u) << c.damage;
+  nlohmann::json list = nlohmann::json::array();
+  for (const auto& m : c.messages) {
+    list.push_back({c.channels.at(m.channel_id).topic, std::to_string(m.log_time_ns), Base64(m.data)});
+  }
+  return list;
+}
+
+class McapCompatCompression : public McapCompat, public testing::WithParamInterface<record::Compression> {};
+
+TEST_P(McapCompatCompression, ClosedAndCrashedSegmentsReadTheSameInTheReferenceReaderAndOurs) {
+  const std::string name = record::FlagName(GetParam());
+  const auto recorder = StartRecorder("mcap_compat_" + name, GetParam());
+  ASSERT_TRUE(recorder);
+  record::Recorder& r = *recorder;
+  WriteWorld(&r);
   r.Flush();
   // As kill -9 leaves it: the bytes on disk now, without a summary or footer.
-  const std::string crashed = testing::TempDir() + "crashed.mcap";
+  const std::string crashed = testing::TempDir() + "crashed_" + name + ".mcap";
   fs::copy_file(r.segments().back(), crashed, fs::copy_options::overwrite_existing);
   r.Close();
 
-  const auto closed = CheckWithMcapCore(r.segments().back());
+  const auto closed = RunScript("mcap_check.mjs", r.segments().back(), "--messages");
   ASSERT_TRUE(closed);
   EXPECT_TRUE((*closed)["error"].is_null()) << closed->dump();
-  EXPECT_EQ((*closed)["stream"]["messages"], 610) << closed->dump();
+  EXPECT_EQ((*closed)["stream"]["messages"], 610) << (*closed)["stream"]["messages"] << " " << (*closed)["error"];
   EXPECT_EQ((*closed)["stream"]["done"], true);
-  EXPECT_EQ((*closed)["indexed"]["messages"], 610) << closed->dump();
+  EXPECT_EQ((*closed)["indexed"]["messages"], 610) << (*closed)["indexed"].dump().substr(0, 300);
   EXPECT_EQ((*closed)["indexed"]["channels"], 3);
+  EXPECT_EQ((*closed)["indexed"]["compressions"], nlohmann::json::array({record::ToString(GetParam())}));
   const auto names = (*closed)["stream"]["schema_names"];
   EXPECT_NE(std::find(names.begin(), names.end(), "foxglove.PoseInFrame"), names.end());
+  const nlohmann::json ours = OurList(r.segments().back(), true);
+  ASSERT_EQ(ours.size(), 610u);
+  EXPECT_TRUE((*closed)["stream"]["list"] == ours) << "the stream reader's messages differ from ours";
+  EXPECT_TRUE((*closed)["indexed"]["list"] == ours) << "the indexed reader's messages differ from ours";
 
-  const auto died = CheckWithMcapCore(crashed);
+  const auto died = RunScript("mcap_check.mjs", crashed, "--messages");
   ASSERT_TRUE(died);
-  EXPECT_TRUE((*died)["error"].is_null()) << died->dump();
-  EXPECT_EQ((*died)["stream"]["messages"], 610) << died->dump();
+  EXPECT_TRUE((*died)["error"].is_null()) << (*died)["error"];
+  EXPECT_EQ((*died)["stream"]["messages"], 610);
   EXPECT_EQ((*died)["stream"]["topics"]["birdseye/world"], 300);
+  EXPECT_TRUE((*died)["stream"]["list"] == OurList(crashed, false)) << "the crashed segment reads differently";
+
+  // The same messages whatever the compression: each file against the uncompressed one's.
+  static std::optional<nlohmann::json> uncompressed;
+  if (GetParam() == record::Compression::kNone) uncompressed = ours;
+  if (uncompressed) {
+    EXPECT_TRUE(ours == *uncompressed) << name << " reads back other messages than none";
+  }
 }
+
+INSTANTIATE_TEST_SUITE_P(All, McapCompatCompression,
+                         testing::Values(record::Compression::kNone, record::Compression::kLz4, record::Compression::kZstd),
+                         [](const auto& info) { return record::FlagName(info.param); });
 
 // A message as protobufjs' toObject({longs: String, enums: String, defaults: true, arrays: true})
 // shows it, built with C++ protobuf's reflection from the bytes birdseye wrote: every field by its

@@ -5,3 +5,4 @@ birdseye_add_library(birdseye_record SOURCES mcap.cc recorder.cc log_reader.cc D
 target_link_libraries(birdseye_record PRIVATE PkgConfig::ZSTD PkgConfig::LZ4)
 birdseye_add_test(record/mcap_test SOURCES mcap_test.cc DEPS birdseye_record)
 birdseye_add_test(record/recorder_test SOURCES recorder_test.cc DEPS birdseye_record)
+birdseye_add_test(record/recording_flags_test SOURCES recording_flags_test.cc DEPS birdseye_record)

@@ -45,6 +45,10 @@ std::string ToString(Compression compression) {
   return "";
 }
 
+std::string FlagName(Compression compression) {
+  return compression == Compression::kNone ? "none" : ToString(compression);
+}
+
 std::optional<Compression> ParseCompression(const std::string& name) {
   if (name == "zstd") return Compression::kZstd;
   if (name == "lz4") return Compression::kLz4;

@@ -20,6 +20,8 @@ enum class Compression { kNone, kLz4, kZstd };
 std::string ToString(Compression compression);
 // The --compression flag's values: "zstd", "lz4", "none".
 std::optional<Compression> ParseCompression(const std::string& name);
+// The --compression flag's value for compression: "zstd", "lz4" or "none".
+std::string FlagName(Compression compression);
 // Compresses bytes as the MCAP chunk `compression` says (a whole zstd frame with its content size,
 // or one LZ4 frame; zstd_level 1..19); kNone returns them unchanged. "" when the compressor
 // fails. Never throws.

@@ -256,6 +256,8 @@ TEST(Compression, NamesAreTheSpecificationsAndTheFlags) {
   EXPECT_EQ(ToString(Compression::kZstd), "zstd");
   EXPECT_EQ(ToString(Compression::kLz4), "lz4");
   EXPECT_EQ(ToString(Compression::kNone), "");
+  EXPECT_EQ(FlagName(Compression::kNone), "none");
+  EXPECT_EQ(FlagName(Compression::kLz4), "lz4");
   EXPECT_EQ(ParseCompression("zstd"), Compression::kZstd);
   EXPECT_EQ(ParseCompression("lz4"), Compression::kLz4);
   EXPECT_EQ(ParseCompression("none"), Compression::kNone);

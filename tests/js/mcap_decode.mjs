@@ -1,5 +1,6 @@
 // Decodes every message of an MCAP file through the schema embedded in the file alone, as a
-// generic reader (Foxglove) does: @mcap/core reads the records, protobufjs builds the types from
+// generic reader (Foxglove) does: @mcap/core reads the records (chunks decompressed by
+// decompress.mjs), protobufjs builds the types from
 // each schema's FileDescriptorSet. Prints one JSON line: {"messages": [{topic, schema, log_time,
 // message}], "error": "..." | null}, messages in file order, each decoded message as protobufjs'
 // toObject gives it (field names as in the .proto, 64-bit integers as decimal strings, enums by
@@ -8,10 +9,11 @@ import { McapStreamReader } from "@mcap/core";
 import protobuf from "protobufjs";
 import descriptor from "protobufjs/ext/descriptor/index.js";
 import { readFile } from "node:fs/promises";
+import { decompressHandlers } from "./decompress.mjs";
 
 const out = { messages: [], error: null };
 try {
-  const reader = new McapStreamReader({ validateCrcs: true });
+  const reader = new McapStreamReader({ validateCrcs: true, decompressHandlers });
   reader.append(await readFile(process.argv[2]));
   const types = new Map();  // schema id -> protobufjs Type
   const channels = new Map();  // channel id -> {topic, schemaId, schema name}
