@@ -16,9 +16,10 @@ add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 #   role (option)                 targets                                        needs beyond core
 #   (always)                      proto, core/* libraries                        apriltag, OpenCV core/imgproc/
 #                                                                                imgcodecs/calib3d/videoio, Eigen,
-#                                                                                yaml-cpp, spdlog, protobuf, zlib
-#   BIRDSEYE_BUILD_NODE           birdseye-node                                  cppzmq
-#   BIRDSEYE_BUILD_AGGREGATOR     birdseye-aggregator, -log, -eval, -belief      cppzmq
+#                                                                                yaml-cpp, spdlog, protobuf,
+#                                                                                zstd, lz4, libsystemd
+#   BIRDSEYE_BUILD_NODE           birdseye-node                                  cppzmq, GStreamer (app, video)
+#   BIRDSEYE_BUILD_AGGREGATOR     birdseye-aggregator, -log, -eval, -belief      cppzmq, civetweb
 #   BIRDSEYE_BUILD_VIEWER         birdseye-viewer                                glfw, OpenGL, imgui
 #   BIRDSEYE_BUILD_TOOLS          birdseye-calib, -sim, -plan, -demo (with the   OpenCV aruco (contrib)
 #                                 node and aggregator roles), birdseye-source-sim.so (the sim: plugin)
@@ -49,7 +50,6 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(Protobuf REQUIRED)
 find_package(cppzmq REQUIRED)
-find_package(ZLIB REQUIRED)
 
 include(cmake/birdseye.cmake)
 

@@ -82,7 +82,7 @@ sysroot_packages=(
   libc6-dev libstdc++-12-dev
   libapriltag-dev libopencv-dev libopencv-contrib-dev libeigen3-dev
   libyaml-cpp-dev libcli11-dev libspdlog-dev nlohmann-json3-dev
-  libzmq3-dev cppzmq-dev libprotobuf-dev zlib1g-dev
+  libzmq3-dev cppzmq-dev libprotobuf-dev
   libimgui-dev libglfw3-dev libgl-dev libgtest-dev
   libsystemd-dev libcivetweb-dev libgstreamer1.0-dev libgstreamer-plugins-base1.0-dev
   libzstd-dev liblz4-dev

@@ -7,7 +7,8 @@ packages=(
   build-essential cmake pkg-config
   libapriltag-dev libopencv-dev libopencv-contrib-dev libeigen3-dev
   libyaml-cpp-dev libcli11-dev libspdlog-dev nlohmann-json3-dev
-  libzmq3-dev cppzmq-dev libprotobuf-dev protobuf-compiler zlib1g-dev libcivetweb-dev
+  libzmq3-dev cppzmq-dev libprotobuf-dev protobuf-compiler libcivetweb-dev
+  libzstd-dev liblz4-dev
   libimgui-dev libglfw3-dev libgl-dev
   libgtest-dev libbenchmark-dev
   libgstreamer1.0-dev libgstreamer-plugins-base1.0-dev gstreamer1.0-plugins-base gstreamer1.0-plugins-good
