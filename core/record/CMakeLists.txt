@@ -7,5 +7,5 @@ birdseye_add_test(record/recorder_test SOURCES recorder_test.cc DEPS birdseye_re
 birdseye_add_test(record/recording_flags_test SOURCES recording_flags_test.cc DEPS birdseye_record)
 if(BIRDSEYE_BUILD_BENCHMARKS)
   add_executable(record_benchmark record_benchmark.cc)
-  target_link_libraries(record_benchmark PRIVATE birdseye_record benchmark::benchmark)
+  target_link_libraries(record_benchmark PRIVATE birdseye_record birdseye_util benchmark::benchmark)
 endif()
