@@ -105,10 +105,7 @@ int RunAggregator(const AppOptions& o, std::atomic<bool>* stop, AppSummary* summ
   IngestRouterOptions router_options = o.router;
   router_options.aggregator_version = version;
   IngestRouter router(layout, o.core, router_options, std::move(sinks));
-  // Sockets bound and the recorder open: systemd may start the units that need us.
   util::ServiceNotifier notifier;
-  notifier.Ready();
-  notifier.Status("started: listening on " + o.listen);
   int64_t service_status_due = 0;
   size_t tracks = 0, zones = 0;  // in the latest world state
 
@@ -133,6 +130,9 @@ int RunAggregator(const AppOptions& o, std::atomic<bool>* stop, AppSummary* summ
     publish_metrics({}, start_ns);
     BE_LOG_INFO("metrics: GET /metrics on {} (port {})", o.metrics, metrics_server->port());
   }
+  // Sockets bound, the recorder open, the metrics served: systemd may start the units that need us.
+  notifier.Ready();
+  notifier.Status("started: listening on " + o.listen);
 
   const int64_t period_ns = static_cast<int64_t>(1e9 / o.rate_hz);
   int64_t next_tick = start_ns + period_ns, last_log = start_ns;

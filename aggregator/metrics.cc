@@ -74,6 +74,7 @@ std::string CameraStateName(messages::CameraState s) {
     case messages::CameraState::kOk: return "ok";
     case messages::CameraState::kNoFrames: return "no_frames";
     case messages::CameraState::kEnded: return "ended";
+    case messages::CameraState::kReopening: return "reopening";
   }
   return "unknown";
 }
@@ -181,6 +182,8 @@ std::string RenderMetrics(const MetricsState& s) {
            from_status([](const N& n) { return n.capture_to_result_ms / 1e3; }));
   per_node_count("birdseye_node_frames_processed_total", "Frames the node reports processing since it started.",
                  [](const NodeView& v) { return v.status ? v.status->status.frames : 0; });
+  per_node_count("birdseye_node_source_reopens_total", "Times the node reopened its camera after it failed or went silent.",
+                 [](const NodeView& v) { return v.status ? v.status->status.source_reopens : 0; });
   per_node_count("birdseye_node_dropped_frames_total", "Camera frames the node reports dropping since it started.",
                  [](const NodeView& v) { return v.status ? v.status->status.dropped_frames : 0; });
   per_node_count("birdseye_node_dropped_messages_total", "Messages the node reports dropping since it started.",
@@ -201,7 +204,7 @@ std::string RenderMetrics(const MetricsState& s) {
   for (const auto& [id, v] : nodes) {
     const auto current = v.status ? v.status->status.camera_state : messages::CameraState::kUnknown;
     for (const auto c : {messages::CameraState::kEnded, messages::CameraState::kNoFrames, messages::CameraState::kOk,
-                         messages::CameraState::kUnknown}) {
+                         messages::CameraState::kReopening, messages::CameraState::kUnknown}) {
       e.Sample({{"node", id}, {"state", CameraStateName(c)}}, c == current ? 1 : 0);
     }
   }

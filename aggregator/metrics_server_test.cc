@@ -122,6 +122,7 @@ TEST(MetricsServer, ScrapesWhileTheLoopPublishesSeeWholeStates) {
       board.Publish(std::move(s));
     }
   });
+  while (board.Latest().now_ns == 0) std::this_thread::yield();  // the loop's first state is out
   double last = 0;
   for (int k = 0; k < 20; ++k) {
     const HttpResponse r = GetOrFail(server->port(), "GET", "/metrics");

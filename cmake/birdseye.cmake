@@ -38,5 +38,12 @@ endfunction()
 
 # Source plugins (node/source.h's SourcePluginV1) are built into this folder of the build tree,
 # which the node searches last, and installed into LIBDIR/birdseye.
+# Packages turn the build-tree search off (deploy/build-packages.sh), so an installed node never
+# looks in the folder of the machine that built it.
+option(BIRDSEYE_PLUGIN_SEARCH_BUILD_TREE "birdseye-node also searches this build tree for source plugins" ON)
 set(BIRDSEYE_PLUGIN_BUILD_DIR ${PROJECT_BINARY_DIR}/lib/birdseye)
+set(BIRDSEYE_PLUGIN_BUILD_SEARCH_DIR "")
+if(BIRDSEYE_PLUGIN_SEARCH_BUILD_TREE)
+  set(BIRDSEYE_PLUGIN_BUILD_SEARCH_DIR ${BIRDSEYE_PLUGIN_BUILD_DIR})
+endif()
 set(BIRDSEYE_PLUGIN_INSTALL_DIR ${CMAKE_INSTALL_FULL_LIBDIR}/birdseye)

@@ -75,7 +75,22 @@ endif()
 # ---- CPack: one .deb per component, birdseye-<component>_<version>_<arch>.deb
 set(CPACK_GENERATOR DEB)
 set(CPACK_PACKAGE_NAME birdseye)
-set(CPACK_PACKAGE_VERSION ${PROJECT_VERSION})
+# The package version: the project version, plus +git<commits>.<hash> from a git checkout, so
+# every rebuilt commit upgrades the installed one (0.1.0+git212.ab12cd3 < 0.1.0+git213.ef45ab6 <
+# 0.1.1). Read by deploy/build-packages.sh and the package test from the cache.
+set(_deb_version ${PROJECT_VERSION})
+find_package(Git QUIET)
+if(GIT_FOUND AND EXISTS ${PROJECT_SOURCE_DIR}/.git)
+  execute_process(COMMAND ${GIT_EXECUTABLE} -C ${PROJECT_SOURCE_DIR} rev-list --count HEAD
+    OUTPUT_VARIABLE _commits OUTPUT_STRIP_TRAILING_WHITESPACE RESULT_VARIABLE _r1 ERROR_QUIET)
+  execute_process(COMMAND ${GIT_EXECUTABLE} -C ${PROJECT_SOURCE_DIR} rev-parse --short=7 HEAD
+    OUTPUT_VARIABLE _hash OUTPUT_STRIP_TRAILING_WHITESPACE RESULT_VARIABLE _r2 ERROR_QUIET)
+  if(_r1 EQUAL 0 AND _r2 EQUAL 0 AND _commits AND _hash)
+    set(_deb_version "${PROJECT_VERSION}+git${_commits}.${_hash}")
+  endif()
+endif()
+set(BIRDSEYE_DEB_VERSION ${_deb_version} CACHE INTERNAL "the Debian package version")
+set(CPACK_PACKAGE_VERSION ${BIRDSEYE_DEB_VERSION})
 set(CPACK_PACKAGE_VENDOR birdseye)
 set(CPACK_PACKAGE_CONTACT "birdseye maintainers <birdseye@localhost>")
 set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "overhead-camera ground truth for mobile robots")
@@ -111,6 +126,10 @@ set(CPACK_DEBIAN_NODE_PACKAGE_DEPENDS "adduser")
 set(CPACK_DEBIAN_NODE_PACKAGE_RECOMMENDS
   "gstreamer1.0-libcamera, gstreamer1.0-plugins-base, gstreamer1.0-plugins-good")
 set(CPACK_DEBIAN_AGGREGATOR_PACKAGE_DEPENDS "adduser")
+# The tools' sim: plugin is built against the node's own classes, and the demo runs the node and
+# the aggregator: the same build of both.
+set(CPACK_DEBIAN_TOOLS_PACKAGE_DEPENDS
+  "birdseye-node (= ${BIRDSEYE_DEB_VERSION}), birdseye-aggregator (= ${BIRDSEYE_DEB_VERSION})")
 set(BIRDSEYE_DEBIAN_DIR ${BIRDSEYE_DEPLOY_DIR}/debian)
 set(CPACK_DEBIAN_NODE_PACKAGE_CONTROL_EXTRA
   ${BIRDSEYE_DEBIAN_DIR}/node/conffiles ${BIRDSEYE_DEBIAN_DIR}/node/postinst

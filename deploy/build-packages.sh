@@ -138,7 +138,7 @@ cmake_args=(
   -DCMAKE_BUILD_TYPE=Release -DCMAKE_INSTALL_PREFIX=/usr
   -DBIRDSEYE_BUILD_TESTS=OFF -DBIRDSEYE_BUILD_BENCHMARKS=OFF
   -DBIRDSEYE_BUILD_NODE=ON -DBIRDSEYE_BUILD_AGGREGATOR=ON -DBIRDSEYE_BUILD_VIEWER=ON
-  -DBIRDSEYE_BUILD_TOOLS=ON
+  -DBIRDSEYE_BUILD_TOOLS=ON -DBIRDSEYE_PLUGIN_SEARCH_BUILD_TREE=OFF
   -DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache
 )
 cpack_env=()
@@ -168,7 +168,7 @@ flock "$lock" bash -c '
 step "cpack"
 rm -f "$build_dir"/birdseye-*.deb
 (cd "$build_dir" && flock "$lock" "${cpack_env[@]}" cpack -G DEB > cpack.log 2>&1) || { cat "$build_dir/cpack.log"; exit 1; }
-version=$(sed -n 's/^CMAKE_PROJECT_VERSION:STATIC=//p' "$build_dir/CMakeCache.txt")
+version=$(sed -n 's/^BIRDSEYE_DEB_VERSION:INTERNAL=//p' "$build_dir/CMakeCache.txt")
 debs=()
 for p in node aggregator viewer tools; do
   f="$build_dir/birdseye-${p}_${version}_${arch}.deb"

@@ -6,7 +6,7 @@
 set -euo pipefail
 deb=${1:?usage: check-node-depends.sh NODE.deb}
 bad=$(dpkg-deb -f "$deb" Depends | tr ',|' '\n\n' | sed 's/^ *//; s/[ (:].*//' |
-  grep -E '^(libglfw|libgl|libglx|libopengl|libegl|libimgui|libx11|libxcb|libgtk|libqt|libgtest|libgmock|libbenchmark|googletest|nodejs|libnode)' || true)
+  grep -E '^(libglfw|libgl1|libglx|libglu|libgles|libopengl|libegl|libimgui|libx11|libxcb|libgtk|libqt|libgtest|libgmock|libbenchmark|googletest|nodejs|libnode)' || true)
 if [ -n "$bad" ]; then
   echo "check-node-depends: $(basename "$deb") depends on GUI/test/Node.js packages: $(echo $bad)" >&2
   exit 1

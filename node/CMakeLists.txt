@@ -8,7 +8,7 @@ birdseye_add_library(birdseye_node
 target_link_libraries(birdseye_node PRIVATE PkgConfig::GSTREAMER)
 # Where OpenSource looks for source plugins (sim:) besides $BIRDSEYE_PLUGIN_DIR and ../lib/.
 set_source_files_properties(source.cc PROPERTIES COMPILE_DEFINITIONS
-  "BIRDSEYE_PLUGIN_INSTALL_DIR=\"${BIRDSEYE_PLUGIN_INSTALL_DIR}\";BIRDSEYE_PLUGIN_BUILD_DIR=\"${BIRDSEYE_PLUGIN_BUILD_DIR}\";BIRDSEYE_PLUGIN_MULTIARCH=\"${CMAKE_LIBRARY_ARCHITECTURE}\"")
+  "BIRDSEYE_PLUGIN_INSTALL_DIR=\"${BIRDSEYE_PLUGIN_INSTALL_DIR}\";BIRDSEYE_PLUGIN_BUILD_DIR=\"${BIRDSEYE_PLUGIN_BUILD_SEARCH_DIR}\";BIRDSEYE_PLUGIN_MULTIARCH=\"${CMAKE_LIBRARY_ARCHITECTURE}\"")
 add_executable(birdseye-node main.cc)
 target_link_libraries(birdseye-node PRIVATE birdseye_node birdseye_util CLI11::CLI11)
 birdseye_add_test(node/source_test SOURCES source_test.cc DEPS birdseye_node)

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <future>
 #include <memory>
 #include <mutex>
 #include <thread>
@@ -54,6 +55,13 @@ class Heartbeat {
   ~Heartbeat() {
     done_ = true;
     if (thread_.joinable()) thread_.join();
+  }
+  // The source is being reopened (camera: or gst: after an outage): the loop is alive and the
+  // outage is handled and reported in NodeStatus, so the watchdog stays fed (the loop's thread).
+  void Reopening() {
+    const int64_t now = util::MonotonicNs();
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (watch_.Frame(now)) BE_LOG_INFO("{}: being reopened; the watchdog is fed while it is", source_);
   }
   // A frame arrived (the loop's thread).
   void Frame() {
@@ -277,6 +285,7 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
     if (next.status == SourceResult::Status::kIdle) {
       // A live source without a frame (a camera being reopened): keep the link and status going.
       const int64_t idle_ns = util::WallNs();
+      if (source->health().reopening) heartbeat->Reopening();
       if (link) link->Poll(idle_ns);
       if (idle_ns >= status_due_ns) {
         send_status(idle_ns);
@@ -381,7 +390,18 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
               summary.detections, summary.bad_frames, summary.dropped,
               summary.seconds > 0 ? summary.frames / summary.seconds : 0.0);
   if (summary_out) *summary_out = summary;
-  return summary.bad_frames > 0 ? 3 : 0;
+  const int status = util::StopRequested() || summary.bad_frames == 0 ? 0 : 3;  // a stop asked for is a success
+  if (util::StopRequested()) {
+    // A live source blocked in a read that nothing interrupts (a FIFO without a writer, a hung
+    // driver) may never close; the results are written, so do not wait for it longer than 3 s.
+    auto closing = std::async(std::launch::async, [s = std::move(source)]() mutable { s.reset(); });
+    if (closing.wait_for(std::chrono::seconds(3)) != std::future_status::ready) {
+      BE_LOG_WARN("the source did not close within 3 s of the stop request: exiting without waiting for it");
+      std::fflush(nullptr);
+      std::_Exit(status);
+    }
+  }
+  return status;
 }
 
 }  // namespace birdseye::node

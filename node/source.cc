@@ -435,8 +435,8 @@ std::vector<std::string> SourcePluginDirs() {
     dirs.push_back((prefix / "lib" / "birdseye").string());
     if (std::strlen(BIRDSEYE_PLUGIN_MULTIARCH) > 0) dirs.push_back((prefix / "lib" / BIRDSEYE_PLUGIN_MULTIARCH / "birdseye").string());
   }
-  for (const char* fixed : {BIRDSEYE_PLUGIN_INSTALL_DIR, BIRDSEYE_PLUGIN_BUILD_DIR}) {
-    if (std::find(dirs.begin(), dirs.end(), fixed) == dirs.end()) dirs.emplace_back(fixed);
+  for (const char* fixed : {BIRDSEYE_PLUGIN_INSTALL_DIR, BIRDSEYE_PLUGIN_BUILD_DIR}) {  // the latter "" in packages
+    if (*fixed != '\0' && std::find(dirs.begin(), dirs.end(), fixed) == dirs.end()) dirs.emplace_back(fixed);
   }
   return dirs;
 }

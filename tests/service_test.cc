@@ -284,7 +284,7 @@ TEST_F(Service, StalledLiveSourceStopsTheWatchdogAfterStallTimeout) {
   const double stall_s = 1.5;
   const pid_t node = birdseye::util::Spawn(
       {Bin("node", "birdseye-node"), "--zone", D("truth/zone.yaml"), "--field", D("field.yaml"), "--source",
-       "gst:filesrc location=" + fifo + " ! rawvideoparse width=1280 height=720 format=gray8 framerate=10/1 ! videoconvert ! appsink",
+       "gst:filesrc location=" + fifo + " ! rawvideoparse width=1280 height=720 format=gray8 framerate=10/1 ! videoconvert ! appsink?reopen=0",
        "--output", "", "--decimate", "4", "--stall-timeout", "1.5"},
       D("stall_node.log"));
   NotifySocket::Unexport();
@@ -322,6 +322,40 @@ TEST_F(Service, StalledLiveSourceStopsTheWatchdogAfterStallTimeout) {
   EXPECT_NE(log.find("frames again"), std::string::npos) << log;
 }
 
+// A live source the node is reopening (reopen=1, the default for camera: and gst:) is an outage
+// the node handles and reports (CAMERA_STATE_REOPENING): the watchdog stays fed past
+// --stall-timeout, so systemd does not restart a node that is waiting for its camera to return.
+TEST_F(Service, ReopeningSourceKeepsTheWatchdogFed) {
+  // Five raw frames in a file: the pipeline plays them at 10 fps and ends; the file is gone by
+  // then, so every reopen fails and the node keeps reopening with back-off.
+  const std::string frames = D("camera_reopen.gray");
+  {
+    std::ofstream out(frames, std::ios::binary);
+    out << std::string(static_cast<size_t>(1280) * 720 * 5, '\x80');
+  }
+  NotifySocket socket("reopen");
+  socket.Export(1'000'000);
+  const double stall_s = 1.5;
+  const pid_t node = birdseye::util::Spawn(
+      {Bin("node", "birdseye-node"), "--zone", D("truth/zone.yaml"), "--field", D("field.yaml"), "--source",
+       "gst:filesrc location=" + frames + " ! rawvideoparse width=1280 height=720 format=gray8 framerate=10/1 ! videoconvert ! "
+       "appsink?reopen_after=0.5&backoff=0.2&backoff_max=0.4",
+       "--output", "", "--decimate", "4", "--stall-timeout", "1.5"},
+      D("reopen_node.log"));
+  NotifySocket::Unexport();
+  ASSERT_TRUE(socket.WaitFor("READY=1", std::chrono::seconds(20))) << ReadText(D("reopen_node.log"));
+  fs::remove(frames);
+  const int64_t from = MonotonicNs();
+  SleepS(stall_s + 3.5);
+  // Pings all through the outage, also in its last seconds, well past the stall timeout.
+  EXPECT_GE(socket.Count("WATCHDOG=1", from + static_cast<int64_t>((stall_s + 2.0) * 1e9)), 1) << socket.Dump();
+  EXPECT_EQ(socket.Count("STATUS=stalled", 0, INT64_MAX, true), 0) << socket.Dump();
+  EXPECT_EQ(birdseye::util::Terminate(node, std::chrono::milliseconds(6000)), 0) << ReadText(D("reopen_node.log"));
+  const std::string log = ReadText(D("reopen_node.log"));
+  EXPECT_EQ(log.find("stalled;"), std::string::npos) << log;
+  EXPECT_NE(log.find("reopen"), std::string::npos) << log;
+}
+
 // Every program built: --version prints "PROGRAM VERSION (git ...)" and exits 0; an unknown flag
 // is a usage error, exit 2, "PROGRAM: error: ...".
 TEST(Programs, VersionExitsZeroAndUsageErrorsExitTwo) {
@@ -353,7 +387,7 @@ TEST_F(Service, NodeStdoutCarriesOnlyJsonLines) {
   const std::string out = D("stdout.jsonl");
   const auto r = Shell("{ " + Bin("node", "birdseye-node") + " --zone " + D("truth/zone.yaml") + " --field " + D("field.yaml") +
                        " --source 'gst:videotestsrc num-buffers=4 ! video/x-raw,width=1280,height=720,format=GRAY8 ! "
-                       "videoconvert ! appsink' --output jsonl:- --log-level debug --decimate 4 > " + out + "; }");
+                       "videoconvert ! appsink?reopen=0' --output jsonl:- --log-level debug --decimate 4 > " + out + "; }");
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("birdseye-node"), std::string::npos) << "the log went to stderr: " << r.output;
   std::ifstream in(out);

@@ -20,7 +20,7 @@ endif()
 # No lookup of what only other roles need: OpenCV's aruco, ImGui, GLFW, OpenGL, Google Benchmark.
 file(STRINGS ${WORK_DIR}/trace.txt lookups REGEX "find_(package|path|library)\\(")
 foreach(line IN LISTS lookups)
-  if(line MATCHES "aruco|imgui|IMGUI|glfw|OpenGL|benchmark|stb")
+  if(line MATCHES "aruco|imgui|IMGUI|glfw|OpenGL|benchmark|STB_LIB")
     message(FATAL_ERROR "node-only configure looks up another role's package: ${line}")
   endif()
 endforeach()

@@ -16,7 +16,7 @@ checks=0
 fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
 check() { checks=$((checks + 1)); }
 
-version=$(sed -n 's/^CMAKE_PROJECT_VERSION:STATIC=//p' "$build/CMakeCache.txt")
+version=$(sed -n 's/^BIRDSEYE_DEB_VERSION:INTERNAL=//p' "$build/CMakeCache.txt")
 arch=$(dpkg --print-architecture)
 # Which programs this build role has, and the package each belongs in (cmake/install.cmake).
 declare -A package_of=(
