@@ -77,7 +77,8 @@ if [ "$cross" = 1 ]; then
   apt_install crossbuild-essential-arm64 mmdebstrap qemu-user-static protobuf-compiler
 fi
 
-# ---- arm64 sysroot: the -dev packages of every role (and gtest for the node's unit tests)
+# ---- arm64 sysroot: the -dev packages of every role, gtest for the node's unit tests and the
+# GStreamer plugins their gst: pipelines run through (multifilesrc, pngdec, videoconvert, ...)
 sysroot_packages=(
   libc6-dev libstdc++-12-dev
   libapriltag-dev libopencv-dev libopencv-contrib-dev libeigen3-dev
@@ -86,6 +87,7 @@ sysroot_packages=(
   libimgui-dev libglfw3-dev libgl-dev libgtest-dev
   libsystemd-dev libcivetweb-dev libgstreamer1.0-dev libgstreamer-plugins-base1.0-dev
   libzstd-dev liblz4-dev
+  gstreamer1.0-plugins-base gstreamer1.0-plugins-good
 )
 # link_alternatives DIR: the default BLAS/LAPACK (reference implementation) linked where
 # update-alternatives would put them.
