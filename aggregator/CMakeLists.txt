@@ -33,7 +33,7 @@ target_link_libraries(birdseye_aggregator_app PRIVATE ${CIVETWEB_LIBRARY})
 birdseye_add_test(aggregator/metrics_server_test SOURCES metrics_server_test.cc
   DEPS birdseye_aggregator_app birdseye_aggregator_metrics birdseye_metrics_testing)
 add_executable(birdseye-aggregator main.cc)
-target_link_libraries(birdseye-aggregator PRIVATE birdseye_aggregator_app CLI11::CLI11)
+target_link_libraries(birdseye-aggregator PRIVATE birdseye_aggregator_app birdseye_service CLI11::CLI11)
 if(BIRDSEYE_BUILD_BENCHMARKS)
   add_executable(aggregator_benchmark aggregator_benchmark.cc)
   target_link_libraries(aggregator_benchmark PRIVATE birdseye_aggregator_app benchmark::benchmark)

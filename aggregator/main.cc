@@ -1,6 +1,5 @@
 // birdseye-aggregator: fuses every zone node's frames into one track per robot, publishes the
 // world state, and records everything to rolling MCAP segments.
-#include <csignal>
 #include <cstdio>
 
 #include <CLI/CLI.hpp>
@@ -8,12 +7,8 @@
 #include "aggregator/aggregator_flags.h"
 #include "aggregator/app.h"
 #include "core/record/recording_flags.h"
+#include "core/util/service.h"
 #include "core/util/tool_main.h"
-
-namespace {
-std::atomic<bool> g_stop{false};
-void OnSignal(int) { g_stop = true; }
-}  // namespace
 
 int main(int argc, char** argv) {
   using namespace birdseye;
@@ -38,8 +33,7 @@ int main(int argc, char** argv) {
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off")->capture_default_str();
   return util::RunTool(app, argc, argv, "birdseye-aggregator", log_level, [&] {
     fusion_flags.ApplyFile();
-    std::signal(SIGINT, OnSignal);
-    std::signal(SIGTERM, OnSignal);
-    return aggregator::RunAggregator(o, &g_stop);
+    util::InstallStopSignals();
+    return aggregator::RunAggregator(o, util::StopFlag());
   });
 }
