@@ -172,8 +172,16 @@ messages::WorldState Aggregator::Tick(int64_t now_ns, std::vector<messages::Even
     }
     z.stale = stale;
     if (stale) z.fps = 0;
-    w.zones.push_back({id, stale, z.fps, z.last_frame_ns, z.clock_offset_ns, z.calibration_id, z.frames, z.capture_to_aggregator_ms,
-                       z.transport_ms});
+    messages::ZoneHealth& h = w.zones.emplace_back();
+    h.node_id = id;
+    h.stale = stale;
+    h.fps = z.fps;
+    h.last_frame_ns = z.last_frame_ns;
+    h.clock_offset_ns = z.clock_offset_ns;
+    h.calibration_id = z.calibration_id;
+    h.frames = z.frames;
+    h.capture_to_aggregator_ms = z.capture_to_aggregator_ms;
+    h.transport_ms = z.transport_ms;
   }
   return w;
 }

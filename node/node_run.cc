@@ -271,6 +271,7 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
     st.clock_offset_ns = link->clock_known() ? link->clock_offset_ns() : 0;
     st.clock_rtt_ms = link->clock_rtt_ms();
     st.version = version;
+    st.uptime_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     link->SendStatus(st);
     interval_start_ns = now;
     interval_frames = 0;

@@ -55,5 +55,33 @@ TEST(ZoneRenderer, TagsLandWhereTheLensModelProjectsThem) {
   EXPECT_LT(sum / n, 0.25);
 }
 
+// The pipeline hands on the raw detections of the floor tags it sees (for the camera preview and
+// the drift check), exactly as the detector gave them, and none of the robots'.
+TEST(ZoneRenderer, ThePipelineReportsTheFloorTagsItSees) {
+  ZoneSceneOptions o;
+  o.robots = 3;
+  const ZoneScene scene = MakeZoneScene(o);
+  const ZoneRenderer renderer(scene.camera, scene.polygon_from_camera, scene.layout, o.render);
+  const cv::Mat frame = renderer.Render(RobotsAt(scene, 0.5), 0);
+  vision::Zone zone;
+  zone.camera = scene.camera;
+  zone.polygon_from_camera = scene.polygon_from_camera;
+  pipeline::ZonePipeline pipe(zone, scene.layout, {});
+  const auto result = pipe.Feed({frame, 0, 0, "sim"});
+  ASSERT_FALSE(result.robots.empty());
+  vision::TagDetector detector;
+  std::vector<vision::TagDetection> floor;
+  for (const auto& d : detector.Detect(frame)) {
+    if (!scene.layout.FindRobot(d.id)) floor.push_back(d);
+  }
+  ASSERT_EQ(result.known_detections.size(), floor.size());
+  ASSERT_EQ(result.known_tags.size(), floor.size());
+  for (size_t i = 0; i < floor.size(); ++i) {
+    EXPECT_EQ(result.known_detections[i].id, floor[i].id);
+    EXPECT_EQ(result.known_tags[i], floor[i].id);
+    for (int k = 0; k < 4; ++k) EXPECT_EQ(result.known_detections[i].corners[k], floor[i].corners[k]);
+  }
+}
+
 }  // namespace
 }  // namespace birdseye::sim

@@ -313,7 +313,7 @@ TEST_F(McapCompat, EveryMessageTypeDecodesThroughItsEmbeddedSchemaAsWritten) {
     w.t_ns = t;
     w.seq = i;
     w.tracks = {tr};
-    w.zones = {{"zone1", false, 29.9, t - 9'000'000, -1234567, "abc", 1000u + i, 12.5, 0.4}};
+    w.zones = {{"zone1", false, 29.9, t - 9'000'000, -1234567, "abc", 1000u + i, 12.5, 0.4, i % 2 == 1, 3.5, 4.25, 1.5, ""}};
     write(wire::kTopicWorld, wire::SchemaId::kWorldState, t, wire::Encode(w));
     write("/robots/r1/pose", wire::SchemaId::kPoseInFrame, t, wire::EncodePoseInFrame(tr, t));
     write("/tf", wire::SchemaId::kFrameTransform, t, wire::EncodeFrameTransform(tr, t));

@@ -64,7 +64,13 @@ messages::WorldState SyntheticWorld(const field::FieldLayout& layout, int zones,
     tr.state = messages::TrackState::kConfirmed;
     w.tracks.push_back(tr);
   }
-  for (int z = 0; z < zones; ++z) w.zones.push_back({Numbered("zone", z + 1), z == 1, 30, w.t_ns, 0, "", 0});
+  for (int z = 0; z < zones; ++z) {
+    messages::ZoneHealth& h = w.zones.emplace_back();
+    h.node_id = Numbered("zone", z + 1);
+    h.stale = z == 1;
+    h.fps = 30;
+    h.last_frame_ns = w.t_ns;
+  }
   return w;
 }
 

@@ -4,7 +4,7 @@
 
 namespace birdseye::messages {
 
-static_assert(static_cast<size_t>(EventKind::kContactEnd) + 1 == kAllEventKinds.size(), "kAllEventKinds must list every EventKind");
+static_assert(static_cast<size_t>(EventKind::kConfigApplied) + 1 == kAllEventKinds.size(), "kAllEventKinds must list every EventKind");
 
 std::string ToString(TrackState s) {
   switch (s) {
@@ -29,6 +29,11 @@ std::string ToString(EventKind k) {
     case EventKind::kLineCross: return "line_cross";
     case EventKind::kContact: return "contact";
     case EventKind::kContactEnd: return "contact_end";
+    case EventKind::kCameraMoved: return "camera_moved";
+    case EventKind::kCameraSettled: return "camera_settled";
+    case EventKind::kCameraReregistered: return "camera_reregistered";
+    case EventKind::kConfigRefused: return "config_refused";
+    case EventKind::kConfigApplied: return "config_applied";
     case EventKind::kOther: return "other";
   }
   return "unknown";

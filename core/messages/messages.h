@@ -67,6 +67,17 @@ struct NodeStatus {
   uint64_t source_reopens = 0;   // live source reopened after failing or going silent
   std::string source_error;      // why the live source failed, while reopening; "" otherwise
   std::string version;           // the node's build, util::VersionLine("birdseye-node")
+  std::string config_source;     // "files", "site", "cache"; "" camera-only (no zone yet)
+  std::string config_error;      // why the newest site file was refused, naming file and field; "" none
+  std::string site_revision;     // digest of the site files in use; "" with --zone/--field
+  double drift_mm = 0;           // live camera centre minus the zone file's, mm
+  double drift_floor_mm = 0;     // RMS floor-point shift between the file's and the live pose, mm
+  double drift_px = 0;           // RMS floor-tag reprojection through the file's pose, px
+  uint32_t drift_tags = 0;       // floor tags in the drift window; 0: drift not measured
+  uint64_t reregistrations = 0;  // times the node adopted a live pose (--auto-reregister)
+  double uptime_s = 0;           // since the node started, s
+  std::string serve_endpoint;    // --serve with the host name filled in; "" none
+  uint64_t bad_frames = 0;       // unreadable frames skipped since start
   // Field by field, exact; a NaN field (unknown) never compares equal.
   bool operator==(const NodeStatus&) const = default;
 };
@@ -92,17 +103,25 @@ enum class EventKind {
   kLineCross,    // "line_cross"
   kContact,      // "contact": two footprints touch
   kContactEnd,   // "contact_end"
+  kCameraMoved,         // "camera_moved": a zone's floor drift passed the threshold (value: mm)
+  kCameraSettled,       // "camera_settled": its drift is back under the threshold, or it re-registered
+  kCameraReregistered,  // "camera_reregistered": the node adopted a new live pose (value: floor drift, mm)
+  kConfigRefused,       // "config_refused": a site file did not load (detail names file and field)
+  kConfigApplied,       // "config_applied": a node runs a new site revision (detail: the revision)
   // A kind this build does not know, read from a newer birdseye's messages or recordings; its
   // wire name is kept in Event::kind_name, so the event is shown and written back, never lost.
   // Not in kAllEventKinds; the aggregator never emits it.
   kOther,
 };
 // Every kind, in declaration order (for tests, help texts and --kind validation).
-inline constexpr std::array<EventKind, 11> kAllEventKinds = {
-    EventKind::kZoneStale, EventKind::kZoneBack,    EventKind::kTrackNew,    EventKind::kTrackLost,
-    EventKind::kHandover,  EventKind::kDropped,     EventKind::kRegionEnter, EventKind::kRegionLeave,
-    EventKind::kLineCross, EventKind::kContact,     EventKind::kContactEnd};
-// The wire name: "zone_stale", ..., "contact_end" ("other" for kOther).
+inline constexpr std::array<EventKind, 16> kAllEventKinds = {
+    EventKind::kZoneStale,     EventKind::kZoneBack,       EventKind::kTrackNew,
+    EventKind::kTrackLost,     EventKind::kHandover,       EventKind::kDropped,
+    EventKind::kRegionEnter,   EventKind::kRegionLeave,    EventKind::kLineCross,
+    EventKind::kContact,       EventKind::kContactEnd,     EventKind::kCameraMoved,
+    EventKind::kCameraSettled, EventKind::kCameraReregistered, EventKind::kConfigRefused,
+    EventKind::kConfigApplied};
+// The wire name: "zone_stale", ..., "config_applied" ("other" for kOther).
 std::string ToString(EventKind k);
 // The kind of a wire name of kAllEventKinds; nullopt for any other string (exact,
 // case-sensitive; "other" included).
@@ -136,6 +155,9 @@ struct ZoneHealth {
   uint64_t frames = 0;  // frames received since the aggregator started
   double capture_to_aggregator_ms = 0;  // mean capture -> receipt, ms
   double transport_ms = 0;              // mean send -> receipt, ms
+  bool degraded = false;                // camera_moved raised and not cleared
+  double drift_mm = 0, drift_floor_mm = 0, drift_px = 0;  // the node's latest drift figures (NodeStatus)
+  std::string config_error;             // the node's latest config_error
   // Field by field, exact.
   bool operator==(const ZoneHealth&) const = default;
 };

@@ -40,7 +40,12 @@ ZoneFrameResult ZonePipeline::Feed(const Frame& frame, FeedError* error) {
   for (const auto& d : detections) {
     const field::Robot* robot = layout_.FindRobot(d.id);
     if (!robot) {
-      (layout_.KnownTagCorners(d.id) ? result.known_tags : result.unknown_tags).push_back(d.id);
+      if (layout_.KnownTagCorners(d.id)) {
+        result.known_tags.push_back(d.id);
+        result.known_detections.push_back(d);
+      } else {
+        result.unknown_tags.push_back(d.id);
+      }
       continue;
     }
     const auto corners = vision::RefineCorners(frame.gray, zone_.camera, d, options_.refiner);

@@ -38,6 +38,7 @@ struct ZoneFrameResult {
   std::string source;
   std::vector<RobotDetection> robots;  // sorted by tag id
   std::vector<int> known_tags;         // floor and landmark tags seen
+  std::vector<vision::TagDetection> known_detections;  // their raw libapriltag results, in detection order
   std::vector<int> unknown_tags;       // tags in no list of the layout
   double detect_ms = 0;                // libapriltag time, ms
   double map_ms = 0;                   // refinement + mapping time, ms

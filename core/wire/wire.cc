@@ -161,6 +161,17 @@ std::string Encode(const messages::NodeStatus& m) {
   p.set_source_reopens(m.source_reopens);
   p.set_source_error(m.source_error);
   p.set_version(m.version);
+  p.set_config_source(m.config_source);
+  p.set_config_error(m.config_error);
+  p.set_site_revision(m.site_revision);
+  p.set_drift_mm(m.drift_mm);
+  p.set_drift_floor_mm(m.drift_floor_mm);
+  p.set_drift_px(m.drift_px);
+  p.set_drift_tags(m.drift_tags);
+  p.set_reregistrations(m.reregistrations);
+  p.set_uptime_s(m.uptime_s);
+  p.set_serve_endpoint(m.serve_endpoint);
+  p.set_bad_frames(m.bad_frames);
   return p.SerializeAsString();
 }
 
@@ -188,6 +199,17 @@ std::optional<messages::NodeStatus> DecodeNodeStatus(const std::string& bytes, s
   m.source_reopens = p->source_reopens();
   m.source_error = p->source_error();
   m.version = p->version();
+  m.config_source = p->config_source();
+  m.config_error = p->config_error();
+  m.site_revision = p->site_revision();
+  m.drift_mm = p->drift_mm();
+  m.drift_floor_mm = p->drift_floor_mm();
+  m.drift_px = p->drift_px();
+  m.drift_tags = p->drift_tags();
+  m.reregistrations = p->reregistrations();
+  m.uptime_s = p->uptime_s();
+  m.serve_endpoint = p->serve_endpoint();
+  m.bad_frames = p->bad_frames();
   return m;
 }
 
@@ -223,6 +245,11 @@ std::string Encode(const messages::WorldState& m) {
     q->set_frames(z.frames);
     q->set_capture_to_aggregator_ms(z.capture_to_aggregator_ms);
     q->set_transport_ms(z.transport_ms);
+    q->set_degraded(z.degraded);
+    q->set_drift_mm(z.drift_mm);
+    q->set_drift_floor_mm(z.drift_floor_mm);
+    q->set_drift_px(z.drift_px);
+    q->set_config_error(z.config_error);
   }
   p.set_aggregator_version(m.aggregator_version);
   return p.SerializeAsString();
@@ -256,7 +283,8 @@ std::optional<messages::WorldState> DecodeWorldState(const std::string& bytes, s
   }
   for (const auto& q : p->zones()) {
     m.zones.push_back({q.node_id(), q.stale(), q.fps(), q.last_frame_ns(), q.clock_offset_ns(), q.calibration_id(), q.frames(),
-                       q.capture_to_aggregator_ms(), q.transport_ms()});
+                       q.capture_to_aggregator_ms(), q.transport_ms(), q.degraded(), q.drift_mm(), q.drift_floor_mm(),
+                       q.drift_px(), q.config_error()});
   }
   m.aggregator_version = p->aggregator_version();
   return m;
@@ -349,6 +377,154 @@ std::optional<Ping> DecodePing(const std::string& bytes, std::string* why) {
   const auto p = Parse<pb::Ping>(bytes, why);
   if (!p) return std::nullopt;
   return Ping{p->node_id(), p->id(), p->t1_node_ns(), p->t2_aggregator_ns(), p->t3_aggregator_ns()};
+}
+
+namespace {
+
+bool GetOutline(const pb::TagOutline& q, messages::TagOutline* t, std::string* why) {
+  if (q.corners_px_size() != 0 && q.corners_px_size() != 8) {
+    if (why) *why = "outline of tag " + std::to_string(q.tag_id()) + " has " + std::to_string(q.corners_px_size()) +
+                    " corner numbers, expected 8";
+    return false;
+  }
+  for (const double v : q.corners_px()) {
+    if (!std::isfinite(v)) {
+      if (why) *why = "outline of tag " + std::to_string(q.tag_id()) + " has a non-finite corner";
+      return false;
+    }
+  }
+  t->tag = q.tag_id();
+  t->corners_px.assign(q.corners_px().begin(), q.corners_px().end());
+  t->robot = q.robot();
+  return true;
+}
+
+}  // namespace
+
+std::string Encode(const messages::CameraRequest& m) {
+  pb::CameraRequest p;
+  p.set_schema_version(pb::SCHEMA_VERSION_1);
+  p.set_what(m.what == messages::CameraRequest::What::kZone ? pb::CameraRequest::WHAT_ZONE : pb::CameraRequest::WHAT_FRAME);
+  p.set_after_seq(m.after_seq);
+  p.set_timeout_ms(m.timeout_ms);
+  return p.SerializeAsString();
+}
+
+std::optional<messages::CameraRequest> DecodeCameraRequest(const std::string& bytes, std::string* why) {
+  const auto p = Parse<pb::CameraRequest>(bytes, why);
+  if (!p) return std::nullopt;
+  messages::CameraRequest m;
+  switch (p->what()) {
+    case pb::CameraRequest::WHAT_FRAME: m.what = messages::CameraRequest::What::kFrame; break;
+    case pb::CameraRequest::WHAT_ZONE: m.what = messages::CameraRequest::What::kZone; break;
+    default:
+      if (why) *why = "camera request for " + std::to_string(static_cast<int>(p->what())) + ", expected FRAME (1) or ZONE (2)";
+      return std::nullopt;
+  }
+  m.after_seq = p->after_seq();
+  m.timeout_ms = p->timeout_ms();
+  return m;
+}
+
+std::string Encode(const messages::CameraReply& m) {
+  pb::CameraReply p;
+  p.set_schema_version(pb::SCHEMA_VERSION_1);
+  p.set_node_id(m.node_id);
+  p.set_error(m.error);
+  p.set_seq(m.seq);
+  p.set_t_capture_ns(m.t_capture_ns);
+  p.set_image_width(m.image_width);
+  p.set_image_height(m.image_height);
+  p.set_png(m.png);
+  p.set_zone_yaml(m.zone_yaml);
+  p.set_field_yaml(m.field_yaml);
+  return p.SerializeAsString();
+}
+
+std::optional<messages::CameraReply> DecodeCameraReply(const std::string& bytes, std::string* why) {
+  const auto p = Parse<pb::CameraReply>(bytes, why);
+  if (!p) return std::nullopt;
+  return messages::CameraReply{p->node_id(), p->error(),      p->seq(),       p->t_capture_ns(), p->image_width(),
+                               p->image_height(), p->png(), p->zone_yaml(), p->field_yaml()};
+}
+
+std::string Encode(const messages::Preview& m) {
+  pb::Preview p;
+  p.set_schema_version(pb::SCHEMA_VERSION_1);
+  p.set_node_id(m.node_id);
+  p.set_seq(m.seq);
+  p.set_t_capture_ns(m.t_capture_ns);
+  p.set_image_width(m.image_width);
+  p.set_image_height(m.image_height);
+  p.set_jpeg(m.jpeg);
+  for (const auto& t : m.tags) {
+    auto* q = p.add_tags();
+    q->set_tag_id(t.tag);
+    for (const double v : t.corners_px) q->add_corners_px(v);
+    q->set_robot(t.robot);
+  }
+  return p.SerializeAsString();
+}
+
+std::optional<messages::Preview> DecodePreview(const std::string& bytes, std::string* why) {
+  const auto p = Parse<pb::Preview>(bytes, why);
+  if (!p) return std::nullopt;
+  messages::Preview m{p->node_id(), p->seq(), p->t_capture_ns(), p->image_width(), p->image_height(), p->jpeg(), {}};
+  for (const auto& q : p->tags()) {
+    messages::TagOutline t;
+    if (!GetOutline(q, &t, why)) return std::nullopt;
+    m.tags.push_back(std::move(t));
+  }
+  return m;
+}
+
+std::string Encode(const messages::SiteRequest& m) {
+  pb::SiteRequest p;
+  p.set_schema_version(pb::SCHEMA_VERSION_1);
+  p.set_node_id(m.node_id);
+  p.set_have_revision(m.have_revision);
+  return p.SerializeAsString();
+}
+
+std::optional<messages::SiteRequest> DecodeSiteRequest(const std::string& bytes, std::string* why) {
+  const auto p = Parse<pb::SiteRequest>(bytes, why);
+  if (!p) return std::nullopt;
+  if (p->node_id().empty()) {
+    if (why) *why = "site request without a node_id";
+    return std::nullopt;
+  }
+  return messages::SiteRequest{p->node_id(), p->have_revision()};
+}
+
+std::string Encode(const messages::SiteReply& m) {
+  pb::SiteReply p;
+  p.set_schema_version(pb::SCHEMA_VERSION_1);
+  p.set_revision(m.revision);
+  p.set_error(m.error);
+  p.set_unchanged(m.unchanged);
+  for (const auto& f : m.files) {
+    auto* q = p.add_files();
+    q->set_path(f.path);
+    q->set_content(f.content);
+  }
+  return p.SerializeAsString();
+}
+
+std::optional<messages::SiteReply> DecodeSiteReply(const std::string& bytes, std::string* why) {
+  const auto p = Parse<pb::SiteReply>(bytes, why);
+  if (!p) return std::nullopt;
+  messages::SiteReply m{p->revision(), p->error(), p->unchanged(), {}};
+  for (const auto& q : p->files()) {
+    // Site paths are relative and stay inside the site: a receiver writes them under its cache.
+    const std::string& path = q.path();
+    if (path.empty() || path.front() == '/' || path == ".." || path.rfind("../", 0) == 0 ||
+        path.find("/../") != std::string::npos || (path.size() >= 3 && path.compare(path.size() - 3, 3, "/..") == 0)) {
+      if (why) *why = "site file path '" + path + "' is not a relative path inside the site";
+      return std::nullopt;
+    }
+    m.files.push_back({path, q.content()});
+  }
+  return m;
 }
 
 }  // namespace birdseye::wire

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "core/messages/messages.h"
+#include "core/messages/services.h"
 
 namespace birdseye::wire {
 
@@ -27,6 +28,8 @@ inline constexpr const char* kTopicPing = "birdseye/ping";
 inline constexpr const char* kTopicTrack = "birdseye/track";
 // Robots' own estimates, pushed to the aggregator's ingest endpoint and logged under this topic.
 inline constexpr const char* kTopicBelief = "birdseye/belief";
+// A node's camera preview (birdseye-node --serve: on the PUB socket at the serve port + 1).
+inline constexpr const char* kTopicPreview = "birdseye/preview";
 
 // The serialized protobuf of a message, every field set from m (event kinds as their ToString
 // names).
@@ -58,5 +61,20 @@ struct Ping {
 // As the messages above.
 std::string Encode(const Ping& m);
 std::optional<Ping> DecodePing(const std::string& bytes, std::string* why);
+
+// The services of core/messages/services.h, as the messages above. Decoding also rejects a
+// camera request of an unknown kind, a tag outline with other than 0 or 8 corner numbers or a
+// non-finite corner, a site request without node_id, and a site file whose path is absolute or
+// leaves the site ("..").
+std::string Encode(const messages::CameraRequest& m);
+std::string Encode(const messages::CameraReply& m);
+std::string Encode(const messages::Preview& m);
+std::string Encode(const messages::SiteRequest& m);
+std::string Encode(const messages::SiteReply& m);
+std::optional<messages::CameraRequest> DecodeCameraRequest(const std::string& bytes, std::string* why);
+std::optional<messages::CameraReply> DecodeCameraReply(const std::string& bytes, std::string* why);
+std::optional<messages::Preview> DecodePreview(const std::string& bytes, std::string* why);
+std::optional<messages::SiteRequest> DecodeSiteRequest(const std::string& bytes, std::string* why);
+std::optional<messages::SiteReply> DecodeSiteReply(const std::string& bytes, std::string* why);
 
 }  // namespace birdseye::wire

@@ -106,6 +106,17 @@ messages::NodeStatus SampleStatus() {
   s.source_reopens = 2;
   s.source_error = "gst: pipeline error: Could not open device";
   s.version = "birdseye-node 0.1.0 (git 8242bbf)";
+  s.config_source = "site";
+  s.config_error = "zones/zone1.yaml: camera.fx_fy_cx_cy: expected 4 numbers";
+  s.site_revision = "5f2a9c";
+  s.drift_mm = 3.25;
+  s.drift_floor_mm = 4.5;
+  s.drift_px = 1.75;
+  s.drift_tags = 9;
+  s.reregistrations = 1;
+  s.uptime_s = 86400.5;
+  s.serve_endpoint = "tcp://pi-zone1:5560";
+  s.bad_frames = 4;
   return s;
 }
 
@@ -134,7 +145,8 @@ messages::WorldState SampleWorld() {
   w.tracks = {SampleTrack("r1", 100), SampleTrack("r2", 101)};
   w.tracks[1].state = messages::TrackState::kConfirmed;
   w.tracks[1].x = 3.5;
-  w.zones = {{"zone1", true, 14.5, 4'000'000'000, 1000, "abc", 77, 12.5, 0.4}, {"zone2", false, 29.5, 4'900'000'000, -20, "def", 78, 13.5, 0.6}};
+  w.zones = {{"zone1", true, 14.5, 4'000'000'000, 1000, "abc", 77, 12.5, 0.4, true, 3.5, 4.25, 1.5, "zones/zone1.yaml: name: missing"},
+             {"zone2", false, 29.5, 4'900'000'000, -20, "def", 78, 13.5, 0.6, false, 0.5, 0.25, 0.125, ""}};
   w.aggregator_version = "birdseye-aggregator 0.1.0 (git 8242bbf-dirty)";
   return w;
 }
@@ -216,7 +228,9 @@ TEST(Wire, EventKindsAreTheirRecordedStrings) {
       {"handover", messages::EventKind::kHandover},        {"dropped", messages::EventKind::kDropped},
       {"region_enter", messages::EventKind::kRegionEnter}, {"region_leave", messages::EventKind::kRegionLeave},
       {"line_cross", messages::EventKind::kLineCross},     {"contact", messages::EventKind::kContact},
-      {"contact_end", messages::EventKind::kContactEnd}};
+      {"contact_end", messages::EventKind::kContactEnd},   {"camera_moved", messages::EventKind::kCameraMoved},
+      {"camera_settled", messages::EventKind::kCameraSettled}, {"camera_reregistered", messages::EventKind::kCameraReregistered},
+      {"config_refused", messages::EventKind::kConfigRefused}, {"config_applied", messages::EventKind::kConfigApplied}};
   EXPECT_EQ(std::size(recorded), messages::kAllEventKinds.size());
   for (const auto& [name, kind] : recorded) {
     std::string why;
@@ -340,6 +354,73 @@ TEST(Wire, InconsistentDetectionsAndTracksAreRejectedWithAReason) {
   w.mutable_tracks(1)->mutable_cov_xy()->RemoveLast();
   EXPECT_FALSE(DecodeWorldState(w.SerializeAsString(), &why));
   EXPECT_NE(why.find("track r2: cov_xy needs 4 numbers"), std::string::npos) << why;
+}
+
+messages::CameraReply SampleCameraReply() {
+  return {"zone2", "no frame within 500 ms", 17, 1'700'000'000'000'000'777, 960, 540, std::string("\x89PNG\r\n\x1a\n\0\x01", 10),
+          "name: zone2\n", "tag_family: tag36h11\n"};
+}
+
+messages::Preview SamplePreview() {
+  messages::Preview p{"zone2", 18, 1'700'000'000'000'000'999, 960, 540, std::string("\xff\xd8\xff\0\x10", 5), {}};
+  p.tags = {{101, {1.5, 2.5, 3.5, 4.5, 5.5, 6.5, 7.5, 8.5}, true}, {3, {10, 20, 30, 40, 50, 60, 70, 80}, false}};
+  return p;
+}
+
+messages::SiteReply SampleSiteReply() {
+  return {"9c41e0", "no zones/zone7.yaml in /etc/birdseye/site", true,
+          {{"field.yaml", "tag_family: tag36h11\n"}, {"zones/zone3.yaml", std::string("name: zone3\n\0", 13)}}};
+}
+
+TEST(Wire, CameraServiceMessagesRoundTripWhole) {
+  const messages::CameraRequest zone{messages::CameraRequest::What::kZone, 41, 500};
+  ExpectEveryFieldSet<pb::CameraRequest>(Encode(zone));
+  ExpectRoundTripsWhole(zone, &DecodeCameraRequest);
+  ExpectRoundTripsWhole(messages::CameraRequest{messages::CameraRequest::What::kFrame, 0, 0}, &DecodeCameraRequest);
+  ExpectEveryFieldSet<pb::CameraReply>(Encode(SampleCameraReply()));
+  ExpectRoundTripsWhole(SampleCameraReply(), &DecodeCameraReply);
+  ExpectEveryFieldSet<pb::Preview>(Encode(SamplePreview()));
+  ExpectRoundTripsWhole(SamplePreview(), &DecodePreview);
+}
+
+TEST(Wire, SiteServiceMessagesRoundTripWhole) {
+  const messages::SiteRequest request{"zone3", "77aa01"};
+  ExpectEveryFieldSet<pb::SiteRequest>(Encode(request));
+  ExpectRoundTripsWhole(request, &DecodeSiteRequest);
+  ExpectEveryFieldSet<pb::SiteReply>(Encode(SampleSiteReply()));
+  ExpectRoundTripsWhole(SampleSiteReply(), &DecodeSiteReply);
+}
+
+TEST(Wire, BadServiceMessagesAreRejectedWithAReason) {
+  std::string why;
+  pb::CameraRequest unknown;
+  unknown.set_schema_version(pb::SCHEMA_VERSION_1);
+  EXPECT_FALSE(DecodeCameraRequest(unknown.SerializeAsString(), &why));
+  EXPECT_NE(why.find("expected FRAME (1) or ZONE (2)"), std::string::npos) << why;
+
+  pb::Preview p;
+  ASSERT_TRUE(p.ParseFromString(Encode(SamplePreview())));
+  p.mutable_tags(1)->add_corners_px(1.0);
+  EXPECT_FALSE(DecodePreview(p.SerializeAsString(), &why));
+  EXPECT_NE(why.find("tag 3 has 9 corner numbers, expected 8"), std::string::npos) << why;
+  ASSERT_TRUE(p.ParseFromString(Encode(SamplePreview())));
+  p.mutable_tags(0)->set_corners_px(2, std::nan(""));
+  EXPECT_FALSE(DecodePreview(p.SerializeAsString(), &why));
+  EXPECT_NE(why.find("tag 101 has a non-finite corner"), std::string::npos) << why;
+
+  EXPECT_FALSE(DecodeSiteRequest(Encode(messages::SiteRequest{"", "x"}), &why));
+  EXPECT_NE(why.find("without a node_id"), std::string::npos) << why;
+
+  // A site file may not name a place outside the receiver's cache folder.
+  for (const char* path : {"/etc/passwd", "../x.yaml", "zones/../../x", "zones/..", "..", ""}) {
+    auto reply = SampleSiteReply();
+    reply.files[1].path = path;
+    EXPECT_FALSE(DecodeSiteReply(Encode(reply), &why)) << path;
+    EXPECT_NE(why.find("not a relative path inside the site"), std::string::npos) << path << ": " << why;
+  }
+  auto fine = SampleSiteReply();
+  fine.files[1].path = "zones/zone3..yaml";  // dots inside a name are fine
+  EXPECT_TRUE(DecodeSiteReply(Encode(fine), &why)) << why;
 }
 
 }  // namespace
