@@ -19,7 +19,8 @@ add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 #                                                                                yaml-cpp, spdlog, protobuf,
 #                                                                                zstd, lz4, libsystemd
 #   BIRDSEYE_BUILD_NODE           birdseye-node                                  cppzmq, GStreamer (app, video)
-#   BIRDSEYE_BUILD_AGGREGATOR     birdseye-aggregator, -log, -eval, -belief      cppzmq, civetweb
+#   BIRDSEYE_BUILD_AGGREGATOR     birdseye-aggregator, -log, -eval, -belief,     cppzmq, civetweb
+#                                 -fleet
 #   BIRDSEYE_BUILD_VIEWER         birdseye-viewer                                glfw, OpenGL, imgui
 #   BIRDSEYE_BUILD_TOOLS          birdseye-calib, -sim, -plan, -demo (with the   OpenCV aruco (contrib)
 #                                 node and aggregator roles), birdseye-source-sim.so (the sim: plugin)
@@ -78,6 +79,7 @@ if(BIRDSEYE_BUILD_AGGREGATOR)
   add_subdirectory(aggregator)
   add_subdirectory(logtool)
   add_subdirectory(eval)
+  add_subdirectory(fleet)
 endif()
 if(BIRDSEYE_BUILD_VIEWER)
   add_subdirectory(viewer)

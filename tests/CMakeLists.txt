@@ -47,6 +47,10 @@ if(BIRDSEYE_BUILD_DEMO)
     endif()
   endforeach()
   set_tests_properties(tests/service_test PROPERTIES RUN_SERIAL TRUE)
+  birdseye_add_test(tests/fleet_test SOURCES fleet_test.cc shell.cc
+    DEPS birdseye_sim birdseye_vision birdseye_field birdseye_util nlohmann_json::nlohmann_json LABELS e2e)
+  add_dependencies(tests_fleet_test birdseye-fleet birdseye-node birdseye-source-sim birdseye-aggregator)
+  set_tests_properties(tests/fleet_test PROPERTIES RUN_SERIAL TRUE)
 endif()
 birdseye_add_test(tests/mcap_compat_test SOURCES mcap_compat_test.cc
   DEPS birdseye_record birdseye_wire nlohmann_json::nlohmann_json LABELS e2e)
