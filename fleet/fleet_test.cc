@@ -1,4 +1,5 @@
 #include "fleet/fleet.h"
+#include "fleet/status_command.h"
 
 #include <cmath>
 #include <functional>
@@ -365,6 +366,24 @@ TEST(VerdictOptions, CheckNamesTheOption) {
   o.moved_threshold_mm = std::numeric_limits<double>::quiet_NaN();
   EXPECT_FALSE(o.Check(&why));
   EXPECT_NE(why.find("--moved-threshold"), std::string::npos) << why;
+}
+
+TEST(StatusOptions, CheckNamesTheOption) {
+  std::string why;
+  EXPECT_TRUE(StatusOptions{}.Check(&why)) << why;
+  const std::vector<std::pair<std::function<void(StatusOptions*)>, std::string>> bad = {
+      {[](StatusOptions* o) { o->aggregator = ""; }, "--aggregator"},
+      {[](StatusOptions* o) { o->listen_s = 0; }, "--listen"},
+      {[](StatusOptions* o) { o->listen_s = std::numeric_limits<double>::infinity(); }, "--listen"},
+      {[](StatusOptions* o) { o->interval_s = -1; }, "--interval"},
+      {[](StatusOptions* o) { o->verdict.stale_after_s = -3; }, "--stale-after"},
+  };
+  for (const auto& [spoil, option] : bad) {
+    StatusOptions o;
+    spoil(&o);
+    EXPECT_FALSE(o.Check(&why)) << option;
+    EXPECT_EQ(why.rfind(option, 0), 0u) << why;
+  }
 }
 
 }  // namespace
