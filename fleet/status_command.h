@@ -19,8 +19,10 @@ struct StatusOptions {
   bool Check(std::string* why) const;
 };
 
-// Checks the options (exit 2, "birdseye-fleet: error: WHY"), connects, listens and prints to
-// stdout. Exit status: the verdict (0 all well, 1 a node bad, 2 nothing heard: then also one
+// Checks the options (exit 2, "birdseye-fleet: error: WHY"), connects, listens for --listen s
+// and prints to stdout the table (ToText) or one JSON line (ToJson); with --watch again every
+// --interval s (the terminal cleared first when stdout is one; with --json one line per redraw),
+// judging everything heard since the start, so a node that stops goes stale. Exit status: the verdict (0 all well, 1 a node bad, 2 nothing heard: then also one
 // "birdseye-fleet: error: ..." line on stderr naming the endpoint); with --watch 0 after Ctrl-C
 // (SIGINT/SIGTERM), whatever the fleet's state. Throws std::runtime_error naming --aggregator
 // when the endpoint cannot be connected to (RunTool turns it into exit 2).
