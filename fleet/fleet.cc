@@ -291,6 +291,10 @@ std::string ToJson(const FleetReport& r) {
     j["site_revision"] = s ? s->site_revision : "";
     j["camera_state"] = s ? json(ToString(s->camera_state)) : json(nullptr);
     j["serve_endpoint"] = s ? s->serve_endpoint : "";
+    j["reregistrations"] = s ? json(s->reregistrations) : json(nullptr);
+    j["source_reopens"] = s ? json(s->source_reopens) : json(nullptr);
+    j["bad_frames"] = s ? json(s->bad_frames) : json(nullptr);
+    j["dropped_frames"] = s ? json(s->dropped_frames) : json(nullptr);
     nodes.push_back(std::move(j));
   }
   json out;

@@ -106,7 +106,8 @@ std::string ToText(const FleetReport& report);
 // "uptime_s", "fps", "cpu_temperature_c", "clock_offset_ms", "clock_rtt_ms", "calibration_id",
 // "drift" ({"floor_mm", "px", "mm", "tags"} or null when not measured), "config_source",
 // "config_error", "site_revision", "camera_state", "last_seen_s", "stale", "degraded",
-// "serve_endpoint"}], "verdict": {"exit", "ok", "summary"}}; unknown numbers are null.
+// "serve_endpoint", "reregistrations", "source_reopens", "bad_frames", "dropped_frames"}],
+// "verdict": {"exit", "ok", "summary"}}; unknown numbers are null.
 std::string ToJson(const FleetReport& report);
 
 // "42s", "3m05s", "1h02m", "2d03h"; "-" for a negative or non-finite time.

@@ -330,6 +330,8 @@ TEST(ToJson, OneObjectWithNodesAndVerdict) {
   EXPECT_EQ(z1["drift"]["tags"], 12);
   EXPECT_EQ(z1["camera_state"], "ok");
   EXPECT_EQ(z1["config_source"], "site");
+  EXPECT_EQ(z1["reregistrations"], 0);
+  EXPECT_EQ(z1["bad_frames"], 0);
   const auto& z2 = j["nodes"][1];
   EXPECT_EQ(z2["ok"], false);
   EXPECT_EQ(z2["degraded"], true);
