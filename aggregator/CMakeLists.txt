@@ -25,15 +25,19 @@ if(BIRDSEYE_BUILD_TESTS)
 endif()
 birdseye_add_test(aggregator/metrics_test SOURCES metrics_test.cc DEPS birdseye_aggregator_metrics birdseye_metrics_testing)
 birdseye_add_library(birdseye_aggregator_app
-  SOURCES app.cc metrics_server.cc
+  SOURCES app.cc metrics_server.cc site_server.cc
   DEPS birdseye_ingest
-  PRIVATE_DEPS birdseye_service birdseye_aggregator_metrics birdseye_record birdseye_wire birdseye_util cppzmq)
+  PRIVATE_DEPS birdseye_service birdseye_aggregator_metrics birdseye_record birdseye_wire birdseye_util birdseye_vision cppzmq)
 target_include_directories(birdseye_aggregator_app PRIVATE ${CIVETWEB_INCLUDE_DIR})
 target_link_libraries(birdseye_aggregator_app PRIVATE ${CIVETWEB_LIBRARY})
 birdseye_add_test(aggregator/metrics_server_test SOURCES metrics_server_test.cc
   DEPS birdseye_aggregator_app birdseye_aggregator_metrics birdseye_metrics_testing)
+birdseye_add_test(aggregator/site_server_test SOURCES site_server_test.cc DEPS birdseye_aggregator_app birdseye_vision birdseye_wire cppzmq)
 add_executable(birdseye-aggregator main.cc)
 target_link_libraries(birdseye-aggregator PRIVATE birdseye_aggregator_app birdseye_service CLI11::CLI11)
+# The site server loads zone files (birdseye_vision's zone.cc) but needs none of libapriltag,
+# which that library brings onto the link line: link only what is used (tests/link_check).
+target_link_options(birdseye-aggregator PRIVATE -Wl,--as-needed)
 if(BIRDSEYE_BUILD_BENCHMARKS)
   add_executable(aggregator_benchmark aggregator_benchmark.cc)
   target_link_libraries(aggregator_benchmark PRIVATE birdseye_aggregator_app benchmark::benchmark)

@@ -109,9 +109,19 @@ std::vector<messages::Event> Aggregator::Feed(const messages::ZoneFrame& frame, 
   return events;
 }
 
-void Aggregator::FeedStatus(const messages::NodeStatus& status, int64_t receive_ns) {
+std::vector<messages::Event> Aggregator::FeedStatus(const messages::NodeStatus& status, int64_t receive_ns) {
+  std::vector<messages::Event> events;
   ZoneInfo& zone = zones_[status.node_id];
   zone.calibration_id = status.calibration_id;
+  if (!status.config_error.empty() && status.config_error != zone.config_error) {
+    events.push_back({receive_ns, messages::EventKind::kConfigRefused, status.node_id, status.config_error});
+  }
+  if (!status.site_revision.empty() && status.site_revision != zone.site_revision) {
+    events.push_back({receive_ns, messages::EventKind::kConfigApplied, status.node_id, status.site_revision});
+  }
+  zone.config_error = status.config_error;
+  zone.site_revision = status.site_revision;
+  return events;
 }
 
 messages::Track Aggregator::MakeTrack(const RobotTrack& t, int64_t now_ns) const {
@@ -182,6 +192,7 @@ messages::WorldState Aggregator::Tick(int64_t now_ns, std::vector<messages::Even
     h.frames = z.frames;
     h.capture_to_aggregator_ms = z.capture_to_aggregator_ms;
     h.transport_ms = z.transport_ms;
+    h.config_error = z.config_error;
   }
   return w;
 }

@@ -53,7 +53,9 @@ class Aggregator {
   // Returns events (track_new, handover, and the field events of aggregator/field_events.h:
   // region_enter/leave, line_cross, contact/contact_end) caused by the frame.
   std::vector<messages::Event> Feed(const messages::ZoneFrame& frame, int64_t receive_ns);
-  void FeedStatus(const messages::NodeStatus& status, int64_t receive_ns);
+  // Returns events the status raises: config_refused (subject the node, detail its new
+  // config_error) and config_applied (detail the new site_revision).
+  std::vector<messages::Event> FeedStatus(const messages::NodeStatus& status, int64_t receive_ns);
   // The world at now_ns: tracks predicted to now, zone health. Appends events (zone_stale,
   // zone_back, track_lost) to *events when given.
   messages::WorldState Tick(int64_t now_ns, std::vector<messages::Event>* events);
@@ -80,6 +82,7 @@ class Aggregator {
     int64_t clock_offset_ns = 0;
     bool stale = false;
     std::string calibration_id;
+    std::string config_error, site_revision;  // the node's latest (NodeStatus)
     double fps = 0;
     uint64_t frames = 0;
     int64_t fps_window_start = 0;

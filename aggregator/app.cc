@@ -30,11 +30,17 @@ record::RecorderOptions RecorderOptionsOf(const AppOptions& o) {
   ro.mcap.compression = o.compression;
   return ro;
 }
+// The aggregator's own field: --field, else the site's field.yaml (read once, at start: a
+// changed site field reaches the nodes at once but the aggregator's fusion only on a restart).
+std::string FieldPathOf(const AppOptions& o) {
+  return o.field_path.empty() ? o.site.dir + "/field.yaml" : o.field_path;
+}
 }  // namespace
 
 bool AppOptions::Check(std::string* why) const {
   auto fail = [why](const std::string& reason) { return util::Reject(why, reason); };
-  if (field_path.empty()) return fail("--field is required");
+  if (field_path.empty() && site.dir.empty()) return fail("--field is required (or --site DIR, whose field.yaml is used)");
+  if (!site.Check(why)) return false;
   if (listen.empty() || publish.empty() || clock.empty()) return fail("--listen, --publish and --clock must not be empty");
   if (!(rate_hz > 0 && rate_hz <= 1000)) return fail("--rate must be within (0, 1000] Hz");
   if (!(segment_seconds > 0)) return fail("--segment-seconds must be > 0 s");
@@ -45,9 +51,10 @@ bool AppOptions::Check(std::string* why) const {
 
 std::string DescribeAppOptions(const AppOptions& o) {
   return fmt::format(
-      "birdseye-aggregator: field={} listen={} publish={} clock={} record={} rate={} segment-seconds={} compression={} "
+      "birdseye-aggregator: field={} site={} site-endpoint={} listen={} publish={} clock={} record={} rate={} segment-seconds={} compression={} "
       "keep={} max-bytes={} seconds={} scene-rate={} clock-warn={} metrics={} {}",
-      o.field_path, o.listen, o.publish, o.clock, o.record_dir.empty() ? "(off)" : o.record_dir, o.rate_hz, o.segment_seconds,
+      FieldPathOf(o), o.site.dir.empty() ? "(off)" : o.site.dir,
+      o.site.dir.empty() ? "(off)" : (o.site.endpoint.empty() ? DefaultSiteEndpoint(o.listen) : o.site.endpoint), o.listen, o.publish, o.clock, o.record_dir.empty() ? "(off)" : o.record_dir, o.rate_hz, o.segment_seconds,
       record::FlagName(o.compression), o.record_keep, o.record_max_bytes, o.run_seconds, o.router.scene_rate_hz,
       o.router.clock_warn_ms, o.metrics.empty() ? "(off)" : o.metrics, DescribeAggregatorOptions(o.core));
 }
@@ -60,7 +67,7 @@ int RunAggregator(const AppOptions& o, std::atomic<bool>* stop, AppSummary* summ
     return 2;
   }
   try {
-    layout = field::LoadFieldLayout(o.field_path);
+    layout = field::LoadFieldLayout(FieldPathOf(o));
   } catch (const util::ConfigError& e) {
     std::fprintf(stderr, "birdseye-aggregator: error: %s\n", e.what());
     return 2;
@@ -80,6 +87,15 @@ int RunAggregator(const AppOptions& o, std::atomic<bool>* stop, AppSummary* summ
       socket->bind(endpoint);
     } catch (const zmq::error_t& e) {
       std::fprintf(stderr, "birdseye-aggregator: error: %s: cannot bind: %s\n", endpoint.c_str(), e.what());
+      return 2;
+    }
+  }
+  std::unique_ptr<SiteServer> site;
+  if (!o.site.dir.empty()) {
+    try {
+      site = std::make_unique<SiteServer>(&context, o.site, o.listen, util::WallNs());
+    } catch (const util::ConfigError& e) {
+      std::fprintf(stderr, "birdseye-aggregator: error: %s\n", e.what());
       return 2;
     }
   }
@@ -105,6 +121,10 @@ int RunAggregator(const AppOptions& o, std::atomic<bool>* stop, AppSummary* summ
   IngestRouterOptions router_options = o.router;
   router_options.aggregator_version = version;
   IngestRouter router(layout, o.core, router_options, std::move(sinks));
+  if (site) {
+    BE_LOG_INFO("site: serving {} on {}", o.site.dir, site->endpoint());
+    router.EmitEvents(site->initial_events());
+  }
   util::ServiceNotifier notifier;
   int64_t service_status_due = 0;
   size_t tracks = 0, zones = 0;  // in the latest world state
@@ -136,7 +156,8 @@ int RunAggregator(const AppOptions& o, std::atomic<bool>* stop, AppSummary* summ
 
   const int64_t period_ns = static_cast<int64_t>(1e9 / o.rate_hz);
   int64_t next_tick = start_ns + period_ns, last_log = start_ns;
-  zmq::pollitem_t items[] = {{ingest.handle(), 0, ZMQ_POLLIN, 0}, {clock.handle(), 0, ZMQ_POLLIN, 0}};
+  zmq::pollitem_t items[] = {{ingest.handle(), 0, ZMQ_POLLIN, 0}, {clock.handle(), 0, ZMQ_POLLIN, 0},
+                             {site ? site->socket().handle() : nullptr, 0, ZMQ_POLLIN, 0}};
   while (!stop->load()) {
     int64_t now = util::WallNs();
     if (o.run_seconds > 0 && (now - start_ns) * 1e-9 >= o.run_seconds) break;
@@ -144,7 +165,7 @@ int RunAggregator(const AppOptions& o, std::atomic<bool>* stop, AppSummary* summ
     notifier.Watchdog(util::MonotonicNs());
     const int64_t wait_ms = std::max<int64_t>(0, (next_tick - now) / 1'000'000);
     try {
-      zmq::poll(items, 2, std::chrono::milliseconds(std::min<int64_t>(wait_ms, 100)));
+      zmq::poll(items, site ? 3 : 2, std::chrono::milliseconds(std::min<int64_t>(wait_ms, 100)));
     } catch (const zmq::error_t& e) {
       if (e.num() == EINTR) continue;  // a signal: the loop condition decides
       throw;
@@ -180,6 +201,10 @@ int RunAggregator(const AppOptions& o, std::atomic<bool>* stop, AppSummary* summ
         clock.send(id, zmq::send_flags::sndmore | zmq::send_flags::dontwait);
         clock.send(zmq::buffer(*reply), zmq::send_flags::dontwait);
       }
+    }
+    if (site) {
+      if (items[2].revents & ZMQ_POLLIN) site->HandleRequests();
+      router.EmitEvents(site->Tick(util::WallNs()));
     }
     now = util::WallNs();
     if (now >= next_tick) {

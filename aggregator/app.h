@@ -10,12 +10,13 @@
 
 #include "aggregator/aggregator.h"
 #include "aggregator/ingest_router.h"
+#include "aggregator/site_server.h"
 #include "core/record/mcap.h"
 
 namespace birdseye::aggregator {
 
 struct AppOptions {
-  std::string field_path;                // field layout YAML (required)
+  std::string field_path;                // field layout YAML (required without --site; with it: DIR/field.yaml)
   std::string listen = "tcp://*:5555";   // node ingest (PULL, bound)
   std::string publish = "tcp://*:5556";  // world state, tracks, events (PUB, bound)
   std::string clock = "tcp://*:5557";    // clock pings (ROUTER, bound)
@@ -27,6 +28,7 @@ struct AppOptions {
   uint64_t record_max_bytes = 0;         // --max-bytes: segments in all, bytes (0: no limit)
   double run_seconds = -1;               // stop after this long, s (<= 0: until SIGINT/SIGTERM)
   std::string metrics;                   // Prometheus GET /metrics address, e.g. tcp://*:9109 ("": off)
+  SiteServerOptions site;                // --site, --site-endpoint: the site folder served to nodes (dir "": none)
   IngestRouterOptions router;            // /map scene rate, clock warning
   AggregatorOptions core;                // fusion settings
   // True when every option (and router's, core's) is in range; otherwise false with *why

@@ -94,7 +94,7 @@ void IngestRouter::Handle(const std::string& topic, const std::string& bytes, in
     node_statuses_[s->node_id] = {*s, t};
     Record(wire::kTopicStatus, wire::SchemaId::kNodeStatus, t, bytes);
     Publish(wire::kTopicStatus, bytes);  // for viewers' node panels
-    aggregator_.FeedStatus(*s, t);
+    EmitEvents(aggregator_.FeedStatus(*s, t));
     if (s->clock_offset_ns != 0) {
       aggregator_.SetClockOffset(s->node_id, s->clock_offset_ns);
       if (std::abs(s->clock_offset_ns) * 1e-6 > options_.clock_warn_ms && clock_log_.Allow(t)) {

@@ -103,6 +103,9 @@ class IngestRouter {
   // state.
   messages::WorldState Tick(int64_t now_ns);
 
+  // Publishes and records events raised outside the fusion (the site folder's config_refused).
+  void EmitEvents(const std::vector<messages::Event>& events);
+
   IngestSummary summary() const;
   const Aggregator& aggregator() const { return aggregator_; }
   // Each node's latest decoded status, by node id (for the metrics).
@@ -111,7 +114,6 @@ class IngestRouter {
  private:
   void Record(const std::string& topic, wire::SchemaId schema, int64_t t_ns, const std::string& bytes);
   void Publish(const std::string& topic, const std::string& bytes);
-  void EmitEvents(const std::vector<messages::Event>& events);
   void Malformed(const std::string& why, int64_t t_ns);
 
   field::FieldLayout layout_;

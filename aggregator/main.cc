@@ -15,7 +15,9 @@ int main(int argc, char** argv) {
   aggregator::AppOptions o;
   std::string log_level = "info";
   CLI::App app{"birdseye-aggregator: zones to one world"};
-  app.add_option("--field", o.field_path, "field layout YAML")->required();
+  app.add_option("--field", o.field_path, "field layout YAML (default with --site: DIR/field.yaml, read at start)");
+  app.add_option("--site", o.site.dir, "site folder served to nodes: field.yaml, zones/NODE_ID.yaml (checked every second)");
+  app.add_option("--site-endpoint", o.site.endpoint, "site requests from nodes, bound (default: --listen port + 3)");
   app.add_option("--listen", o.listen, "node ingest endpoint (bound)")->capture_default_str();
   app.add_option("--publish", o.publish, "world state endpoint (bound)")->capture_default_str();
   app.add_option("--clock", o.clock, "clock ping endpoint (bound)")->capture_default_str();

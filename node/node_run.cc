@@ -8,6 +8,7 @@
 #include <future>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <thread>
 
 #include <zmq.hpp>
@@ -112,12 +113,76 @@ class Heartbeat {
   std::thread thread_;
 };
 
+// What the pipeline needs of a zone beyond LoadZone: --mapping homography needs the floor
+// homography. Throws util::ConfigError naming zone_name (the file) and the field.
+void RequirePipelineInputs(const vision::Zone& zone, const std::string& zone_name, const NodeOptions& o) {
+  if (o.pipeline.mapper.mode == vision::MappingMode::kFloorHomography && !zone.polygon_from_image) {
+    throw util::ConfigError(zone_name, "polygon_from_image",
+                            "--mapping homography needs the floor homography (register with at least 4 floor tags)");
+  }
+}
+
+// The site client of a node without --zone/--field, its cached revision (if any) in *config.
+// A revision the aggregator serves later is accepted only when the pipeline can run it and its
+// image size is the camera's (*frame_size, 0x0 before the first frame).
+std::unique_ptr<SiteClient> StartSiteClient(const NodeOptions& o, const cv::Size* frame_size, std::optional<SiteConfig>* config) {
+  auto site = std::make_unique<SiteClient>(MakeSiteClientOptions(o));
+  site->SetAccept([&o, frame_size](const SiteConfig& c, std::string* why) {
+    try {
+      RequirePipelineInputs(c.zone, "site zones/" + o.node_id + ".yaml", o);
+    } catch (const util::ConfigError& e) {
+      *why = e.what();
+      return false;
+    }
+    if (frame_size->area() > 0 && (frame_size->width != c.zone.camera.width || frame_size->height != c.zone.camera.height)) {
+      *why = fmt::format("site zones/{}.yaml: camera.image_width, camera.image_height: the zone is calibrated for {}x{} but the camera's frames are {}x{}",
+                         o.node_id, c.zone.camera.width, c.zone.camera.height, frame_size->width, frame_size->height);
+      return false;
+    }
+    return true;
+  });
+  std::string why;
+  *config = site->LoadCache(&why);
+  if (*config) {
+    try {
+      RequirePipelineInputs((*config)->zone, (*config)->zone_path, o);
+    } catch (const util::ConfigError& e) {
+      why = e.what();
+      config->reset();
+    }
+  }
+  if (*config) {
+    BE_LOG_INFO("site: starting from the cached revision {} ({}) until {} confirms or replaces it", (*config)->revision,
+                (*config)->zone_path, MakeSiteClientOptions(o).endpoint);
+  } else {
+    BE_LOG_WARN("site: {}; camera-only until {} serves zones/{}.yaml", why, MakeSiteClientOptions(o).endpoint, o.node_id);
+  }
+  return site;
+}
+
+// Swaps the pipeline to a site revision (between frames).
+void InstallSiteConfig(const SiteConfig& c, const NodeOptions& o, vision::Zone* zone, std::unique_ptr<pipeline::ZonePipeline>* pipe) {
+  *zone = c.zone;
+  *pipe = std::make_unique<pipeline::ZonePipeline>(c.zone, c.layout, o.pipeline);
+  BE_LOG_INFO("zone '{}' (calibration {}, {} {}x{}) from site revision {}", zone->name, zone->calibration_id,
+              geometry::ToString(zone->camera.model), zone->camera.width, zone->camera.height, c.revision);
+}
+
 }  // namespace
 
 bool NodeOptions::Check(std::string* why) const {
   auto fail = [why](const std::string& reason) { return util::Reject(why, reason); };
-  if (zone_path.empty()) return fail("--zone: expected a zone file (birdseye-calib zone), got none");
-  if (field_path.empty()) return fail("--field: expected a field layout file, got none");
+  if (zone_path.empty() != field_path.empty()) {
+    return fail(zone_path.empty() ? "--zone: expected a zone file with --field (or neither, to fetch both from the aggregator's site), got none"
+                                  : "--field: expected a field layout file with --zone (or neither, to fetch both from the aggregator's site), got none");
+  }
+  if (UsesSite(*this)) {
+    if (aggregator.empty()) return fail("--zone: expected a zone file (birdseye-calib zone), or --aggregator and --node-id to fetch it from the aggregator's site, got none");
+    if (node_id.empty()) return fail("--node-id: expected this node's name (the site's zones/<node-id>.yaml) without --zone, got none");
+    if (!MakeSiteClientOptions(*this).Check(why)) return false;  // --site-endpoint, --cache-dir, --site-poll
+  } else if (!(site_poll_s >= 0.05 && site_poll_s <= 3600)) {
+    return fail("--site-poll: expected 0.05..3600 s, got " + util::FormatNumber(site_poll_s));
+  }
   if (source.empty()) return fail("--source: expected images:DIR, video:PATH, camera:DEVICE, gst:PIPELINE or sim:SCENE, got none");
   if (!output.empty() && (output.rfind("jsonl:", 0) != 0 || output.size() == 6)) {
     return fail("--output: expected jsonl:FILE (jsonl:- for standard output) or nothing, got '" + output + "'");
@@ -145,6 +210,17 @@ LinkOptions MakeLinkOptions(const NodeOptions& o, const std::string& zone_name) 
   return lo;
 }
 
+bool UsesSite(const NodeOptions& o) { return o.zone_path.empty() && o.field_path.empty(); }
+
+SiteClientOptions MakeSiteClientOptions(const NodeOptions& o) {
+  SiteClientOptions so;
+  so.endpoint = o.site_endpoint.empty() ? DefaultSiteEndpoint(o.aggregator) : o.site_endpoint;
+  so.node_id = o.node_id;
+  so.cache_dir = o.cache_dir.empty() ? DefaultCacheDir(o.node_id) : o.cache_dir;
+  so.poll_s = o.site_poll_s;
+  return so;
+}
+
 std::string DefaultClockEndpoint(const std::string& ingest) {
   const auto colon = ingest.rfind(':');
   if (colon == std::string::npos) return "";
@@ -158,10 +234,10 @@ std::string DefaultClockEndpoint(const std::string& ingest) {
 std::string ToString(const NodeOptions& o) {
   const auto& d = o.pipeline.detector;
   return fmt::format(
-      "zone={} field={} source={} output={} output-max-bytes={} output-keep={} max-frames={} aggregator={} clock-endpoint={} node-id={} publish={} "
+      "zone={} field={} site-endpoint={} cache-dir={} site-poll={}s source={} output={} output-max-bytes={} output-keep={} max-frames={} aggregator={} clock-endpoint={} node-id={} publish={} "
       "realtime={} queue-limit={} ping-period={}s clock-window={} mapping={} decimate={} threads={} blur={}px max-hamming={} "
       "min-margin={} refine={} corner-sigma={}px file-fps={}Hz stall-timeout={}s",
-      o.zone_path, o.field_path, o.source, OrNone(o.output), o.output_max_bytes, o.output_keep, o.max_frames, OrNone(o.aggregator),
+      OrNone(o.zone_path), OrNone(o.field_path), OrNone(o.site_endpoint), OrNone(o.cache_dir), o.site_poll_s, o.source, OrNone(o.output), o.output_max_bytes, o.output_keep, o.max_frames, OrNone(o.aggregator),
       OrNone(o.clock_endpoint), OrNone(o.node_id), OrNone(o.publish), o.realtime, o.queue_limit, o.ping_period_s, o.clock_window,
       vision::ToString(o.pipeline.mapper.mode), d.decimate, d.threads, d.blur_sigma, d.max_hamming,
       d.min_decision_margin, o.pipeline.refiner.enabled, o.pipeline.mapper.corner_sigma_px, o.source_options.file_fps,
@@ -183,12 +259,20 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
     return 2;
   }
   NodeOptions effective = o;
+  std::unique_ptr<SiteClient> site;
+  cv::Size frame_size;  // the camera's, from the latest frame
   try {
-    zone = vision::LoadZone(o.zone_path);
-    const field::FieldLayout layout = field::LoadFieldLayout(o.field_path);
-    if (o.pipeline.mapper.mode == vision::MappingMode::kFloorHomography && !zone.polygon_from_image) {
-      throw util::ConfigError(o.zone_path, "polygon_from_image",
-                              "--mapping homography needs the floor homography (register with at least 4 floor tags)");
+    if (UsesSite(o)) {
+      std::optional<SiteConfig> cached;
+      site = StartSiteClient(o, &frame_size, &cached);
+      effective.site_endpoint = MakeSiteClientOptions(o).endpoint;
+      effective.cache_dir = MakeSiteClientOptions(o).cache_dir;
+      if (cached) InstallSiteConfig(*cached, o, &zone, &pipe);
+    } else {
+      zone = vision::LoadZone(o.zone_path);
+      const field::FieldLayout layout = field::LoadFieldLayout(o.field_path);
+      RequirePipelineInputs(zone, o.zone_path, o);
+      pipe = std::make_unique<pipeline::ZonePipeline>(zone, layout, o.pipeline);
     }
     source = OpenSource(o.source, o.source_options);
     if (!o.output.empty()) {
@@ -200,7 +284,6 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
       effective.clock_endpoint = lo.clock_endpoint;
       link = std::make_unique<AggregatorLink>(lo);
     }
-    pipe = std::make_unique<pipeline::ZonePipeline>(zone, layout, o.pipeline);
     if (!o.publish.empty()) {
       pub = std::make_unique<zmq::socket_t>(pub_context, zmq::socket_type::pub);
       pub->set(zmq::sockopt::linger, 0);
@@ -212,9 +295,11 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
       }
     }
     BE_LOG_INFO("birdseye-node: {}", ToString(effective));
-    BE_LOG_INFO("zone '{}' (calibration {}, {} {}x{}), source {}, mapping {}", zone.name, zone.calibration_id,
-                geometry::ToString(zone.camera.model), zone.camera.width, zone.camera.height, source->Describe(),
-                vision::ToString(o.pipeline.mapper.mode));
+    if (!site) {
+      BE_LOG_INFO("zone '{}' (calibration {}, {} {}x{}), source {}, mapping {}", zone.name, zone.calibration_id,
+                  geometry::ToString(zone.camera.model), zone.camera.width, zone.camera.height, source->Describe(),
+                  vision::ToString(o.pipeline.mapper.mode));
+    }
   } catch (const std::exception& e) {
     // Configuration and input errors name their file and field; any other start-up failure
     // (a device, a socket) is just as fatal.
@@ -272,12 +357,18 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
     st.clock_rtt_ms = link->clock_rtt_ms();
     st.version = version;
     st.uptime_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    st.config_source = site ? site->source() : "files";
+    st.config_error = site ? site->error() : "";
+    st.site_revision = site ? site->revision() : "";
     link->SendStatus(st);
     interval_start_ns = now;
     interval_frames = 0;
     interval_latency_ms = interval_detect_ms = interval_map_ms = 0;
   };
   while ((o.max_frames < 0 || static_cast<int64_t>(summary.frames) < o.max_frames) && !util::StopRequested()) {
+    if (site) {
+      if (auto config = site->Poll(util::WallNs())) InstallSiteConfig(*config, o, &zone, &pipe);
+    }
     SourceResult next = source->Next();
     if (next.status == SourceResult::Status::kEnd) {
       if (!next.error.empty()) BE_LOG_WARN("{}: {}", source->Describe(), next.error);
@@ -313,8 +404,26 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
       next.frame.t_capture_ns = due;
     }
     heartbeat->Frame();
+    frame_size = next.frame.gray.size();
+    if (!pipe) {
+      // Camera-only: no zone yet (the site has none for this node, or has not answered).
+      const int64_t now_ns = util::WallNs();
+      if (link) link->Poll(now_ns);
+      if (now_ns >= status_due_ns) {
+        send_status(now_ns);
+        status_due_ns = now_ns + 1'000'000'000;
+      }
+      continue;
+    }
     pipeline::FeedError error;
     const auto result = pipe->Feed(next.frame, &error);
+    if (error == pipeline::FeedError::kSizeMismatch && site) {
+      site->Refuse(site->revision(), fmt::format("site zones/{}.yaml: camera.image_width, camera.image_height: the zone is calibrated for {}x{} but the camera's frames are {}x{}",
+                                                 o.node_id, zone.camera.width, zone.camera.height, frame_size.width, frame_size.height));
+      pipe.reset();
+      zone = vision::Zone{};
+      continue;
+    }
     if (error == pipeline::FeedError::kSizeMismatch) {
       std::fprintf(stderr,
                    "birdseye-node: error: %s: camera.image_width, camera.image_height: the zone is calibrated for "

@@ -7,13 +7,14 @@
 #include "core/pipeline/zone_pipeline.h"
 #include "core/util/service.h"
 #include "node/aggregator_link.h"
+#include "node/site_client.h"
 #include "node/source.h"
 
 namespace birdseye::node {
 
 struct NodeOptions {
-  std::string zone_path;           // --zone: zone file from birdseye-calib zone (required)
-  std::string field_path;          // --field: field layout YAML (required)
+  std::string zone_path;           // --zone: zone file from birdseye-calib zone ("" with --field "": fetched from the aggregator's site)
+  std::string field_path;          // --field: field layout YAML ("" with --zone "": fetched from the aggregator's site)
   std::string source;              // --source: see source.h (required)
   std::string output = "jsonl:-";  // --output: jsonl:FILE ("-": stdout; "": none)
   uint64_t output_max_bytes = 0;   // --output-max-bytes: rotate FILE past this many bytes (0: never; jsonl_writer.h)
@@ -27,6 +28,9 @@ struct NodeOptions {
   size_t queue_limit = 64;         // --queue-limit: messages waiting for the aggregator before the oldest is dropped
   double ping_period_s = 1.0;      // --ping-period: seconds between clock pings to the aggregator
   int clock_window = 8;            // --clock-window: pings whose least-delay one gives the clock offset
+  std::string site_endpoint;       // --site-endpoint: the aggregator's site socket without --zone/--field ("": the --aggregator port + 3)
+  std::string cache_dir;           // --cache-dir: the last good site configuration ("": site_client.h's DefaultCacheDir)
+  double site_poll_s = 1.0;        // --site-poll: seconds between two site requests (0.05..3600)
   pipeline::ZonePipelineOptions pipeline;  // --decimate, --threads, --blur, --max-hamming, --min-margin, --refine, --corner-sigma, --mapping
   SourceOptions source_options;            // --file-fps
   util::StallWatchOptions stall;           // --stall-timeout: no frame for this long stops the systemd watchdog pings
@@ -38,6 +42,11 @@ struct NodeOptions {
 // The link options for these node options: the clock endpoint defaults to the ingest port + 2,
 // the node id to `zone_name`.
 LinkOptions MakeLinkOptions(const NodeOptions& options, const std::string& zone_name);
+
+// True when the node fetches its zone and field from the aggregator (no --zone, no --field).
+bool UsesSite(const NodeOptions& options);
+// The site client's options for these node options (defaults filled in).
+SiteClientOptions MakeSiteClientOptions(const NodeOptions& options);
 
 // The aggregator's clock endpoint for an ingest endpoint: "tcp://host:5555" -> "tcp://host:5557";
 // "" when the endpoint has no numeric port.
@@ -59,6 +68,10 @@ struct NodeSummary {
 // Checks the options, loads the zone and field, opens source, output and link, echoes the
 // effective options once at info level, then feeds every frame through the pipeline until the
 // source ends, max_frames, or util::StopRequested() (SIGINT/SIGTERM after InstallStopSignals).
+// Without --zone/--field (UsesSite) the zone and field come from the aggregator's site
+// (site_client.h): the cached copy at start, a new revision swapped in between frames; with
+// neither a cache nor an answer yet the node runs camera-only (frames read, no pipeline) and
+// keeps asking.
 // Under systemd (util::ServiceNotifier): READY=1 once the source is open and the link is up,
 // STATUS= once a second, STOPPING=1 when the loop ends, and WATCHDOG=1 pings from a heartbeat
 // thread only while frames keep arriving: no frame for longer than --stall-timeout (a silent

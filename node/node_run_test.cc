@@ -25,6 +25,29 @@ std::string WhyNot(const NodeOptions& o) {
   return why;
 }
 
+TEST(NodeOptions, WithoutZoneAndFieldTheSiteNeedsTheAggregatorAndANodeId) {
+  NodeOptions o = Good();
+  o.zone_path = o.field_path = "";
+  EXPECT_TRUE(UsesSite(o));
+  EXPECT_EQ(WhyNot(o).rfind("--zone: ", 0), 0u) << "no --aggregator to fetch it from";
+  o.aggregator = "tcp://agg:5555";
+  EXPECT_EQ(WhyNot(o).rfind("--node-id: ", 0), 0u);
+  o.node_id = "zone3";
+  std::string why;
+  EXPECT_TRUE(o.Check(&why)) << why;
+  EXPECT_EQ(MakeSiteClientOptions(o).endpoint, "tcp://agg:5558");
+  EXPECT_EQ(MakeSiteClientOptions(o).node_id, "zone3");
+  o.site_poll_s = 0;
+  EXPECT_EQ(WhyNot(o).rfind("--site-poll: ", 0), 0u);
+  o.site_poll_s = 1;
+  o.site_endpoint = "agg";
+  EXPECT_EQ(WhyNot(o).rfind("--site-endpoint: ", 0), 0u);
+  o = Good();
+  o.field_path = "";
+  EXPECT_EQ(WhyNot(o).rfind("--field: ", 0), 0u) << "--zone alone";
+  EXPECT_FALSE(UsesSite(o));
+}
+
 TEST(NodeOptions, CheckNamesTheFlagAndItsRange) {
   std::string why;
   EXPECT_TRUE(Good().Check(&why)) << why;
