@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 
 #include <spdlog/fmt/fmt.h>
@@ -33,7 +34,7 @@ record::RecorderOptions RecorderOptionsOf(const AppOptions& o) {
 // The aggregator's own field: --field, else the site's field.yaml (read once, at start: a
 // changed site field reaches the nodes at once but the aggregator's fusion only on a restart).
 std::string FieldPathOf(const AppOptions& o) {
-  return o.field_path.empty() ? o.site.dir + "/field.yaml" : o.field_path;
+  return o.field_path.empty() ? (std::filesystem::path(o.site.dir) / "field.yaml").string() : o.field_path;
 }
 }  // namespace
 

@@ -47,6 +47,10 @@ if(BIRDSEYE_BUILD_DEMO)
     endif()
   endforeach()
   set_tests_properties(tests/service_test PROPERTIES RUN_SERIAL TRUE)
+  birdseye_add_test(tests/site_test SOURCES site_test.cc
+    DEPS birdseye_sim birdseye_vision birdseye_wire birdseye_util cppzmq LABELS e2e)
+  add_dependencies(tests_site_test birdseye-node birdseye-source-sim birdseye-aggregator)
+  set_tests_properties(tests/site_test PROPERTIES RUN_SERIAL TRUE)
 endif()
 birdseye_add_test(tests/mcap_compat_test SOURCES mcap_compat_test.cc
   DEPS birdseye_record birdseye_wire nlohmann_json::nlohmann_json LABELS e2e)
