@@ -221,15 +221,7 @@ SiteClientOptions MakeSiteClientOptions(const NodeOptions& o) {
   return so;
 }
 
-std::string DefaultClockEndpoint(const std::string& ingest) {
-  const auto colon = ingest.rfind(':');
-  if (colon == std::string::npos) return "";
-  const std::string port = ingest.substr(colon + 1);
-  if (port.empty() || port.size() > 5 || !std::all_of(port.begin(), port.end(), ::isdigit)) return "";
-  const int clock_port = std::stoi(port) + 2;
-  if (clock_port > 65535) return "";
-  return ingest.substr(0, colon + 1) + std::to_string(clock_port);
-}
+std::string DefaultClockEndpoint(const std::string& ingest) { return EndpointWithPortOffset(ingest, 2); }
 
 std::string ToString(const NodeOptions& o) {
   const auto& d = o.pipeline.detector;

@@ -92,15 +92,17 @@ bool SiteClientOptions::Check(std::string* why) const {
   return true;
 }
 
-std::string DefaultSiteEndpoint(const std::string& ingest) {
-  const auto colon = ingest.rfind(':');
+std::string EndpointWithPortOffset(const std::string& endpoint, int offset) {
+  const auto colon = endpoint.rfind(':');
   if (colon == std::string::npos) return "";
-  const std::string port = ingest.substr(colon + 1);
+  const std::string port = endpoint.substr(colon + 1);
   if (port.empty() || port.size() > 5 || !std::all_of(port.begin(), port.end(), ::isdigit)) return "";
-  const int site_port = std::stoi(port) + 3;
-  if (site_port > 65535) return "";
-  return ingest.substr(0, colon + 1) + std::to_string(site_port);
+  const int moved = std::stoi(port) + offset;
+  if (moved < 1 || moved > 65535) return "";
+  return endpoint.substr(0, colon + 1) + std::to_string(moved);
 }
+
+std::string DefaultSiteEndpoint(const std::string& ingest) { return EndpointWithPortOffset(ingest, 3); }
 
 std::string DefaultCacheDir(const std::string& node_id) {
   const char* state = std::getenv("STATE_DIRECTORY");

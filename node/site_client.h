@@ -38,6 +38,10 @@ struct SiteClientOptions {
   bool Check(std::string* why = nullptr) const;
 };
 
+// endpoint with its numeric port moved by offset: ("tcp://host:5555", 3) -> "tcp://host:5558";
+// "" when it has no numeric port or the result is outside 1..65535.
+std::string EndpointWithPortOffset(const std::string& endpoint, int offset);
+
 // The default site endpoint for an aggregator ingest endpoint: "tcp://host:5555" ->
 // "tcp://host:5558"; "" when it has no numeric port.
 std::string DefaultSiteEndpoint(const std::string& ingest);
