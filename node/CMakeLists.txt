@@ -1,7 +1,7 @@
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(GSTREAMER REQUIRED IMPORTED_TARGET gstreamer-1.0 gstreamer-app-1.0 gstreamer-video-1.0)
 birdseye_add_library(birdseye_node
-  SOURCES source.cc gst_source.cc reopening_source.cc latest_frame.cc frame_message.cc jsonl_writer.cc clock_estimator.cc aggregator_link.cc node_run.cc
+  SOURCES source.cc gst_source.cc reopening_source.cc latest_frame.cc frame_message.cc jsonl_writer.cc clock_estimator.cc aggregator_link.cc drift_monitor.cc node_run.cc
   DEPS birdseye_pipeline birdseye_wire cppzmq opencv_core
   PRIVATE_DEPS birdseye_service birdseye_util opencv_videoio opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
 # GStreamer stays out of the node's headers: the gst: source's C API is private to it.
@@ -21,6 +21,7 @@ birdseye_add_test(node/jsonl_writer_test SOURCES jsonl_writer_test.cc DEPS birds
 birdseye_add_test(node/node_run_test SOURCES node_run_test.cc DEPS birdseye_node)
 # With the tools: the sim: plugin and the scene helpers (birdseye_sim) exist.
 if(BIRDSEYE_BUILD_TOOLS)
+  birdseye_add_test(node/drift_monitor_test SOURCES drift_monitor_test.cc DEPS birdseye_node birdseye_sim)
   birdseye_add_test(node/node_run_sim_test SOURCES node_run_sim_test.cc DEPS birdseye_node birdseye_sim nlohmann_json::nlohmann_json)
   if(BIRDSEYE_BUILD_TESTS)
     add_dependencies(node_node_run_sim_test birdseye-source-sim)

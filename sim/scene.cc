@@ -1,5 +1,6 @@
 #include "sim/scene.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -31,7 +32,45 @@ bool ZoneSceneOptions::Check(std::string* why) const {
   if (robots < 0 || robots > 20) return fail("--robots (robots) must be within 0..20, got " + std::to_string(robots));
   if (!(fps > 0)) return fail("--fps (fps) must be positive, Hz" + got(fps));
   if (!(max_speed >= 0)) return fail("--max-speed (max_speed) must not be negative, m/s" + got(max_speed));
+  for (size_t i = 0; i < bumps.size(); ++i) {
+    const auto& b = bumps[i];
+    const std::string at = "bumps[" + std::to_string(i) + "]";
+    if (!(b.t_s >= 0) || !std::isfinite(b.t_s)) return fail(at + ".t must be a time >= 0 s" + got(b.t_s));
+    if (!b.zone.empty()) return fail(at + ".zone: only world files name a zone, got '" + b.zone + "'");
+    for (const double v : {b.dx, b.dy, b.dz, b.droll_deg, b.dpitch_deg, b.dyaw_deg}) {
+      if (!std::isfinite(v)) return fail(at + ": dx, dy, dz, droll, dpitch, dyaw must be finite" + got(v));
+    }
+  }
   return render.Check(why);
+}
+
+geometry::Isometry3 BumpedPose(const geometry::Isometry3& polygon_from_camera, const std::vector<CameraBump>& bumps,
+                               double t_s, const std::string& zone) {
+  std::vector<const CameraBump*> due;
+  for (const auto& b : bumps) {
+    if (b.zone == zone && b.t_s <= t_s) due.push_back(&b);
+  }
+  std::stable_sort(due.begin(), due.end(), [](const CameraBump* a, const CameraBump* b) { return a->t_s < b->t_s; });
+  geometry::Isometry3 pose = polygon_from_camera;
+  const double rad = M_PI / 180;
+  for (const CameraBump* b : due) {
+    const Eigen::Matrix3d turn = (Eigen::AngleAxisd(b->dyaw_deg * rad, Eigen::Vector3d::UnitZ()) *
+                                  Eigen::AngleAxisd(b->dpitch_deg * rad, Eigen::Vector3d::UnitY()) *
+                                  Eigen::AngleAxisd(b->droll_deg * rad, Eigen::Vector3d::UnitX()))
+                                     .toRotationMatrix();
+    pose.linear() = turn * pose.linear();
+    pose.translation() += Eigen::Vector3d(b->dx, b->dy, b->dz);
+  }
+  return pose;
+}
+
+size_t BumpsBefore(const std::vector<CameraBump>& bumps, double t_s, const std::string& zone) {
+  return static_cast<size_t>(
+      std::count_if(bumps.begin(), bumps.end(), [&](const CameraBump& b) { return b.zone == zone && b.t_s <= t_s; }));
+}
+
+geometry::Isometry3 TruePoseAt(const ZoneScene& scene, double t_s) {
+  return BumpedPose(scene.polygon_from_camera, scene.options.bumps, t_s);
 }
 
 ZoneScene MakeZoneScene(const ZoneSceneOptions& o) {
@@ -218,6 +257,57 @@ RenderOptions ReadRenderOptions(const YAML::Node& n, const std::string& path, Re
   return r;
 }
 
+void EmitBumps(YAML::Emitter* out, const std::vector<CameraBump>& bumps, bool world) {
+  if (bumps.empty()) return;
+  *out << YAML::Key << "bumps" << YAML::Value << YAML::BeginSeq;
+  for (const auto& b : bumps) {
+    *out << YAML::Flow << YAML::BeginMap << YAML::Key << "t" << YAML::Value << b.t_s;
+    if (world) *out << YAML::Key << "zone" << YAML::Value << b.zone;
+    const std::pair<const char*, double> keys[] = {{"dx", b.dx},         {"dy", b.dy},           {"dz", b.dz},
+                                                   {"droll", b.droll_deg}, {"dpitch", b.dpitch_deg}, {"dyaw", b.dyaw_deg}};
+    for (const auto& [key, value] : keys) {
+      if (value != 0) *out << YAML::Key << key << YAML::Value << value;
+    }
+    *out << YAML::EndMap;
+  }
+  *out << YAML::EndSeq;
+}
+
+std::vector<CameraBump> ReadBumps(const YAML::Node& n, const std::string& path, bool world) {
+  std::vector<CameraBump> bumps;
+  if (!n.IsMap() || !n["bumps"]) return bumps;
+  const YAML::Node list = n["bumps"];
+  if (!list.IsSequence()) throw util::ConfigError(path, "bumps", "expected a list of {t, dx, dy, dz, droll, dpitch, dyaw}");
+  for (size_t i = 0; i < list.size(); ++i) {
+    const std::string at = "bumps[" + std::to_string(i) + "]";
+    const YAML::Node e = list[i];
+    if (!e.IsMap()) throw util::ConfigError(path, at, "expected a map {t: s, dx: m, ..., dyaw: degrees}");
+    for (const auto& kv : e) {
+      const std::string key = kv.first.as<std::string>();
+      static const char* const known[] = {"t", "zone", "dx", "dy", "dz", "droll", "dpitch", "dyaw"};
+      if (std::find(std::begin(known), std::end(known), key) == std::end(known) || (key == "zone" && !world)) {
+        throw util::ConfigError(path, at + "." + key,
+                                std::string("unknown key; expected t, ") + (world ? "zone, " : "") + "dx, dy, dz, droll, dpitch, dyaw");
+      }
+    }
+    CameraBump b;
+    b.t_s = util::Require<double>(e, "t", path, at);
+    if (world) b.zone = util::Require<std::string>(e, "zone", path, at);
+    b.dx = util::Optional<double>(e, "dx", 0.0, path, at);
+    b.dy = util::Optional<double>(e, "dy", 0.0, path, at);
+    b.dz = util::Optional<double>(e, "dz", 0.0, path, at);
+    b.droll_deg = util::Optional<double>(e, "droll", 0.0, path, at);
+    b.dpitch_deg = util::Optional<double>(e, "dpitch", 0.0, path, at);
+    b.dyaw_deg = util::Optional<double>(e, "dyaw", 0.0, path, at);
+    if (!(b.t_s >= 0) || !std::isfinite(b.t_s)) throw util::ConfigError(path, at + ".t", "expected a time >= 0 s");
+    for (const double v : {b.dx, b.dy, b.dz, b.droll_deg, b.dpitch_deg, b.dyaw_deg}) {
+      if (!std::isfinite(v)) throw util::ConfigError(path, at, "dx, dy, dz, droll, dpitch, dyaw must be finite");
+    }
+    bumps.push_back(b);
+  }
+  return bumps;
+}
+
 void SaveSceneOptions(const std::string& path, const ZoneSceneOptions& o) {
   YAML::Emitter out;
   out << YAML::Precision(17) << YAML::BeginMap;
@@ -233,6 +323,7 @@ void SaveSceneOptions(const std::string& path, const ZoneSceneOptions& o) {
   out << YAML::Key << "fps" << YAML::Value << o.fps;
   out << YAML::Key << "seed" << YAML::Value << o.seed;
   EmitRenderOptions(&out, o.render);
+  EmitBumps(&out, o.bumps, false);
   out << YAML::EndMap;
   std::ofstream file(path);
   if (!file) throw util::ConfigError(path, "", "cannot open for writing");
@@ -259,6 +350,7 @@ ZoneSceneOptions LoadSceneOptions(const std::string& path) {
   o.fps = Optional<double>(n, "fps", o.fps, path, "");
   o.seed = Optional<uint32_t>(n, "seed", o.seed, path, "");
   o.render = ReadRenderOptions(n, path, o.render);
+  o.bumps = ReadBumps(n, path, false);
   std::string why;
   if (!o.Check(&why)) throw util::ConfigError(path, "", why);
   return o;

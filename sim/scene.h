@@ -14,6 +14,29 @@
 
 namespace birdseye::sim {
 
+// A knock to a camera's mounting: from t on, its true pose is moved by (dx, dy, dz) in the
+// polygon frame and turned by droll, dpitch, dyaw about the polygon's x, y and z axes through
+// the camera centre (in that order: yaw * pitch * roll * the pose's rotation). Bumps add up, in
+// order of t. Scene and world files hold them as `bumps:`, a list of maps
+//   bumps:
+//     - {t: 20, dx: 0.003, dpitch: 0.2}        # seconds from the start; m; degrees
+//     - {t: 40, zone: zone2, dyaw: -0.5}       # world files: which camera (zone1..)
+// with every key but t optional (0). The frames, and the true pose of a moment
+// (TruePoseAt), follow; the zone files written from the truth (birdseye-sim zone) keep the
+// pose at t = 0.
+struct CameraBump {
+  double t_s = 0;                  // seconds from the start of the run
+  std::string zone;                // world files: the camera's name (zone1..); "" in scene files
+  double dx = 0, dy = 0, dz = 0;   // m, polygon frame
+  double droll_deg = 0, dpitch_deg = 0, dyaw_deg = 0;  // degrees
+};
+
+// polygon_from_camera with the bumps of `zone` ("" for a scene's) at or before t applied.
+geometry::Isometry3 BumpedPose(const geometry::Isometry3& polygon_from_camera, const std::vector<CameraBump>& bumps,
+                               double t_s, const std::string& zone = "");
+// How many of the bumps of `zone` are at or before t (the renderer changes when this does).
+size_t BumpsBefore(const std::vector<CameraBump>& bumps, double t_s, const std::string& zone = "");
+
 struct ZoneSceneOptions {
   int width = 1280;          // image size, px
   int height = 720;
@@ -28,6 +51,7 @@ struct ZoneSceneOptions {
   double fps = 30;           // frame rate of trajectories, Hz
   uint32_t seed = 1;         // camera mounting jitter, noise
   RenderOptions render;      // supersampling, blur, noise of frames
+  std::vector<CameraBump> bumps;  // the camera knocked mid-run (file key `bumps`), none by default
 
   bool Check(std::string* why) const;
 };
@@ -40,6 +64,9 @@ struct ZoneScene {
 };
 
 ZoneScene MakeZoneScene(const ZoneSceneOptions& options);
+
+// The true camera pose t seconds from the start: the mounting with options.bumps applied.
+geometry::Isometry3 TruePoseAt(const ZoneScene& scene, double t_s);
 
 // The simulator's robots r1..rN: tags 100.., tag edge tag_size, tag heights spread evenly over
 // 0.08..0.20 m (0.12 m for one robot), footprint radius 0.09 m.
@@ -59,6 +86,12 @@ std::vector<geometry::Isometry3> BoardPoses(const geometry::CameraModel& camera,
 // The render keys (supersample, blur_sigma_px, noise_sigma) of scene and world files.
 void EmitRenderOptions(YAML::Emitter* out, const RenderOptions& render);
 RenderOptions ReadRenderOptions(const YAML::Node& node, const std::string& path, RenderOptions defaults);
+// The `bumps` key of scene and world files (nothing is written when there are none). Read: a
+// missing key is no bump; throws util::ConfigError naming the file and `bumps[i].key` for a
+// non-list, a non-map entry, an unknown key, a missing or negative t, or a non-finite value.
+// `world`: entries may (and must) name their zone.
+void EmitBumps(YAML::Emitter* out, const std::vector<CameraBump>& bumps, bool world);
+std::vector<CameraBump> ReadBumps(const YAML::Node& node, const std::string& path, bool world);
 
 // Scene option files (YAML) written by `birdseye-sim zone` and read by the node's sim: source.
 void SaveSceneOptions(const std::string& path, const ZoneSceneOptions& options);

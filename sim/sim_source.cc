@@ -24,13 +24,14 @@ using util::ConfigError;
 
 // A simulated zone. File-like by default (every frame in order, sim timestamps); with live=1 it
 // behaves as a camera: frames at the scene's rate on the wall clock, the world rendered at the
-// moment of capture, frames it was too slow for skipped and counted as dropped.
+// moment of capture, frames it was too slow for skipped and counted as dropped. The scene's
+// bumps move the camera: from a bump's time on, frames are rendered from the bumped pose.
 class SimSource : public FrameSource {
  public:
   using Robots = std::function<std::vector<RobotState>(double)>;
   SimSource(ZoneScene scene, Robots robots, int frames, bool live, int64_t start_ns, const std::string& path)
       : scene_(std::move(scene)),
-        renderer_(scene_.camera, scene_.polygon_from_camera, scene_.layout, scene_.options.render),
+        renderer_(std::make_unique<ZoneRenderer>(scene_.camera, scene_.polygon_from_camera, scene_.layout, scene_.options.render)),
         robots_(std::move(robots)), frames_(frames), live_(live), path_(path), start_ns_(start_ns) {}
   SourceResult Next() override {
     SourceResult r;
@@ -52,8 +53,16 @@ class SimSource : public FrameSource {
       const int64_t wait = due - util::WallNs();
       if (wait > 0) std::this_thread::sleep_for(std::chrono::nanoseconds(wait));
     }
+    if (const size_t bumps = BumpsBefore(scene_.options.bumps, t); bumps != bumps_applied_) {
+      // The camera was knocked: the floor is drawn again from the new pose (once per bump).
+      bumps_applied_ = bumps;
+      const geometry::Isometry3 pose = TruePoseAt(scene_, t);
+      BE_LOG_INFO("sim: camera bumped at t = {:.3f} s (bump {} of {}): centre now ({:.4f}, {:.4f}, {:.4f}) m", t, bumps,
+                  scene_.options.bumps.size(), pose.translation().x(), pose.translation().y(), pose.translation().z());
+      renderer_ = std::make_unique<ZoneRenderer>(scene_.camera, pose, scene_.layout, scene_.options.render);
+    }
     r.status = SourceResult::Status::kFrame;
-    r.frame.gray = renderer_.Render(robots_(t), seq_);
+    r.frame.gray = renderer_->Render(robots_(t), seq_);
     r.frame.seq = seq_;
     r.frame.t_capture_ns = live_ ? start_ns_ + static_cast<int64_t>(t * 1e9) : static_cast<int64_t>(t * 1e9);
     r.frame.source = "sim#" + std::to_string(seq_);
@@ -66,7 +75,8 @@ class SimSource : public FrameSource {
 
  private:
   ZoneScene scene_;
-  ZoneRenderer renderer_;
+  std::unique_ptr<ZoneRenderer> renderer_;
+  size_t bumps_applied_ = 0;  // bumps the renderer's pose holds
   Robots robots_;
   int frames_;
   bool live_;

@@ -17,6 +17,16 @@ bool WorldOptions::Check(std::string* why) const {
   if (!(zone_width > 0.5) || !(overlap >= 0 && overlap < zone_width)) return fail("zone_width > 0.5 m and 0 <= overlap < zone_width");
   if (width < 160 || height < 120) return fail("image at least 160x120");
   if (!(camera_height > 0.5) || robots < 0 || robots > 20 || !(fps > 0)) return fail("camera_height > 0.5, robots 0..20, fps > 0");
+  for (size_t i = 0; i < bumps.size(); ++i) {
+    const std::string& zone = bumps[i].zone;
+    bool known = false;
+    for (int k = 1; k <= zones_x * zones_y; ++k) known = known || zone == "zone" + std::to_string(k);
+    if (!known) {
+      return fail("bumps[" + std::to_string(i) + "].zone: expected a camera zone1..zone" + std::to_string(zones_x * zones_y) +
+                  ", got '" + zone + "'");
+    }
+    if (!(bumps[i].t_s >= 0) || !std::isfinite(bumps[i].t_s)) return fail("bumps[" + std::to_string(i) + "].t: expected a time >= 0 s");
+  }
   return render.Check(why);
 }
 
@@ -126,6 +136,11 @@ ZoneScene CameraScene(const World& w, size_t camera) {
   s.camera = w.cameras[camera].camera;
   s.polygon_from_camera = w.cameras[camera].polygon_from_camera;
   s.layout = w.layout;
+  for (CameraBump b : w.options.bumps) {
+    if (b.zone != w.cameras[camera].name) continue;
+    b.zone.clear();
+    s.options.bumps.push_back(b);
+  }
   return s;
 }
 
@@ -142,6 +157,7 @@ void SaveWorldOptions(const std::string& path, const WorldOptions& o) {
   out << YAML::Key << "robots" << YAML::Value << o.robots << YAML::Key << "max_speed" << YAML::Value << o.max_speed;
   out << YAML::Key << "fps" << YAML::Value << o.fps << YAML::Key << "seed" << YAML::Value << o.seed;
   EmitRenderOptions(&out, o.render);
+  EmitBumps(&out, o.bumps, true);
   out << YAML::EndMap;
   std::ofstream file(path);
   if (!file) throw util::ConfigError(path, "", "cannot open for writing");
@@ -167,6 +183,7 @@ WorldOptions LoadWorldOptions(const std::string& path) {
   o.fps = Optional<double>(n, "fps", o.fps, path, "");
   o.seed = Optional<uint32_t>(n, "seed", o.seed, path, "");
   o.render = ReadRenderOptions(n, path, o.render);
+  o.bumps = ReadBumps(n, path, true);
   std::string why;
   if (!o.Check(&why)) throw util::ConfigError(path, "", why);
   return o;

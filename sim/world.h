@@ -22,6 +22,8 @@ struct WorldOptions {
   double fps = 10;                   // camera frame rate, Hz
   uint32_t seed = 1;
   RenderOptions render;
+  std::vector<CameraBump> bumps;     // cameras knocked mid-run (file key `bumps`, each naming its zone; scene.h)
+  // False with *why when a field is out of range or a bump names no camera of the grid.
   bool Check(std::string* why) const;
 };
 
@@ -42,7 +44,8 @@ struct World {
 World MakeWorld(const WorldOptions& options);
 // Robots at time t, s: each drives a lane (a rounded rectangle) spanning several zones.
 std::vector<RobotState> WorldRobotsAt(const World& world, double t);
-// The zone scene of one camera (for rendering and scoring).
+// The zone scene of one camera (for rendering and scoring); its options' bumps are the world's
+// bumps of that camera (zone cleared).
 ZoneScene CameraScene(const World& world, size_t camera);
 
 void SaveWorldOptions(const std::string& path, const WorldOptions& options);
