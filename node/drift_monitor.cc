@@ -3,6 +3,8 @@
 #include <cmath>
 #include <cstdlib>
 
+#include <spdlog/fmt/fmt.h>
+
 #include "core/util/config_error.h"
 
 namespace birdseye::node {
@@ -46,6 +48,25 @@ bool DriftOptions::Check(std::string* why) const {
   }
   if (grid < 2 || grid > 200) return fail("drift grid: expected 2..200, got " + std::to_string(grid));
   return refiner.Check(why);
+}
+
+std::string ToString(const DriftOptions& o) {
+  return fmt::format("drift-rate={}Hz drift-window={}s drift-min-tags={} moved-threshold={}mm auto-reregister={}", o.rate_hz,
+                     o.window_s, o.min_tags, o.threshold_mm, o.auto_reregister);
+}
+
+DriftOptions WithRefiner(DriftOptions options, const vision::CornerRefinerOptions& refiner) {
+  options.refiner = refiner;
+  return options;
+}
+
+void FillDrift(const DriftReport& r, uint64_t reregistrations, messages::NodeStatus* st) {
+  const bool measured = r.tags > 0;
+  st->drift_tags = r.tags;
+  st->drift_mm = measured ? r.drift_mm : 0;
+  st->drift_floor_mm = measured ? r.drift_floor_mm : 0;
+  st->drift_px = measured ? r.drift_px : 0;
+  st->reregistrations = reregistrations;
 }
 
 double FloorShiftRmsMm(const geometry::CameraModel& camera, const Isometry3& a, const Isometry3& b, int grid) {

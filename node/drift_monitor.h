@@ -18,6 +18,7 @@
 #include <opencv2/core.hpp>
 
 #include "core/field/field_layout.h"
+#include "core/messages/messages.h"
 #include "core/vision/corner_refiner.h"
 #include "core/vision/registration.h"
 #include "core/vision/tag_detector.h"
@@ -41,6 +42,12 @@ struct DriftOptions {
   bool Check(std::string* why = nullptr) const;
 };
 
+// The options as "name=value" pairs under their flag names, for the start-up log.
+std::string ToString(const DriftOptions& options);
+
+// options with the pipeline's corner refiner (so that the drift check refines as the robots are).
+DriftOptions WithRefiner(DriftOptions options, const vision::CornerRefinerOptions& refiner);
+
 // The latest check's figures.
 struct DriftReport {
   int64_t t_ns = 0;              // time of the frame checked (the source's clock)
@@ -60,6 +67,10 @@ struct DriftReport {
 // when it is mapped through `a` while the camera is at `b`. 0 when no point meets the floor.
 double FloorShiftRmsMm(const geometry::CameraModel& camera, const geometry::Isometry3& polygon_from_camera_a,
                        const geometry::Isometry3& polygon_from_camera_b, int grid = 12);
+
+// Fills NodeStatus' drift_mm, drift_floor_mm, drift_px, drift_tags (0 and zero figures when not
+// measured) and reregistrations.
+void FillDrift(const DriftReport& report, uint64_t reregistrations, messages::NodeStatus* status);
 
 class DriftMonitor {
  public:

@@ -43,6 +43,13 @@ int Main(int argc, char** argv) {
   app.add_option("--corner-sigma", o.pipeline.mapper.corner_sigma_px, "corner noise for covariances, px (0..10)")->capture_default_str();
   app.add_option("--stall-timeout", o.stall.stall_timeout_s, "no frame for this long: warn and stop feeding the systemd watchdog, s (0.1..3600)")->capture_default_str();
   app.add_option("--file-fps", o.source_options.file_fps, "frame rate of images: timestamps, Hz (0.01..10000)")->capture_default_str();
+  app.add_option("--drift-rate", o.drift.rate_hz, "camera-moved check: frames a second whose floor tags are refined and pooled, Hz (0: off; 0..100)")->capture_default_str();
+  app.add_option("--drift-window", o.drift.window_s, "camera-moved check: floor-tag corners pooled over this long, s (0.1..3600)")->capture_default_str();
+  app.add_option("--drift-min-tags", o.drift.min_tags, "camera-moved check: fewest pooled tags for a drift figure (1..1000)")->capture_default_str();
+  app.add_option("--moved-threshold", o.drift.threshold_mm, "floor drift past which --auto-reregister adopts the live pose, mm (as the aggregator's)")->capture_default_str();
+  app.add_flag("--auto-reregister", o.drift.auto_reregister,
+               "adopt the live pose when the floor drift passes --moved-threshold and the pose is well determined (>= --drift-min-tags tags, "
+               "live RMS < 0.5 px, a steady window); the zone file on disk is not rewritten");
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off")->capture_default_str();
   return util::RunTool(app, argc, argv, "birdseye-node", log_level, [&] {
     const auto mode = vision::ParseMappingMode(mapping);

@@ -127,6 +127,7 @@ bool NodeOptions::Check(std::string* why) const {
   if (!pipeline.Check(why)) return false;  // --decimate, --threads, --blur, --max-hamming, --min-margin, --corner-sigma
   if (!source_options.Check(why)) return false;
   if (!stall.Check(why)) return false;  // --stall-timeout
+  if (!drift.Check(why)) return false;  // --drift-*, --moved-threshold
   // The link's ranges are checked even without --aggregator, so that a bad value never waits
   // for the day an aggregator is given.
   LinkOptions link = MakeLinkOptions(*this, "node");
@@ -176,6 +177,9 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
   std::unique_ptr<zmq::socket_t> pub;
   std::unique_ptr<FrameSource> source;
   std::unique_ptr<pipeline::ZonePipeline> pipe;
+  std::unique_ptr<DriftMonitor> drift;
+  uint64_t reregistrations = 0;
+  field::FieldLayout layout;
   vision::Zone zone;
   std::string why;
   if (!o.Check(&why)) {
@@ -185,7 +189,7 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
   NodeOptions effective = o;
   try {
     zone = vision::LoadZone(o.zone_path);
-    const field::FieldLayout layout = field::LoadFieldLayout(o.field_path);
+    layout = field::LoadFieldLayout(o.field_path);
     if (o.pipeline.mapper.mode == vision::MappingMode::kFloorHomography && !zone.polygon_from_image) {
       throw util::ConfigError(o.zone_path, "polygon_from_image",
                               "--mapping homography needs the floor homography (register with at least 4 floor tags)");
@@ -201,6 +205,7 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
       link = std::make_unique<AggregatorLink>(lo);
     }
     pipe = std::make_unique<pipeline::ZonePipeline>(zone, layout, o.pipeline);
+    drift = std::make_unique<DriftMonitor>(zone, layout, WithRefiner(o.drift, o.pipeline.refiner));
     if (!o.publish.empty()) {
       pub = std::make_unique<zmq::socket_t>(pub_context, zmq::socket_type::pub);
       pub->set(zmq::sockopt::linger, 0);
@@ -212,6 +217,7 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
       }
     }
     BE_LOG_INFO("birdseye-node: {}", ToString(effective));
+    BE_LOG_INFO("drift check: {}", ToString(o.drift));
     BE_LOG_INFO("zone '{}' (calibration {}, {} {}x{}), source {}, mapping {}", zone.name, zone.calibration_id,
                 geometry::ToString(zone.camera.model), zone.camera.width, zone.camera.height, source->Describe(),
                 vision::ToString(o.pipeline.mapper.mode));
@@ -272,6 +278,7 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
     st.clock_rtt_ms = link->clock_rtt_ms();
     st.version = version;
     st.uptime_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    FillDrift(drift->report(), reregistrations, &st);
     link->SendStatus(st);
     interval_start_ns = now;
     interval_frames = 0;
@@ -327,6 +334,20 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
       ++summary.bad_frames;
       BE_LOG_ERROR("frame '{}': {}; skipped", next.frame.source, pipeline::ToString(error));
       continue;
+    }
+    if (drift->Feed(next.frame.gray, result.known_detections, next.frame.t_capture_ns) && drift->ShouldReregister()) {
+      // --auto-reregister: the new pose holds from the next frame on; the file is not rewritten.
+      std::string refused;
+      if (const auto adopted = drift->Reregistered(&refused)) {
+        BE_LOG_WARN("camera moved: floor drift {:.2f} mm over {} tags; adopted the live pose (calibration {} -> {}); {} is not rewritten",
+                    drift->report().drift_floor_mm, drift->report().tags, zone.calibration_id, adopted->calibration_id, o.zone_path);
+        zone = *adopted;
+        pipe = std::make_unique<pipeline::ZonePipeline>(zone, layout, o.pipeline);
+        drift->Reset(zone);
+        ++reregistrations;
+      } else {
+        BE_LOG_DEBUG("camera moved, live pose not adopted: {}", refused);
+      }
     }
     if (writer) writer->Write(FrameToJson(result, summary.frames));
     const int64_t now_ns = util::WallNs();

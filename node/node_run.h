@@ -7,6 +7,7 @@
 #include "core/pipeline/zone_pipeline.h"
 #include "core/util/service.h"
 #include "node/aggregator_link.h"
+#include "node/drift_monitor.h"
 #include "node/source.h"
 
 namespace birdseye::node {
@@ -30,6 +31,7 @@ struct NodeOptions {
   pipeline::ZonePipelineOptions pipeline;  // --decimate, --threads, --blur, --max-hamming, --min-margin, --refine, --corner-sigma, --mapping
   SourceOptions source_options;            // --file-fps
   util::StallWatchOptions stall;           // --stall-timeout: no frame for this long stops the systemd watchdog pings
+  DriftOptions drift;                      // --drift-rate, --drift-window, --drift-min-tags, --moved-threshold, --auto-reregister
 
   // False with the first bad option (as typed on the command line) and its accepted range in *why.
   bool Check(std::string* why = nullptr) const;
