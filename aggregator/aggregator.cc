@@ -16,6 +16,8 @@ bool AggregatorOptions::Check(std::string* why) const {
   if (!(lost_after_s > coast_after_s)) return fail("--lost-after must be > --coast-after (s)");
   if (!(confirm_updates >= 1)) return fail("--confirm-updates must be >= 1");
   if (!(zone_memory_s >= 0)) return fail("--zone-memory must be >= 0 s");
+  if (!(moved_threshold_mm > 0)) return fail("--moved-threshold must be > 0 mm");
+  if (!(degraded_weight >= 1 && degraded_weight <= 1e6)) return fail("--degraded-weight must be within 1..1e6 (variance factor)");
   return true;
 }
 
@@ -72,6 +74,11 @@ std::vector<messages::Event> Aggregator::Feed(const messages::ZoneFrame& frame, 
     m.cov_xy = d.cov_xy;
     m.yaw_var = d.yaw_var;
     m.zone = frame.node_id;
+    if (zone.degraded) {
+      // A moved camera's poses are off by about its floor drift: trusted less until it settles.
+      m.cov_xy *= options_.degraded_weight;
+      m.yaw_var *= options_.degraded_weight;
+    }
     const UpdateResult r = track.filter.Add(m);
     switch (r) {
       case UpdateResult::kApplied: ++stats_.applied; break;
@@ -112,6 +119,49 @@ std::vector<messages::Event> Aggregator::Feed(const messages::ZoneFrame& frame, 
 void Aggregator::FeedStatus(const messages::NodeStatus& status, int64_t receive_ns) {
   ZoneInfo& zone = zones_[status.node_id];
   zone.calibration_id = status.calibration_id;
+  CheckMoved(&zone, status, receive_ns);
+  zone.drift_mm = status.drift_mm;
+  zone.drift_floor_mm = status.drift_floor_mm;
+  zone.drift_px = status.drift_px;
+  zone.config_error = status.config_error;
+}
+
+void Aggregator::CheckMoved(ZoneInfo* zone, const messages::NodeStatus& s, int64_t receive_ns) {
+  using messages::EventKind;
+  auto event = [&](EventKind kind, double value, std::string detail) {
+    messages::Event e{receive_ns, kind, s.node_id, std::move(detail)};
+    e.value = value;
+    status_events_.push_back(e);
+  };
+  const auto figures = [&] {
+    return fmt::format("floor drift {:.2f} mm (threshold {} mm), camera centre {:.2f} mm, floor tags {:.2f} px over {} tags",
+                       s.drift_floor_mm, options_.moved_threshold_mm, s.drift_mm, s.drift_px, s.drift_tags);
+  };
+  auto settle = [&](const std::string& why) {
+    zone->degraded = false;
+    event(EventKind::kCameraSettled, s.drift_tags > 0 ? s.drift_floor_mm : 0, why);
+  };
+  if (zone->status_seen && s.reregistrations > zone->reregistrations) {
+    // The node adopted a live pose: its drift is measured against that one from now on.
+    event(EventKind::kCameraReregistered, zone->drift_floor_mm,
+          fmt::format("the node adopted a live pose (re-registration {}, calibration {}); floor drift before {:.2f} mm",
+                      s.reregistrations, s.calibration_id, zone->drift_floor_mm));
+    if (zone->degraded) settle("re-registered (calibration " + s.calibration_id + ")");
+    zone->over_threshold = zone->under_half = 0;
+  }
+  zone->status_seen = true;
+  zone->reregistrations = s.reregistrations;
+  const bool measured = s.drift_tags > 0;
+  const bool over = measured && s.drift_floor_mm > options_.moved_threshold_mm;
+  const bool under = measured && s.drift_floor_mm < options_.moved_threshold_mm / 2;
+  zone->over_threshold = over ? zone->over_threshold + 1 : 0;
+  zone->under_half = under ? zone->under_half + 1 : 0;
+  if (!zone->degraded && zone->over_threshold >= 2) {
+    zone->degraded = true;
+    event(EventKind::kCameraMoved, s.drift_floor_mm, figures() + fmt::format("; its measurements weigh 1/{}", options_.degraded_weight));
+  } else if (zone->degraded && zone->under_half >= 2) {
+    settle(figures());
+  }
 }
 
 messages::Track Aggregator::MakeTrack(const RobotTrack& t, int64_t now_ns) const {
@@ -182,7 +232,14 @@ messages::WorldState Aggregator::Tick(int64_t now_ns, std::vector<messages::Even
     h.frames = z.frames;
     h.capture_to_aggregator_ms = z.capture_to_aggregator_ms;
     h.transport_ms = z.transport_ms;
+    h.degraded = z.degraded;
+    h.drift_mm = z.drift_mm;
+    h.drift_floor_mm = z.drift_floor_mm;
+    h.drift_px = z.drift_px;
+    h.config_error = z.config_error;
   }
+  if (events) events->insert(events->end(), status_events_.begin(), status_events_.end());
+  status_events_.clear();
   return w;
 }
 

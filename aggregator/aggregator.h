@@ -23,6 +23,8 @@ struct AggregatorOptions {
   int confirm_updates = 3;       // measurements before a track is confirmed
   double zone_memory_s = 0.2;    // a zone still "sees" a robot this long after its last measurement, s
   FieldEventOptions field_events;  // regions, lines, footprint contact
+  double moved_threshold_mm = 3;   // a zone whose floor drift (NodeStatus.drift_floor_mm) passes this on 2 statuses in a row is moved, mm
+  double degraded_weight = 25;     // a moved zone's measurement variances are multiplied by this until it settles (25: sigma x 5)
   // True when every field (and tracker's, field_events') is in range; otherwise false with *why
   // naming the option as the command line spells it (--stale-after, ...) and its range.
   bool Check(std::string* why = nullptr) const;
@@ -53,9 +55,18 @@ class Aggregator {
   // Returns events (track_new, handover, and the field events of aggregator/field_events.h:
   // region_enter/leave, line_cross, contact/contact_end) caused by the frame.
   std::vector<messages::Event> Feed(const messages::ZoneFrame& frame, int64_t receive_ns);
+  // A node's status: its calibration id, drift figures and config error for ZoneHealth, and the
+  // camera-moved check. A zone whose floor drift (drift_tags > 0) exceeds --moved-threshold on 2
+  // consecutive statuses raises camera_moved (subject the node, value drift_floor_mm, the figures
+  // in detail) and is degraded: its measurements count with --degraded-weight times their
+  // variance. It settles (camera_settled) when the drift is under half the threshold on 2
+  // consecutive statuses, or when its reregistrations count grows (camera_reregistered, value the
+  // floor drift last reported, then camera_settled if it was degraded). A status without a drift
+  // figure breaks either run. The events are appended to the next Tick's, at the status's
+  // receive time.
   void FeedStatus(const messages::NodeStatus& status, int64_t receive_ns);
   // The world at now_ns: tracks predicted to now, zone health. Appends events (zone_stale,
-  // zone_back, track_lost) to *events when given.
+  // zone_back, track_lost, and the camera events of FeedStatus) to *events when given.
   messages::WorldState Tick(int64_t now_ns, std::vector<messages::Event>* events);
 
   // A node's capture time on the aggregator clock (its known clock offset applied).
@@ -85,7 +96,16 @@ class Aggregator {
     int64_t fps_window_start = 0;
     uint64_t fps_window_frames = 0;
     double capture_to_aggregator_ms = 0, transport_ms = 0;  // exponential means over ~30 frames
+    // From the node's statuses: the latest drift figures and config error, the camera-moved state.
+    bool status_seen = false;
+    double drift_mm = 0, drift_floor_mm = 0, drift_px = 0;
+    std::string config_error;
+    uint64_t reregistrations = 0;
+    bool degraded = false;
+    int over_threshold = 0, under_half = 0;  // consecutive statuses past the threshold / under half of it
   };
+  // The camera-moved check of one status (FeedStatus).
+  void CheckMoved(ZoneInfo* zone, const messages::NodeStatus& status, int64_t receive_ns);
   messages::Track MakeTrack(const RobotTrack& t, int64_t now_ns) const;
 
   field::FieldLayout layout_;
@@ -94,6 +114,7 @@ class Aggregator {
   std::map<std::string, ZoneInfo> zones_;
   AggregatorStats stats_;
   FieldEvents field_events_;
+  std::vector<messages::Event> status_events_;  // camera events of FeedStatus, for the next Tick
   uint64_t seq_ = 0;
 };
 

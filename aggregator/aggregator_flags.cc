@@ -49,6 +49,10 @@ const std::vector<Setting>& Table() {
        [](AggregatorOptions& o) -> Field { return &o.field_events.max_pose_age_s; }},
       {"max-step", "a longer gap between poses is no step (no line crossing), s",
        [](AggregatorOptions& o) -> Field { return &o.field_events.max_step_s; }},
+      {"moved-threshold", "camera_moved when a zone's floor drift passes this on 2 statuses in a row, mm",
+       [](AggregatorOptions& o) -> Field { return &o.moved_threshold_mm; }},
+      {"degraded-weight", "a moved (degraded) zone's measurement variances times this until it settles",
+       [](AggregatorOptions& o) -> Field { return &o.degraded_weight; }},
   };
   return table;
 }

@@ -4,7 +4,8 @@
 // `birdseye-log refuse`, so both spell every setting the same way with the same default.
 //   --accel-sigma, --yaw-accel-sigma, --gate-chi2, --reject-chi2, --min-position-sigma,
 //   --min-yaw-sigma, --reorder-window, --stale-after, --coast-after, --lost-after,
-//   --confirm-updates, --zone-memory, --contact-hysteresis, --max-pose-age, --max-step
+//   --confirm-updates, --zone-memory, --contact-hysteresis, --max-pose-age, --max-step,
+//   --moved-threshold, --degraded-weight
 //   --tracker-options FILE.yaml: any of these keys with '_' for '-' (accel_sigma: 3.0, ...);
 //                                flags given on the command line win over the file.
 #include <string>
