@@ -48,6 +48,14 @@ if(BIRDSEYE_BUILD_DEMO)
   endforeach()
   set_tests_properties(tests/service_test PROPERTIES RUN_SERIAL TRUE)
 endif()
+# Camera moved: a bumped simulated zone through birdseye-node into the aggregator's core.
+if(BIRDSEYE_BUILD_NODE AND BIRDSEYE_BUILD_AGGREGATOR AND BIRDSEYE_BUILD_TOOLS)
+  birdseye_add_test(tests/camera_moved_test SOURCES camera_moved_test.cc
+    DEPS birdseye_node birdseye_sim birdseye_aggregator birdseye_wire birdseye_util cppzmq nlohmann_json::nlohmann_json LABELS e2e)
+  if(BIRDSEYE_BUILD_TESTS)
+    add_dependencies(tests_camera_moved_test birdseye-node birdseye-source-sim)
+  endif()
+endif()
 birdseye_add_test(tests/mcap_compat_test SOURCES mcap_compat_test.cc
   DEPS birdseye_record birdseye_wire nlohmann_json::nlohmann_json LABELS e2e)
 if(BIRDSEYE_BUILD_VIEWER)
