@@ -14,6 +14,7 @@
 
 #include "core/util/config_error.h"
 #include "core/util/logging.h"
+#include "sim/renderer.h"
 #include "sim/scene.h"
 #include "sim/world.h"
 
@@ -74,6 +75,32 @@ TEST(SimSource, RendersTheSceneFileFramesWithSimTimestamps) {
   EXPECT_EQ(n, 3);
   EXPECT_THROW(OpenSource("sim:" + (dir / "scene.yaml").string() + "?frames=abc", {}), util::ConfigError);
   EXPECT_THROW(OpenSource("sim:" + (dir / "scene.yaml").string() + "?zone=zone1", {}), util::ConfigError);
+}
+
+TEST(SimSource, ABumpMovesTheCameraFromItsTimeOn) {
+  const fs::path dir = MakeDir("sim_bump");
+  ZoneSceneOptions o;
+  o.width = 320;
+  o.height = 180;
+  o.fps = 10;
+  o.render.supersample = 1;
+  SaveSceneOptions((dir / "still.yaml").string(), o);
+  o.bumps.push_back({0.25, "", 0.05, 0, 0, 0, 0, 1.0});  // from frame 3 on: 5 cm along x, 1 degree of yaw
+  SaveSceneOptions((dir / "bumped.yaml").string(), o);
+  auto still = OpenSource("sim:" + (dir / "still.yaml").string() + "?frames=5", {});
+  auto bumped = OpenSource("sim:" + (dir / "bumped.yaml").string() + "?frames=5", {});
+  const ZoneScene scene = MakeZoneScene(o);
+  for (int k = 0; k < 5; ++k) {
+    const SourceResult a = still->Next(), b = bumped->Next();
+    ASSERT_EQ(b.status, SourceResult::Status::kFrame);
+    const double diff = cv::norm(a.frame.gray, b.frame.gray, cv::NORM_L1);
+    if (k < 3) EXPECT_EQ(diff, 0) << "frame " << k;
+    else EXPECT_GT(diff, 0) << "frame " << k;
+    // Exactly the frame the renderer draws from the true pose of the moment.
+    const double t = k / o.fps;
+    const ZoneRenderer truth(scene.camera, TruePoseAt(scene, t), scene.layout, o.render);
+    EXPECT_EQ(cv::norm(truth.Render(RobotsAt(scene, t), k), b.frame.gray, cv::NORM_L1), 0) << "frame " << k;
+  }
 }
 
 TEST(SimSource, AWorldNeedsOneOfItsCamerasByName) {

@@ -50,17 +50,26 @@ void DrawMap(ImDrawList* dl, const Model& model, const MapView& view, const Draw
   }
   dl->AddRect(P(view, 0, l), P(view, w, 0), IM_COL32(170, 170, 170, 255), 0, 0, 2);
   // Zone footprints by health.
-  std::map<std::string, bool> stale;
-  for (const auto& z : model.state().zones) stale[z.node_id] = z.stale;
+  std::map<std::string, const messages::ZoneHealth*> health;
+  for (const auto& z : model.state().zones) health[z.node_id] = &z;
   for (const auto& [name, poly] : model.footprints()) {
     if (poly.size() < 3) continue;
     std::vector<ImVec2> pts;
     for (const auto& p : poly) pts.push_back(P(view, p.x(), p.y()));
-    const auto it = stale.find(name);
-    const bool is_stale = it != stale.end() && it->second;
-    const bool known = it != stale.end();
-    dl->AddPolyline(pts.data(), static_cast<int>(pts.size()), known ? ZoneColor(is_stale) : IM_COL32(120, 120, 120, 140),
-                    ImDrawFlags_Closed, 2);
+    const auto it = health.find(name);
+    const messages::ZoneHealth* h = it != health.end() ? it->second : nullptr;
+    if (h && h->degraded) {
+      // The camera moved: red, with the drift that a robot's position now carries.
+      dl->AddConvexPolyFilled(pts.data(), static_cast<int>(pts.size()), IM_COL32(255, 40, 40, 45));
+      dl->AddPolyline(pts.data(), static_cast<int>(pts.size()), kDegradedZoneColor, ImDrawFlags_Closed, 4);
+      char text[96];
+      std::snprintf(text, sizeof(text), "camera moved: floor %.1f mm, centre %.1f mm, %.1f px", h->drift_floor_mm, h->drift_mm,
+                    h->drift_px);
+      dl->AddText(pts[0] + ImVec2(4, 20), kDegradedZoneColor, text);
+    } else {
+      dl->AddPolyline(pts.data(), static_cast<int>(pts.size()), h ? ZoneColor(h->stale) : IM_COL32(120, 120, 120, 140),
+                      ImDrawFlags_Closed, 2);
+    }
     if (!o.dashboard) dl->AddText(pts[0] + ImVec2(4, 4), IM_COL32(180, 180, 180, 200), name.c_str());
   }
   // Regions, lanes and lines from the field file.
@@ -249,7 +258,11 @@ void DrawPanels(const Model& model, const DrawOptions& o, std::string* follow, b
       ImGui::TableNextColumn();
       if (has) ImGui::Text("%.3f", st->second.calibration_residual_px);
       ImGui::TableNextColumn();
-      ImGui::TextColored(z.stale ? ImVec4(1, 0.3f, 0.3f, 1) : ImVec4(0.3f, 1, 0.4f, 1), z.stale ? "stale" : "ok");
+      if (z.degraded && !z.stale) {
+        ImGui::TextColored(ImVec4(1, 0.3f, 0.3f, 1), "moved %.1f mm", z.drift_floor_mm);
+      } else {
+        ImGui::TextColored(z.stale ? ImVec4(1, 0.3f, 0.3f, 1) : ImVec4(0.3f, 1, 0.4f, 1), z.stale ? "stale" : "ok");
+      }
     }
     ImGui::EndTable();
   }

@@ -27,6 +27,9 @@ ImU32 RobotColor(size_t index);
 inline constexpr ImU32 kBeliefObjectColor = IM_COL32(255, 0, 255, 255);
 // Zone footprint colours.
 ImU32 ZoneColor(bool stale);
+// A degraded zone's (camera_moved, ZoneHealth.degraded) outline; its footprint is also filled
+// with a translucent red and labelled with its drift figures.
+inline constexpr ImU32 kDegradedZoneColor = IM_COL32(255, 40, 40, 235);
 
 // Draws the map inside [min, max] of the current window's draw list.
 void DrawMap(ImDrawList* dl, const Model& model, const MapView& view, const DrawOptions& options, ImVec2 min, ImVec2 max);
