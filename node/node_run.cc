@@ -161,12 +161,6 @@ std::unique_ptr<SiteClient> StartSiteClient(const NodeOptions& o, const cv::Size
 }
 
 // Swaps the pipeline to a site revision (between frames).
-void InstallSiteConfig(const SiteConfig& c, const NodeOptions& o, vision::Zone* zone, std::unique_ptr<pipeline::ZonePipeline>* pipe) {
-  *zone = c.zone;
-  *pipe = std::make_unique<pipeline::ZonePipeline>(c.zone, c.layout, o.pipeline);
-  BE_LOG_INFO("zone '{}' (calibration {}, {} {}x{}) from site revision {}", zone->name, zone->calibration_id,
-              geometry::ToString(zone->camera.model), zone->camera.width, zone->camera.height, c.revision);
-}
 
 }  // namespace
 
@@ -192,6 +186,7 @@ bool NodeOptions::Check(std::string* why) const {
   if (!pipeline.Check(why)) return false;  // --decimate, --threads, --blur, --max-hamming, --min-margin, --corner-sigma
   if (!source_options.Check(why)) return false;
   if (!stall.Check(why)) return false;  // --stall-timeout
+  if (!drift.Check(why)) return false;  // --drift-*, --moved-threshold
   // The link's ranges are checked even without --aggregator, so that a bad value never waits
   // for the day an aggregator is given.
   LinkOptions link = MakeLinkOptions(*this, "node");
@@ -244,6 +239,9 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
   std::unique_ptr<zmq::socket_t> pub;
   std::unique_ptr<FrameSource> source;
   std::unique_ptr<pipeline::ZonePipeline> pipe;
+  std::unique_ptr<DriftMonitor> drift;
+  uint64_t reregistrations = 0;
+  field::FieldLayout layout;
   vision::Zone zone;
   std::string why;
   if (!o.Check(&why)) {
@@ -253,18 +251,29 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
   NodeOptions effective = o;
   std::unique_ptr<SiteClient> site;
   cv::Size frame_size;  // the camera's, from the latest frame
+  // The zone and layout the node runs with, its pipeline and drift check, from the files or a
+  // site revision (from: "site revision R" for the log; "" files).
+  auto install = [&](const vision::Zone& z, const field::FieldLayout& l, const std::string& from) {
+    zone = z;
+    layout = l;
+    pipe = std::make_unique<pipeline::ZonePipeline>(zone, layout, o.pipeline);
+    drift = std::make_unique<DriftMonitor>(zone, layout, WithRefiner(o.drift, o.pipeline.refiner));
+    if (!from.empty()) {
+      BE_LOG_INFO("zone '{}' (calibration {}, {} {}x{}) from {}", zone.name, zone.calibration_id,
+                  geometry::ToString(zone.camera.model), zone.camera.width, zone.camera.height, from);
+    }
+  };
   try {
     if (UsesSite(o)) {
       std::optional<SiteConfig> cached;
       site = StartSiteClient(o, &frame_size, &cached);
       effective.site_endpoint = MakeSiteClientOptions(o).endpoint;
       effective.cache_dir = MakeSiteClientOptions(o).cache_dir;
-      if (cached) InstallSiteConfig(*cached, o, &zone, &pipe);
+      if (cached) install(cached->zone, cached->layout, "site revision " + cached->revision);
     } else {
-      zone = vision::LoadZone(o.zone_path);
-      const field::FieldLayout layout = field::LoadFieldLayout(o.field_path);
-      RequirePipelineInputs(zone, o.zone_path, o);
-      pipe = std::make_unique<pipeline::ZonePipeline>(zone, layout, o.pipeline);
+      const vision::Zone file_zone = vision::LoadZone(o.zone_path);
+      RequirePipelineInputs(file_zone, o.zone_path, o);
+      install(file_zone, field::LoadFieldLayout(o.field_path), "");
     }
     source = OpenSource(o.source, o.source_options);
     if (!o.output.empty()) {
@@ -287,6 +296,7 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
       }
     }
     BE_LOG_INFO("birdseye-node: {}", ToString(effective));
+    BE_LOG_INFO("drift check: {}", ToString(o.drift));
     if (!site) {
       BE_LOG_INFO("zone '{}' (calibration {}, {} {}x{}), source {}, mapping {}", zone.name, zone.calibration_id,
                   geometry::ToString(zone.camera.model), zone.camera.width, zone.camera.height, source->Describe(),
@@ -352,6 +362,7 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
     st.config_source = site ? site->source() : "files";
     st.config_error = site ? site->error() : "";
     st.site_revision = site ? site->revision() : "";
+    if (drift) FillDrift(drift->report(), reregistrations, &st);
     link->SendStatus(st);
     interval_start_ns = now;
     interval_frames = 0;
@@ -359,7 +370,7 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
   };
   while ((o.max_frames < 0 || static_cast<int64_t>(summary.frames) < o.max_frames) && !util::StopRequested()) {
     if (site) {
-      if (auto config = site->Poll(util::WallNs())) InstallSiteConfig(*config, o, &zone, &pipe);
+      if (auto config = site->Poll(util::WallNs())) install(config->zone, config->layout, "site revision " + config->revision);
     }
     SourceResult next = source->Next();
     if (next.status == SourceResult::Status::kEnd) {
@@ -413,6 +424,7 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
       site->Refuse(site->revision(), fmt::format("site zones/{}.yaml: camera.image_width, camera.image_height: the zone is calibrated for {}x{} but the camera's frames are {}x{}",
                                                  o.node_id, zone.camera.width, zone.camera.height, frame_size.width, frame_size.height));
       pipe.reset();
+      drift.reset();
       zone = vision::Zone{};
       continue;
     }
@@ -428,6 +440,20 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
       ++summary.bad_frames;
       BE_LOG_ERROR("frame '{}': {}; skipped", next.frame.source, pipeline::ToString(error));
       continue;
+    }
+    if (drift && drift->Feed(next.frame.gray, result.known_detections, next.frame.t_capture_ns) && drift->ShouldReregister()) {
+      // --auto-reregister: the new pose holds from the next frame on; the file is not rewritten.
+      std::string refused;
+      if (const auto adopted = drift->Reregistered(&refused)) {
+        BE_LOG_WARN("camera moved: floor drift {:.2f} mm over {} tags; adopted the live pose (calibration {} -> {}); {} is not rewritten",
+                    drift->report().drift_floor_mm, drift->report().tags, zone.calibration_id, adopted->calibration_id, o.zone_path);
+        zone = *adopted;
+        pipe = std::make_unique<pipeline::ZonePipeline>(zone, layout, o.pipeline);
+        drift->Reset(zone);
+        ++reregistrations;
+      } else {
+        BE_LOG_DEBUG("camera moved, live pose not adopted: {}", refused);
+      }
     }
     if (writer) writer->Write(FrameToJson(result, summary.frames));
     const int64_t now_ns = util::WallNs();
