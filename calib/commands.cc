@@ -13,6 +13,7 @@
 #include "core/geometry/camera_io.h"
 #include "core/util/config_error.h"
 #include "core/util/logging.h"
+#include "remote/camera_client.h"
 
 namespace birdseye::calib {
 namespace {
@@ -166,7 +167,13 @@ bool ZoneOptions::Check(std::string* why) const {
   auto fail = [why](const std::string& reason) { return util::Reject(why, reason); };
   if (camera.empty()) return fail("--camera must name a camera file");
   if (field.empty()) return fail("--field must name a field layout file");
-  if (image.empty()) return fail("--image must name an image of the floor");
+  if (image.empty() == node.empty()) {
+    return fail("--image or --node: give exactly one (an image of the floor, or a node's --serve endpoint to take live frames from)");
+  }
+  if (!node.empty()) {
+    if (!remote::CameraClientOptions{node, timeout_s}.Check(why)) return false;  // --node, --timeout
+    if (frames < 1 || frames > 1000) return fail("--frames must be within [1, 1000], got " + std::to_string(frames));
+  }
   if (out.empty()) return fail("--out must name the zone file to write");
   if (calib.name.empty()) return fail("--name must not be empty");
   if (!(calib.registration.inlier_px > 0 && calib.registration.inlier_px <= 50)) {
@@ -180,7 +187,13 @@ bool ZoneOptions::Check(std::string* why) const {
 
 std::string ToString(const ZoneOptions& o) {
   std::ostringstream s;
-  s << "camera=" << o.camera << " field=" << o.field << " image=" << o.image << " out=" << o.out
+  s << "camera=" << o.camera << " field=" << o.field;
+  if (o.node.empty()) {
+    s << " image=" << o.image;
+  } else {
+    s << " node=" << o.node << " frames=" << o.frames << " timeout=" << o.timeout_s;
+  }
+  s << " out=" << o.out
     << " overlay=" << (o.overlay.empty() ? "(none)" : o.overlay) << " name=" << o.calib.name
     << " inlier-px=" << o.calib.registration.inlier_px << " decimate=" << o.calib.detector.decimate;
   return s.str();
@@ -202,6 +215,26 @@ std::string ZoneReport(const ZoneCalibResult& r) {
   Appendf(&s, "camera at (%.4f, %.4f, %.4f) m in the polygon; %zu tags used, RMS %.4f px, %.3f mm; calibration %s\n", t.x(),
           t.y(), t.z(), z.tags_used.size(), z.residual_px, z.residual_mm, z.calibration_id.c_str());
   if (!z.polygon_from_image) Appendf(&s, "note: fewer than 4 floor tags: no floor homography for --mapping homography\n");
+  if (r.frames > 1) {
+    Appendf(&s, "pooled %d frames", r.frames);
+    std::string partial;
+    for (const auto& [id, n] : r.frames_seen) {
+      if (n < r.frames) Appendf(&partial, " %d (%d/%d)", id, n, r.frames);
+    }
+    Appendf(&s, "%s%s\n", partial.empty() ? "; every tag seen on all of them" : "; tags seen on only some:", partial.c_str());
+  }
+  auto ids = [](const std::vector<int>& v) {
+    std::string t;
+    for (int id : v) Appendf(&t, " %d", id);
+    return t;
+  };
+  if (r.unseen.in_view.empty() && r.unseen.out_of_view.empty()) {
+    Appendf(&s, "surveyed tags never seen: none\n");
+  } else {
+    Appendf(&s, "surveyed tags never seen: %zu in the view (hidden or undetectable):%s; %zu outside the view:%s\n",
+            r.unseen.in_view.size(), r.unseen.in_view.empty() ? " none" : ids(r.unseen.in_view).c_str(),
+            r.unseen.out_of_view.size(), r.unseen.out_of_view.empty() ? " none" : ids(r.unseen.out_of_view).c_str());
+  }
   return s;
 }
 
@@ -211,14 +244,38 @@ int RunZone(const ZoneOptions& o) {
   BE_LOG_INFO("birdseye-calib zone: {}", ToString(o));
   const geometry::CameraModel camera = geometry::LoadCamera(o.camera);
   const field::FieldLayout layout = field::LoadFieldLayout(o.field);
-  const cv::Mat gray = ReadGray(o.image);
-  if (gray.cols != camera.width || gray.rows != camera.height) {
-    throw util::ConfigError(o.camera, "image_width, image_height",
-                            "camera is calibrated for " + std::to_string(camera.width) + "x" + std::to_string(camera.height) +
-                                " but " + o.image + " is " + std::to_string(gray.cols) + "x" + std::to_string(gray.rows));
+  auto check_size = [&](const cv::Mat& gray, const std::string& what) {
+    if (gray.cols != camera.width || gray.rows != camera.height) {
+      throw util::ConfigError(o.camera, "image_width, image_height",
+                              "camera is calibrated for " + std::to_string(camera.width) + "x" + std::to_string(camera.height) +
+                                  " but " + what + " is " + std::to_string(gray.cols) + "x" + std::to_string(gray.rows));
+    }
+  };
+  cv::Mat gray;  // the image, or the last live frame (for the overlay)
+  std::vector<FrameObservation> frames;
+  if (o.node.empty()) {
+    gray = ReadGray(o.image);
+    check_size(gray, o.image);
+    frames.push_back(ObserveFrame(camera, layout, gray, o.calib));
+  } else {
+    remote::CameraClient client({o.node, o.timeout_s});
+    uint64_t after = 0;
+    for (int i = 0; i < o.frames; ++i) {
+      auto frame = client.Grab(after, &why);
+      if (!frame) throw util::ConfigError(o.node, "", "--node: " + why);
+      check_size(frame->gray, "frame " + std::to_string(frame->seq) + " from " + o.node);
+      after = frame->seq;
+      gray = frame->gray;
+      frames.push_back(ObserveFrame(camera, layout, gray, o.calib));
+      std::string ids;
+      for (const auto& t : frames.back().observed) Appendf(&ids, " %d", t.id);
+      std::printf("[%d/%d] %s frame %llu: %zu known tags%s\n", i + 1, o.frames, frame->node_id.c_str(),
+                  static_cast<unsigned long long>(frame->seq), frames.back().observed.size(), ids.c_str());
+      std::fflush(stdout);
+    }
   }
-  const auto r = CalibrateZone(camera, layout, gray, o.calib, &why);
-  if (!r) throw util::ConfigError(o.image, "", "zone registration failed: " + why);
+  const auto r = CalibrateZoneFromFrames(camera, layout, frames, o.calib, &why);
+  if (!r) throw util::ConfigError(o.node.empty() ? o.image : o.node, "", "zone registration failed: " + why);
   std::fputs(ZoneReport(*r).c_str(), stdout);
   vision::SaveZone(o.out, r->zone);
   std::printf("wrote %s\n", o.out.c_str());

@@ -49,7 +49,10 @@ int RunIntrinsics(const IntrinsicsOptions& options);
 struct ZoneOptions {
   std::string camera;    // --camera: camera file (OpenCV or ROS YAML)
   std::string field;     // --field: field layout YAML
-  std::string image;     // --image: image of the floor from this camera
+  std::string image;     // --image: image of the floor from this camera (or --node)
+  std::string node;      // --node: a node's --serve endpoint, tcp://HOST:5560, to take live frames from (or --image)
+  int frames = 30;       // --frames: live frames pooled with --node (1..1000)
+  double timeout_s = 5;  // --timeout: longest wait for one frame from --node, s (0.1..600)
   std::string out;       // --out: zone file to write
   std::string overlay;   // --overlay: also write an overlay image here ("": none)
   ZoneCalibOptions calib;  // --name, --inlier-px (px), --decimate; the rest at their defaults
@@ -60,12 +63,14 @@ struct ZoneOptions {
 // The options on one line, "camera=... field=... image=...", names as the flags without dashes.
 std::string ToString(const ZoneOptions& options);
 
-// What `zone` prints: per-tag residuals, ignored tags, the camera's position and the fit. Pure.
+// What `zone` prints: per-tag residuals, ignored tags, the camera's position and the fit, the
+// tags seen on only some of the pooled frames, and the surveyed tags never seen. Pure.
 std::string ZoneReport(const ZoneCalibResult& result);
 
-// Runs `zone`: 0 when the zone file (and the overlay) were written. Throws util::ConfigError
-// naming the option or file for bad options, unreadable files, an image of another size than
-// the camera's, and a failed registration.
+// Runs `zone`: 0 when the zone file (and the overlay) were written. With --node, grabs --frames
+// successive live frames from the node (printing the known tags of each) and pools them. Throws
+// util::ConfigError naming the option or file for bad options, unreadable files, an image of
+// another size than the camera's, a node that does not answer, and a failed registration.
 int RunZone(const ZoneOptions& options);
 
 }  // namespace birdseye::calib

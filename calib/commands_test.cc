@@ -120,7 +120,24 @@ TEST(ZoneOptions, EachBadOptionIsNamedWithItsRange) {
   bad = o;
   bad.image = "";
   EXPECT_FALSE(bad.Check(&why));
-  EXPECT_NE(why.find("--image"), std::string::npos) << why;
+  EXPECT_NE(why.find("--image or --node: give exactly one"), std::string::npos) << why;
+  bad.node = "tcp://pi-zone3:5560";
+  EXPECT_TRUE(bad.Check(&why)) << why;
+  bad.image = "floor.png";
+  EXPECT_FALSE(bad.Check(&why));
+  EXPECT_NE(why.find("exactly one"), std::string::npos) << why;
+  bad.image = "";
+  bad.frames = 0;
+  EXPECT_FALSE(bad.Check(&why));
+  EXPECT_NE(why.find("--frames must be within [1, 1000], got 0"), std::string::npos) << why;
+  bad.frames = 30;
+  bad.node = "pi-zone3:5560";
+  EXPECT_FALSE(bad.Check(&why));
+  EXPECT_NE(why.find("--node: expected tcp://HOST:PORT"), std::string::npos) << why;
+  bad.node = "tcp://pi-zone3:5560";
+  bad.timeout_s = 0;
+  EXPECT_FALSE(bad.Check(&why));
+  EXPECT_NE(why.find("--timeout"), std::string::npos) << why;
   // Options without a flag are checked too.
   bad = o;
   bad.calib.refiner.iterations = 0;
@@ -213,9 +230,28 @@ TEST(ZoneReport, PerTagResidualsIgnoredTagsAndTheCameraPosition) {
             "ignored 2 tags that are not floor or landmark tags: 40 41\n"
             "camera at (1.8186, 1.1920, 2.1997) m in the polygon; 1 tags used, RMS 0.0294 px, 0.076 mm; calibration "
             "22eafe43064f52a8\n"
-            "note: fewer than 4 floor tags: no floor homography for --mapping homography\n");
+            "note: fewer than 4 floor tags: no floor homography for --mapping homography\n"
+            "surveyed tags never seen: none\n");
   r.zone.polygon_from_image = Eigen::Matrix3d::Identity();
   EXPECT_EQ(ZoneReport(r).find("note:"), std::string::npos);
+}
+
+TEST(ZoneReport, PooledFramesAndTheSurveyedTagsNeverSeen) {
+  ZoneCalibResult r;
+  r.registration.tags = {{0, 0.03, 0.07, true}, {5, 0.04, 0.08, true}};
+  r.frames = 30;
+  r.frames_seen = {{0, 30}, {5, 15}};
+  r.unseen.in_view = {7};
+  r.unseen.out_of_view = {1, 2};
+  const std::string report = ZoneReport(r);
+  EXPECT_NE(report.find("pooled 30 frames; tags seen on only some: 5 (15/30)\n"), std::string::npos) << report;
+  EXPECT_NE(report.find("surveyed tags never seen: 1 in the view (hidden or undetectable): 7; 2 outside the view: 1 2\n"),
+            std::string::npos)
+      << report;
+  r.frames_seen[5] = 30;
+  r.unseen.in_view.clear();
+  EXPECT_NE(ZoneReport(r).find("pooled 30 frames; every tag seen on all of them\n"), std::string::npos) << ZoneReport(r);
+  EXPECT_NE(ZoneReport(r).find("0 in the view (hidden or undetectable): none;"), std::string::npos) << ZoneReport(r);
 }
 
 }  // namespace

@@ -34,7 +34,10 @@ int main(int argc, char** argv) {
   auto* zone = app.add_subcommand("zone", "register a camera to the polygon from the floor tags it sees");
   zone->add_option("--camera", zo.camera, "camera file (OpenCV or ROS YAML)")->required();
   zone->add_option("--field", zo.field, "field layout YAML")->required();
-  zone->add_option("--image", zo.image, "image of the floor from this camera")->required();
+  zone->add_option("--image", zo.image, "image of the floor from this camera (or --node)");
+  zone->add_option("--node", zo.node, "take live frames from this node's --serve endpoint instead, e.g. tcp://pi-zone3:5560");
+  zone->add_option("--frames", zo.frames, "live frames pooled with --node (1..1000)")->capture_default_str();
+  zone->add_option("--timeout", zo.timeout_s, "longest wait for one frame from --node, s")->capture_default_str();
   zone->add_option("--out", zo.out, "zone file to write")->required();
   zone->add_option("--overlay", zo.overlay, "also write an overlay image of the reprojected layout");
   zone->add_option("--name", zo.calib.name, "zone name")->capture_default_str();

@@ -1,6 +1,8 @@
 #include "calib/zone_calib.h"
 #include "core/util/config_error.h"
 
+#include <algorithm>
+
 #include <opencv2/imgproc.hpp>
 
 namespace birdseye::calib {
@@ -11,26 +13,96 @@ bool ZoneCalibOptions::Check(std::string* why) const {
   return detector.Check(why) && refiner.Check(why) && registration.Check(why);
 }
 
-std::optional<ZoneCalibResult> CalibrateZone(const geometry::CameraModel& camera, const field::FieldLayout& layout,
-                                             const cv::Mat& gray, const ZoneCalibOptions& options, std::string* why) {
-  if (!options.Check(why)) return std::nullopt;
-  if (gray.cols != camera.width || gray.rows != camera.height) {
-    if (why) {
-      *why = "image is " + std::to_string(gray.cols) + "x" + std::to_string(gray.rows) + " but the camera is calibrated for " +
-             std::to_string(camera.width) + "x" + std::to_string(camera.height);
-    }
-    return std::nullopt;
-  }
+FrameObservation ObserveFrame(const geometry::CameraModel& camera, const field::FieldLayout& layout, const cv::Mat& gray,
+                              const ZoneCalibOptions& options) {
   const vision::TagDetector detector(options.detector);
-  ZoneCalibResult result;
+  FrameObservation frame;
   for (const auto& d : detector.Detect(gray)) {
     if (!layout.KnownTagCorners(d.id)) {
-      result.ignored.push_back(d.id);
+      frame.ignored.push_back(d.id);
       continue;
     }
     const auto corners = vision::RefineCorners(gray, camera, d, options.refiner);
-    if (corners) result.observed.push_back({d.id, *corners});
+    if (corners) frame.observed.push_back({d.id, *corners});
   }
+  return frame;
+}
+
+std::vector<vision::ObservedTag> PoolObservations(const std::vector<FrameObservation>& frames, std::map<int, int>* frames_seen) {
+  struct Sum {
+    int n = 0;
+    bool refined = true;
+    std::array<Eigen::Vector2d, 4> normalized{}, pixels{};
+  };
+  std::map<int, Sum> sums;
+  for (const auto& frame : frames) {
+    for (const auto& o : frame.observed) {
+      auto [it, fresh] = sums.try_emplace(o.id);
+      Sum& s = it->second;
+      if (fresh) {
+        s.normalized.fill(Eigen::Vector2d::Zero());
+        s.pixels.fill(Eigen::Vector2d::Zero());
+      }
+      ++s.n;
+      s.refined = s.refined && o.corners.refined;
+      for (int k = 0; k < 4; ++k) {
+        s.normalized[k] += o.corners.normalized[k];
+        s.pixels[k] += o.corners.pixels[k];
+      }
+    }
+  }
+  std::vector<vision::ObservedTag> pooled;
+  if (frames_seen) frames_seen->clear();
+  for (const auto& [id, s] : sums) {
+    vision::ObservedTag t;
+    t.id = id;
+    t.corners.refined = s.refined;
+    for (int k = 0; k < 4; ++k) {
+      t.corners.normalized[k] = s.normalized[k] / s.n;
+      t.corners.pixels[k] = s.pixels[k] / s.n;
+    }
+    pooled.push_back(t);
+    if (frames_seen) (*frames_seen)[id] = s.n;
+  }
+  return pooled;
+}
+
+UnseenTags NeverSeen(const vision::Zone& zone, const field::FieldLayout& layout, const std::vector<int>& seen) {
+  std::vector<int> surveyed;
+  for (const auto& t : layout.floor_tags) surveyed.push_back(t.id);
+  for (const auto& t : layout.landmarks) surveyed.push_back(t.id);
+  std::sort(surveyed.begin(), surveyed.end());
+  const auto camera_from_polygon = zone.polygon_from_camera.inverse();
+  const auto& cam = zone.camera;
+  UnseenTags unseen;
+  for (int id : surveyed) {
+    if (std::find(seen.begin(), seen.end(), id) != seen.end()) continue;
+    const auto known = layout.KnownTagCorners(id);
+    if (!known) continue;  // not surveyed (yet): nothing to say where it is
+    const auto& corners = *known;
+    const Eigen::Vector3d centre = (corners[0] + corners[1] + corners[2] + corners[3]) / 4;
+    const Eigen::Vector3d in_camera = camera_from_polygon * centre;
+    const auto p = in_camera.z() > 0 ? cam.Project(in_camera) : std::nullopt;
+    const bool inside = p && p->x() >= 0 && p->y() >= 0 && p->x() < cam.width && p->y() < cam.height;
+    (inside ? unseen.in_view : unseen.out_of_view).push_back(id);
+  }
+  return unseen;
+}
+
+std::optional<ZoneCalibResult> CalibrateZoneFromFrames(const geometry::CameraModel& camera, const field::FieldLayout& layout,
+                                                       const std::vector<FrameObservation>& frames, const ZoneCalibOptions& options,
+                                                       std::string* why) {
+  if (!options.Check(why)) return std::nullopt;
+  if (frames.empty()) {
+    if (why) *why = "no frames";
+    return std::nullopt;
+  }
+  ZoneCalibResult result;
+  result.frames = static_cast<int>(frames.size());
+  result.observed = PoolObservations(frames, &result.frames_seen);
+  for (const auto& f : frames) result.ignored.insert(result.ignored.end(), f.ignored.begin(), f.ignored.end());
+  std::sort(result.ignored.begin(), result.ignored.end());
+  result.ignored.erase(std::unique(result.ignored.begin(), result.ignored.end()), result.ignored.end());
   const auto reg = vision::RegisterCamera(camera, layout, result.observed, options.registration, why);
   if (!reg) return std::nullopt;
   result.registration = *reg;
@@ -45,7 +117,23 @@ std::optional<ZoneCalibResult> CalibrateZone(const geometry::CameraModel& camera
   z.residual_px = reg->rms_px;
   z.residual_mm = reg->rms_mm;
   z.calibration_id = vision::CalibrationId(z);
+  std::vector<int> seen;
+  for (const auto& o : result.observed) seen.push_back(o.id);
+  result.unseen = NeverSeen(z, layout, seen);
   return result;
+}
+
+std::optional<ZoneCalibResult> CalibrateZone(const geometry::CameraModel& camera, const field::FieldLayout& layout,
+                                             const cv::Mat& gray, const ZoneCalibOptions& options, std::string* why) {
+  if (!options.Check(why)) return std::nullopt;
+  if (gray.cols != camera.width || gray.rows != camera.height) {
+    if (why) {
+      *why = "image is " + std::to_string(gray.cols) + "x" + std::to_string(gray.rows) + " but the camera is calibrated for " +
+             std::to_string(camera.width) + "x" + std::to_string(camera.height);
+    }
+    return std::nullopt;
+  }
+  return CalibrateZoneFromFrames(camera, layout, {ObserveFrame(camera, layout, gray, options)}, options, why);
 }
 
 cv::Mat DrawOverlay(const cv::Mat& gray, const field::FieldLayout& layout, const ZoneCalibResult& result) {

@@ -1,7 +1,10 @@
 #pragma once
-// Zone registration from one image of the floor: detect tags on the raw frame, refine their
-// corners, solve the camera's pose in the polygon frame, and draw an overlay for a person to
-// check (surveyed layout reprojected in green, detected corners in red).
+// Zone registration from one image of the floor, or from many frames of a live camera: detect
+// tags on the raw frames, refine their corners, pool each tag over the frames it was seen in,
+// solve the camera's pose in the polygon frame, say which surveyed tags were never seen, and
+// draw an overlay for a person to check (surveyed layout reprojected in green, detected corners
+// in red).
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -25,16 +28,53 @@ struct ZoneCalibOptions {
   bool Check(std::string* why) const;
 };
 
+// Surveyed (floor and landmark) tags never observed, split by where the registered pose puts
+// their centre: inside the image (hidden by someone, or undetectable) or outside the view.
+struct UnseenTags {
+  std::vector<int> in_view;      // sorted by id
+  std::vector<int> out_of_view;  // sorted by id (also tags behind the camera)
+};
+
 struct ZoneCalibResult {
   vision::Zone zone;
   vision::Registration registration;
-  std::vector<vision::ObservedTag> observed;  // known tags seen
-  std::vector<int> ignored;                   // tags seen that are not floor/landmark tags
+  std::vector<vision::ObservedTag> observed;  // known tags seen (pooled over the frames), sorted by id
+  std::vector<int> ignored;                   // tags seen that are not floor/landmark tags, sorted, once each
+  int frames = 1;                             // frames pooled
+  std::map<int, int> frames_seen;             // per observed tag: frames it was seen in
+  UnseenTags unseen;                          // surveyed tags seen in none of the frames
 };
 
+// The floor and landmark tags of one frame, detected and refined.
+struct FrameObservation {
+  std::vector<vision::ObservedTag> observed;  // known tags, detection order
+  std::vector<int> ignored;                   // tags seen that are in no floor/landmark list
+};
+
+// Detects and refines the known tags of gray (the raw frame, the camera's size; the caller
+// checks the size). options must pass Check. Pure; thread-safe.
+FrameObservation ObserveFrame(const geometry::CameraModel& camera, const field::FieldLayout& layout, const cv::Mat& gray,
+                              const ZoneCalibOptions& options);
+
+// Every tag seen over the frames as one observation: its corners (normalized and raw pixels)
+// averaged over the frames it was seen in, refined when every one of them was; sorted by id.
+// *frames_seen (when not null) gets each tag's count. Pure.
+std::vector<vision::ObservedTag> PoolObservations(const std::vector<FrameObservation>& frames,
+                                                  std::map<int, int>* frames_seen = nullptr);
+
+// The surveyed tags of layout that are not in seen, split by where zone's pose projects them.
+UnseenTags NeverSeen(const vision::Zone& zone, const field::FieldLayout& layout, const std::vector<int>& seen);
+
+// Registers the camera from the known tags pooled over frames (a tag hidden on some frames
+// still counts). nullopt with *why for options out of range, no frames, or a failed
+// registration (too few tags, no inliers).
+std::optional<ZoneCalibResult> CalibrateZoneFromFrames(const geometry::CameraModel& camera, const field::FieldLayout& layout,
+                                                       const std::vector<FrameObservation>& frames, const ZoneCalibOptions& options,
+                                                       std::string* why);
+
 // Registers the camera from the floor and landmark tags it sees in gray (the raw frame, the
-// camera's size). nullopt with *why for options out of range, an image of another size, or a
-// failed registration (too few tags, no inliers).
+// camera's size): CalibrateZoneFromFrames of one frame. nullopt with *why for options out of
+// range, an image of another size, or a failed registration (too few tags, no inliers).
 std::optional<ZoneCalibResult> CalibrateZone(const geometry::CameraModel& camera, const field::FieldLayout& layout,
                                              const cv::Mat& gray, const ZoneCalibOptions& options, std::string* why);
 

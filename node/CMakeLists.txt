@@ -1,9 +1,9 @@
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(GSTREAMER REQUIRED IMPORTED_TARGET gstreamer-1.0 gstreamer-app-1.0 gstreamer-video-1.0)
 birdseye_add_library(birdseye_node
-  SOURCES source.cc gst_source.cc reopening_source.cc latest_frame.cc frame_message.cc jsonl_writer.cc clock_estimator.cc aggregator_link.cc node_run.cc
+  SOURCES source.cc gst_source.cc reopening_source.cc latest_frame.cc frame_message.cc jsonl_writer.cc clock_estimator.cc aggregator_link.cc node_run.cc camera_server.cc
   DEPS birdseye_pipeline birdseye_wire cppzmq opencv_core
-  PRIVATE_DEPS birdseye_service birdseye_util opencv_videoio opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
+  PRIVATE_DEPS birdseye_camera_client birdseye_service birdseye_util opencv_videoio opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
 # GStreamer stays out of the node's headers: the gst: source's C API is private to it.
 target_link_libraries(birdseye_node PRIVATE PkgConfig::GSTREAMER)
 # Where OpenSource looks for source plugins (sim:) besides $BIRDSEYE_PLUGIN_DIR and ../lib/.
@@ -19,6 +19,7 @@ birdseye_add_test(node/aggregator_link_test SOURCES aggregator_link_test.cc DEPS
 birdseye_add_test(node/frame_message_test SOURCES frame_message_test.cc DEPS birdseye_node)
 birdseye_add_test(node/jsonl_writer_test SOURCES jsonl_writer_test.cc DEPS birdseye_node)
 birdseye_add_test(node/node_run_test SOURCES node_run_test.cc DEPS birdseye_node)
+birdseye_add_test(node/camera_server_test SOURCES camera_server_test.cc DEPS birdseye_node birdseye_camera_client opencv_imgcodecs)
 # With the tools: the sim: plugin and the scene helpers (birdseye_sim) exist.
 if(BIRDSEYE_BUILD_TOOLS)
   birdseye_add_test(node/node_run_sim_test SOURCES node_run_sim_test.cc DEPS birdseye_node birdseye_sim nlohmann_json::nlohmann_json)
@@ -28,5 +29,7 @@ if(BIRDSEYE_BUILD_TOOLS)
   if(BIRDSEYE_BUILD_BENCHMARKS)
     add_executable(node_benchmark node_benchmark.cc)
     target_link_libraries(node_benchmark PRIVATE birdseye_node birdseye_sim benchmark::benchmark apriltag::apriltag)
+    add_executable(node_camera_server_benchmark camera_server_benchmark.cc)
+    target_link_libraries(node_camera_server_benchmark PRIVATE birdseye_node birdseye_camera_client birdseye_sim)
   endif()
 endif()

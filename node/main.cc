@@ -16,8 +16,8 @@ int Main(int argc, char** argv) {
   std::string log_level = "info", mapping = "ray";
   auto& det = o.pipeline.detector;
   CLI::App app{"birdseye-node: detect tags on a zone's frames and map robots into the polygon frame"};
-  app.add_option("--zone", o.zone_path, "zone file (birdseye-calib zone)")->required();
-  app.add_option("--field", o.field_path, "field layout YAML")->required();
+  app.add_option("--zone", o.zone_path, "zone file (birdseye-calib zone); without --zone and --field, --serve serves the camera only");
+  app.add_option("--field", o.field_path, "field layout YAML (with --zone)");
   app.add_option("--source", o.source, "images:DIR | video:PATH | camera:/dev/videoN[?width=&height=&fps=&exposure=] | gst:PIPELINE | sim:SCENE.yaml[?frames=N&live=1&start=NS&zone=NAME]")->required();
   app.add_option("--output", o.output, "jsonl:FILE (jsonl:- for standard output; empty: none)")->capture_default_str();
   app.add_option("--output-max-bytes", o.output_max_bytes, "rotate jsonl:FILE into FILE.NNNN.jsonl of at most SIZE bytes (500M = 500e6, 1GiB; 0: one file)")
@@ -28,6 +28,9 @@ int Main(int argc, char** argv) {
   app.add_option("--clock-endpoint", o.clock_endpoint, "aggregator clock endpoint (default: ingest port + 2)");
   app.add_option("--node-id", o.node_id, "node name on the wire (default: the zone's name)");
   app.add_option("--publish", o.publish, "also publish zone frames here for viewers (PUB, bound), e.g. tcp://*:5560");
+  app.add_option("--serve", o.serve.endpoint, "serve raw frames (PNG) and the zone files here (REP), and a preview at the port + 1 (PUB), e.g. tcp://*:5560");
+  app.add_option("--preview-fps", o.serve.preview_fps, "most preview frames a second while someone subscribes, Hz (0..2]")->capture_default_str();
+  app.add_option("--preview-width", o.serve.preview_width, "preview image width, px (16..4096)")->capture_default_str();
   app.add_option("--queue-limit", o.queue_limit, "messages waiting for the aggregator before the oldest is dropped (1..100000)")->capture_default_str();
   app.add_option("--ping-period", o.ping_period_s, "seconds between clock pings to the aggregator (0.01..60)")->capture_default_str();
   app.add_option("--clock-window", o.clock_window, "pings whose least-delay one gives the clock offset (1..1024)")->capture_default_str();

@@ -116,8 +116,13 @@ class Heartbeat {
 
 bool NodeOptions::Check(std::string* why) const {
   auto fail = [why](const std::string& reason) { return util::Reject(why, reason); };
-  if (zone_path.empty()) return fail("--zone: expected a zone file (birdseye-calib zone), got none");
-  if (field_path.empty()) return fail("--field: expected a field layout file, got none");
+  if (!CameraOnly(*this)) {
+    if (zone_path.empty()) {
+      return fail(std::string("--zone: expected a zone file (birdseye-calib zone), got none") +
+                  (field_path.empty() ? " (or --serve alone, to serve the camera only)" : " (--field needs it)"));
+    }
+    if (field_path.empty()) return fail("--field: expected a field layout file, got none (--zone needs it)");
+  }
   if (source.empty()) return fail("--source: expected images:DIR, video:PATH, camera:DEVICE, gst:PIPELINE or sim:SCENE, got none");
   if (!output.empty() && (output.rfind("jsonl:", 0) != 0 || output.size() == 6)) {
     return fail("--output: expected jsonl:FILE (jsonl:- for standard output) or nothing, got '" + output + "'");
@@ -127,12 +132,15 @@ bool NodeOptions::Check(std::string* why) const {
   if (!pipeline.Check(why)) return false;  // --decimate, --threads, --blur, --max-hamming, --min-margin, --corner-sigma
   if (!source_options.Check(why)) return false;
   if (!stall.Check(why)) return false;  // --stall-timeout
+  if (!serve.Check(why)) return false;  // --serve, --preview-fps, --preview-width
   // The link's ranges are checked even without --aggregator, so that a bad value never waits
   // for the day an aggregator is given.
   LinkOptions link = MakeLinkOptions(*this, "node");
   if (link.endpoint.empty()) link.endpoint = "tcp://unused:1";
   return link.Check(why);
 }
+
+bool CameraOnly(const NodeOptions& o) { return !o.serve.endpoint.empty() && o.zone_path.empty() && o.field_path.empty(); }
 
 LinkOptions MakeLinkOptions(const NodeOptions& o, const std::string& zone_name) {
   LinkOptions lo;
@@ -176,6 +184,7 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
   std::unique_ptr<zmq::socket_t> pub;
   std::unique_ptr<FrameSource> source;
   std::unique_ptr<pipeline::ZonePipeline> pipe;
+  std::unique_ptr<CameraServer> server;
   vision::Zone zone;
   std::string why;
   if (!o.Check(&why)) {
@@ -183,10 +192,13 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
     return 2;
   }
   NodeOptions effective = o;
+  const bool camera_only = CameraOnly(o);
   try {
-    zone = vision::LoadZone(o.zone_path);
-    const field::FieldLayout layout = field::LoadFieldLayout(o.field_path);
-    if (o.pipeline.mapper.mode == vision::MappingMode::kFloorHomography && !zone.polygon_from_image) {
+    // Camera-only: no zone yet, so no pipeline; the node goes by --node-id or the host's name.
+    if (camera_only) zone.name = o.node_id.empty() ? HostName() : o.node_id;
+    if (!camera_only) zone = vision::LoadZone(o.zone_path);
+    const field::FieldLayout layout = camera_only ? field::FieldLayout{} : field::LoadFieldLayout(o.field_path);
+    if (!camera_only && o.pipeline.mapper.mode == vision::MappingMode::kFloorHomography && !zone.polygon_from_image) {
       throw util::ConfigError(o.zone_path, "polygon_from_image",
                               "--mapping homography needs the floor homography (register with at least 4 floor tags)");
     }
@@ -200,7 +212,13 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
       effective.clock_endpoint = lo.clock_endpoint;
       link = std::make_unique<AggregatorLink>(lo);
     }
-    pipe = std::make_unique<pipeline::ZonePipeline>(zone, layout, o.pipeline);
+    if (!camera_only) pipe = std::make_unique<pipeline::ZonePipeline>(zone, layout, o.pipeline);
+    if (!o.serve.endpoint.empty()) {
+      CameraServerOptions serve = o.serve;
+      serve.node_id = effective.node_id;
+      serve.detector = o.pipeline.detector;
+      server = StartCameraServer(serve, o.zone_path, o.field_path);
+    }
     if (!o.publish.empty()) {
       pub = std::make_unique<zmq::socket_t>(pub_context, zmq::socket_type::pub);
       pub->set(zmq::sockopt::linger, 0);
@@ -212,7 +230,8 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
       }
     }
     BE_LOG_INFO("birdseye-node: {}", ToString(effective));
-    BE_LOG_INFO("zone '{}' (calibration {}, {} {}x{}), source {}, mapping {}", zone.name, zone.calibration_id,
+    if (camera_only) BE_LOG_INFO("camera-only: no --zone/--field, so no pipeline and no zone frames; source {}", source->Describe());
+    if (!camera_only) BE_LOG_INFO("zone '{}' (calibration {}, {} {}x{}), source {}, mapping {}", zone.name, zone.calibration_id,
                 geometry::ToString(zone.camera.model), zone.camera.width, zone.camera.height, source->Describe(),
                 vision::ToString(o.pipeline.mapper.mode));
   } catch (const std::exception& e) {
@@ -272,6 +291,7 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
     st.clock_rtt_ms = link->clock_rtt_ms();
     st.version = version;
     st.uptime_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (server) st.serve_endpoint = AdvertisedEndpoint(server->endpoint(), HostName());
     link->SendStatus(st);
     interval_start_ns = now;
     interval_frames = 0;
@@ -313,6 +333,19 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
       next.frame.t_capture_ns = due;
     }
     heartbeat->Frame();
+    if (!pipe) {
+      // No pipeline yet (camera-only): the frame is only served.
+      if (server) server->Offer(next.frame, nullptr);
+      ++summary.frames;
+      ++interval_frames;
+      const int64_t now_ns = util::WallNs();
+      if (link) link->Poll(now_ns);
+      if (now_ns >= status_due_ns) {
+        send_status(now_ns);
+        status_due_ns = now_ns + 1'000'000'000;
+      }
+      continue;
+    }
     pipeline::FeedError error;
     const auto result = pipe->Feed(next.frame, &error);
     if (error == pipeline::FeedError::kSizeMismatch) {
@@ -328,6 +361,7 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
       BE_LOG_ERROR("frame '{}': {}; skipped", next.frame.source, pipeline::ToString(error));
       continue;
     }
+    if (server) server->Offer(next.frame, &result);
     if (writer) writer->Write(FrameToJson(result, summary.frames));
     const int64_t now_ns = util::WallNs();
     if (link || pub) {

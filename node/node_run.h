@@ -7,13 +7,14 @@
 #include "core/pipeline/zone_pipeline.h"
 #include "core/util/service.h"
 #include "node/aggregator_link.h"
+#include "node/camera_server.h"
 #include "node/source.h"
 
 namespace birdseye::node {
 
 struct NodeOptions {
-  std::string zone_path;           // --zone: zone file from birdseye-calib zone (required)
-  std::string field_path;          // --field: field layout YAML (required)
+  std::string zone_path;           // --zone: zone file from birdseye-calib zone (required but with --serve: see camera-only)
+  std::string field_path;          // --field: field layout YAML (required with --zone)
   std::string source;              // --source: see source.h (required)
   std::string output = "jsonl:-";  // --output: jsonl:FILE ("-": stdout; "": none)
   uint64_t output_max_bytes = 0;   // --output-max-bytes: rotate FILE past this many bytes (0: never; jsonl_writer.h)
@@ -30,6 +31,7 @@ struct NodeOptions {
   pipeline::ZonePipelineOptions pipeline;  // --decimate, --threads, --blur, --max-hamming, --min-margin, --refine, --corner-sigma, --mapping
   SourceOptions source_options;            // --file-fps
   util::StallWatchOptions stall;           // --stall-timeout: no frame for this long stops the systemd watchdog pings
+  CameraServerOptions serve;               // --serve ("": off), --preview-fps, --preview-width (endpoint and preview only; the rest from the node)
 
   // False with the first bad option (as typed on the command line) and its accepted range in *why.
   bool Check(std::string* why = nullptr) const;
@@ -55,6 +57,11 @@ struct NodeSummary {
   double seconds = 0;        // wall time of the loop
   uint64_t link_dropped = 0; // messages dropped because the aggregator was slow or absent
 };
+
+// Camera-only: with --serve and neither --zone nor --field, the node opens its source and serves
+// frames and previews but runs no pipeline and sends no zone frames (a freshly mounted camera,
+// calibrated over the network with birdseye-calib zone --node).
+bool CameraOnly(const NodeOptions& options);
 
 // Checks the options, loads the zone and field, opens source, output and link, echoes the
 // effective options once at info level, then feeds every frame through the pipeline until the

@@ -112,6 +112,31 @@ TEST(NodeOptions, ToStringNamesEveryFlag) {
   }
 }
 
+TEST(NodeOptions, ServeAloneIsCameraOnlyAndZoneAndFieldGoTogether) {
+  NodeOptions o;
+  o.source = "images:frames";
+  EXPECT_NE(WhyNot(o).find("--zone: expected a zone file"), std::string::npos) << "neither, without --serve";
+  o.serve.endpoint = "tcp://*:5560";
+  std::string why;
+  EXPECT_TRUE(o.Check(&why)) << why;
+  EXPECT_TRUE(CameraOnly(o));
+  o.zone_path = "zone.yaml";
+  EXPECT_FALSE(CameraOnly(o));
+  EXPECT_EQ(WhyNot(o), "--field: expected a field layout file, got none (--zone needs it)");
+  o.zone_path = "";
+  o.field_path = "field.yaml";
+  EXPECT_EQ(WhyNot(o).rfind("--zone: expected a zone file", 0), 0u);
+  o = Good();
+  o.serve.endpoint = "tcp://*:5560";
+  EXPECT_TRUE(o.Check(&why)) << why;
+  EXPECT_FALSE(CameraOnly(o));
+  o.serve.endpoint = "tcp://*";
+  EXPECT_EQ(WhyNot(o).rfind("--serve: expected tcp://HOST:PORT", 0), 0u);
+  o.serve.endpoint = "tcp://*:5560";
+  o.serve.preview_fps = 5;
+  EXPECT_EQ(WhyNot(o), "--preview-fps: expected a rate within (0, 2] Hz, got 5");
+}
+
 TEST(NodeRun, StartUpErrorsExitTwo) {
   NodeOptions o = Good();
   o.zone_path = "/nonexistent/zone.yaml";

@@ -47,6 +47,9 @@ if(BIRDSEYE_BUILD_DEMO)
     endif()
   endforeach()
   set_tests_properties(tests/service_test PROPERTIES RUN_SERIAL TRUE)
+  birdseye_add_test(tests/remote_calib_test SOURCES remote_calib_test.cc shell.cc
+    DEPS birdseye_camera_client birdseye_vision birdseye_util LABELS e2e)
+  add_dependencies(tests_remote_calib_test birdseye-node birdseye-source-sim birdseye-calib birdseye-sim)
 endif()
 birdseye_add_test(tests/mcap_compat_test SOURCES mcap_compat_test.cc
   DEPS birdseye_record birdseye_wire nlohmann_json::nlohmann_json LABELS e2e)
