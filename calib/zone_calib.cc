@@ -2,6 +2,7 @@
 #include "core/util/config_error.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include <opencv2/imgproc.hpp>
 
@@ -28,41 +29,53 @@ FrameObservation ObserveFrame(const geometry::CameraModel& camera, const field::
   return frame;
 }
 
-std::vector<vision::ObservedTag> PoolObservations(const std::vector<FrameObservation>& frames, std::map<int, int>* frames_seen) {
-  struct Sum {
-    int n = 0;
-    bool refined = true;
-    std::array<Eigen::Vector2d, 4> normalized{}, pixels{};
-  };
-  std::map<int, Sum> sums;
+std::vector<vision::ObservedTag> PoolObservations(const std::vector<FrameObservation>& frames, std::map<int, int>* frames_seen,
+                                                  double max_spread_px) {
+  std::map<int, std::vector<const vision::ObservedTag*>> by_tag;
   for (const auto& frame : frames) {
-    for (const auto& o : frame.observed) {
-      auto [it, fresh] = sums.try_emplace(o.id);
-      Sum& s = it->second;
-      if (fresh) {
-        s.normalized.fill(Eigen::Vector2d::Zero());
-        s.pixels.fill(Eigen::Vector2d::Zero());
-      }
-      ++s.n;
-      s.refined = s.refined && o.corners.refined;
-      for (int k = 0; k < 4; ++k) {
-        s.normalized[k] += o.corners.normalized[k];
-        s.pixels[k] += o.corners.pixels[k];
-      }
-    }
+    for (const auto& o : frame.observed) by_tag[o.id].push_back(&o);
   }
   std::vector<vision::ObservedTag> pooled;
   if (frames_seen) frames_seen->clear();
-  for (const auto& [id, s] : sums) {
+  for (const auto& [id, seen] : by_tag) {
+    // The median corner of each of the 8 coordinates over the frames; with 3 or more frames an
+    // observation off it by more than max_spread_px (a tag half covered by a passing foot that
+    // still decodes) is left out.
+    std::array<double, 8> median{};
+    for (int c = 0; c < 8; ++c) {
+      std::vector<double> v;
+      for (const auto* o : seen) v.push_back(o->corners.pixels[c / 2][c % 2]);
+      std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+      median[c] = v[v.size() / 2];
+    }
+    auto typical = [&](const vision::ObservedTag& o) {
+      if (seen.size() < 3) return true;
+      for (int c = 0; c < 8; ++c) {
+        if (std::abs(o.corners.pixels[c / 2][c % 2] - median[c]) > max_spread_px) return false;
+      }
+      return true;
+    };
     vision::ObservedTag t;
     t.id = id;
-    t.corners.refined = s.refined;
+    t.corners.refined = true;
+    t.corners.normalized.fill(Eigen::Vector2d::Zero());
+    t.corners.pixels.fill(Eigen::Vector2d::Zero());
+    int n = 0;
+    for (const auto* o : seen) {
+      if (!typical(*o)) continue;
+      ++n;
+      t.corners.refined = t.corners.refined && o->corners.refined;
+      for (int k = 0; k < 4; ++k) {
+        t.corners.normalized[k] += o->corners.normalized[k];
+        t.corners.pixels[k] += o->corners.pixels[k];
+      }
+    }
     for (int k = 0; k < 4; ++k) {
-      t.corners.normalized[k] = s.normalized[k] / s.n;
-      t.corners.pixels[k] = s.pixels[k] / s.n;
+      t.corners.normalized[k] /= n;
+      t.corners.pixels[k] /= n;
     }
     pooled.push_back(t);
-    if (frames_seen) (*frames_seen)[id] = s.n;
+    if (frames_seen) (*frames_seen)[id] = static_cast<int>(seen.size());
   }
   return pooled;
 }

@@ -58,9 +58,11 @@ FrameObservation ObserveFrame(const geometry::CameraModel& camera, const field::
 
 // Every tag seen over the frames as one observation: its corners (normalized and raw pixels)
 // averaged over the frames it was seen in, refined when every one of them was; sorted by id.
-// *frames_seen (when not null) gets each tag's count. Pure.
+// With 3 or more frames of a tag, a frame whose corners lie further than max_spread_px from the
+// tag's median corners (a tag partly covered yet decoded) is left out of its average.
+// *frames_seen (when not null) gets each tag's count of frames (those left out included). Pure.
 std::vector<vision::ObservedTag> PoolObservations(const std::vector<FrameObservation>& frames,
-                                                  std::map<int, int>* frames_seen = nullptr);
+                                                  std::map<int, int>* frames_seen = nullptr, double max_spread_px = 1.0);
 
 // The surveyed tags of layout that are not in seen, split by where zone's pose projects them.
 UnseenTags NeverSeen(const vision::Zone& zone, const field::FieldLayout& layout, const std::vector<int>& seen);

@@ -115,6 +115,34 @@ TEST(PoolObservations, AveragesEachTagOverTheFramesItWasSeenIn) {
   EXPECT_EQ(seen, (std::map<int, int>{{2, 1}, {4, 3}}));
 }
 
+TEST(PoolObservations, AFrameFarFromTheTagsMedianIsLeftOut) {
+  auto tag = [](double x) {
+    vision::ObservedTag t;
+    t.id = 9;
+    t.corners.refined = true;
+    for (int k = 0; k < 4; ++k) {
+      t.corners.pixels[k] = Eigen::Vector2d(x + 10 * k, 50);
+      t.corners.normalized[k] = Eigen::Vector2d(x / 1000, 0.05);
+    }
+    return t;
+  };
+  std::vector<FrameObservation> frames(4);
+  frames[0].observed = {tag(100.0)};
+  frames[1].observed = {tag(100.2)};
+  frames[2].observed = {tag(104.0)};  // half covered: its corners pulled 4 px
+  frames[3].observed = {tag(100.1)};
+  std::map<int, int> seen;
+  const auto pooled = PoolObservations(frames, &seen);
+  ASSERT_EQ(pooled.size(), 1u);
+  EXPECT_NEAR(pooled[0].corners.pixels[0].x(), 100.1, 1e-9);
+  EXPECT_NEAR(pooled[0].corners.normalized[0].x(), 0.1001, 1e-12);
+  EXPECT_EQ(seen.at(9), 4);
+  // Two frames: nothing to tell the odd one by, both averaged.
+  frames.resize(2);
+  frames[1].observed = {tag(104.0)};
+  EXPECT_NEAR(PoolObservations(frames)[0].corners.pixels[0].x(), 102.0, 1e-9);
+}
+
 TEST(CalibrateZoneFromFrames, NoFramesIsAnError) {
   const sim::ZoneScene scene = Scene();
   std::string why;

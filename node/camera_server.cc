@@ -244,7 +244,7 @@ void CameraServer::Loop() {
     bool any = false;
     for (const auto& [t, on] : im.topics) any = any || (on && std::string(wire::kTopicPreview).rfind(t, 0) == 0);
     if (any != subscribed_.load()) {
-      BE_LOG_INFO("--serve {}: preview {}", preview_endpoint_, any ? "subscribed: publishing" : "no longer subscribed: stopped");
+      BE_LOG_INFO("preview {}: {}", preview_endpoint_, any ? "subscribed, publishing" : "no subscriber left, stopped");
     }
     subscribed_ = any;
   };
@@ -272,8 +272,8 @@ void CameraServer::Loop() {
     p.jpeg.assign(jpeg.begin(), jpeg.end());
     const std::string bytes = wire::Encode(p);
     im.xpub.send(zmq::buffer(std::string(wire::kTopicPreview)), zmq::send_flags::sndmore | zmq::send_flags::dontwait);
-    im.xpub.send(zmq::buffer(bytes), zmq::send_flags::dontwait);
     count(&CameraServerCounters::previews);
+    im.xpub.send(zmq::buffer(bytes), zmq::send_flags::dontwait);
   };
 
   while (!stop_) {
@@ -313,7 +313,10 @@ void CameraServer::Loop() {
         }
         if (png.empty()) {
           std::vector<uchar> bytes;
-          cv::imencode(".png", snap->gray, bytes, {cv::IMWRITE_PNG_COMPRESSION, 1});
+          // Huffman only: on camera noise as small as level 1 and a third faster
+          // (node_camera_server_benchmark prints both).
+          cv::imencode(".png", snap->gray, bytes,
+                       {cv::IMWRITE_PNG_COMPRESSION, 1, cv::IMWRITE_PNG_STRATEGY, cv::IMWRITE_PNG_STRATEGY_HUFFMAN_ONLY});
           png.assign(bytes.begin(), bytes.end());
         }
         messages::CameraReply r;
@@ -323,8 +326,8 @@ void CameraServer::Loop() {
         r.image_width = snap->gray.cols;
         r.image_height = snap->gray.rows;
         r.png = png;
+        count(&CameraServerCounters::frame_replies);  // before the reply, so a client that has it sees the count
         reply(it->envelope, r);
-        count(&CameraServerCounters::frame_replies);
         it = im.pending.erase(it);
       }
       if (subscribed_ && now >= preview_due_ns) {

@@ -1,14 +1,17 @@
 // Detection rate of the node loop (ZonePipeline::Feed + CameraServer::Offer) with nobody using
-// the camera service, against the same loop while a client grabs PNG frames back to back and a
-// preview subscriber streams (2 fps). Phases alternate (none, clients, none, ...) so machine
-// drift falls on both; prints each phase's fps and the ratio clients / none (aim: >= 0.95).
-// Usage: node_camera_server_benchmark [SECONDS_PER_PHASE=4] [PHASE_PAIRS=3] [THREADS=1]
+// the camera service ("none"), while a preview subscriber streams (2 fps, "preview"), and while
+// besides a client grabs PNG frames back to back ("grabs"; the client decodes them on this
+// machine too, which a laptop would do on its own). Phases alternate so machine drift falls on
+// all; prints each phase's fps and the ratios to "none" (aim: >= 0.95).
+// Usage: node_camera_server_benchmark [SECONDS_PER_PHASE=4] [ROUNDS=3] [THREADS=1]
 #include <atomic>
 #include <cstdio>
 #include <cstdlib>
 #include <random>
 #include <thread>
 #include <vector>
+
+#include <opencv2/imgcodecs.hpp>
 
 #include "core/pipeline/zone_pipeline.h"
 #include "core/util/clock.h"
@@ -54,11 +57,12 @@ int main(int argc, char** argv) {
     return 1;
   }
   uint64_t seq = 0;
-  auto run = [&](bool clients) {
+  enum Phase { kNone, kPreview, kGrabs };
+  auto run = [&](Phase phase) {
     std::atomic<bool> stop{false};
     std::atomic<uint64_t> grabs{0}, previews{0};
     std::vector<std::thread> helpers;
-    if (clients) {
+    if (phase == kGrabs) {
       helpers.emplace_back([&] {
         remote::CameraClient client({server->endpoint(), 5});
         uint64_t after = 0;
@@ -70,6 +74,8 @@ int main(int argc, char** argv) {
           }
         }
       });
+    }
+    if (phase != kNone) {
       helpers.emplace_back([&] {
         remote::PreviewSubscriber sub(server->endpoint());
         std::string why;
@@ -92,18 +98,33 @@ int main(int argc, char** argv) {
     const double fps = n / ((util::MonotonicNs() - t0) * 1e-9);
     stop = true;
     for (auto& t : helpers) t.join();
-    std::printf("%-8s %7.2f fps%s\n", clients ? "clients" : "none", fps,
-                clients ? (" (" + std::to_string(grabs.load()) + " PNG grabs, " + std::to_string(previews.load()) + " previews)").c_str()
-                        : "");
+    std::printf("%-8s %7.2f fps (%llu PNG grabs, %llu previews)\n", phase == kNone ? "none" : phase == kPreview ? "preview" : "grabs",
+                fps, static_cast<unsigned long long>(grabs.load()), static_cast<unsigned long long>(previews.load()));
     std::fflush(stdout);
     return fps;
   };
   std::printf("1280x720, %d robots, detector threads %d, %.1f s phases, %d pairs\n", so.robots, threads, seconds, pairs);
-  double none = 0, with = 0;
-  for (int i = 0; i < pairs; ++i) {
-    none += run(false);
-    with += run(true);
+  // What one grab costs the node (encode) and the client (decode), per PNG setting.
+  for (const auto& [name, params] : std::vector<std::pair<const char*, std::vector<int>>>{
+           {"level 1", {cv::IMWRITE_PNG_COMPRESSION, 1}},
+           {"level 1 rle", {cv::IMWRITE_PNG_COMPRESSION, 1, cv::IMWRITE_PNG_STRATEGY, cv::IMWRITE_PNG_STRATEGY_RLE}},
+           {"level 1 huffman", {cv::IMWRITE_PNG_COMPRESSION, 1, cv::IMWRITE_PNG_STRATEGY, cv::IMWRITE_PNG_STRATEGY_HUFFMAN_ONLY}},
+           {"level 0", {cv::IMWRITE_PNG_COMPRESSION, 0}}}) {
+    std::vector<uchar> png;
+    const int64_t t0 = util::MonotonicNs();
+    for (int i = 0; i < 10; ++i) cv::imencode(".png", frames[i % frames.size()], png, params);
+    const int64_t t1 = util::MonotonicNs();
+    for (int i = 0; i < 10; ++i) cv::imdecode(png, cv::IMREAD_UNCHANGED);
+    const int64_t t2 = util::MonotonicNs();
+    std::printf("PNG %-16s %7zu bytes, encode %.1f ms, decode %.1f ms\n", name, png.size(), (t1 - t0) * 1e-7, (t2 - t1) * 1e-7);
   }
-  std::printf("mean fps: none %.2f, clients %.2f, ratio clients/none %.3f\n", none / pairs, with / pairs, with / none);
+  double none = 0, preview = 0, grabbed = 0;
+  for (int i = 0; i < pairs; ++i) {
+    none += run(kNone);
+    preview += run(kPreview);
+    grabbed += run(kGrabs);
+  }
+  std::printf("mean fps: none %.2f, preview %.2f, grabs %.2f; ratio preview/none %.3f, grabs/none %.3f\n", none / pairs,
+              preview / pairs, grabbed / pairs, preview / none, grabbed / none);
   return 0;
 }
