@@ -171,11 +171,14 @@ bool NodeOptions::Check(std::string* why) const {
                                   : "--field: expected a field layout file with --zone (or neither, to fetch both from the aggregator's site), got none");
   }
   if (UsesSite(*this)) {
-    if (aggregator.empty()) return fail("--zone: expected a zone file (birdseye-calib zone), or --aggregator and --node-id to fetch it from the aggregator's site, got none");
     if (node_id.empty()) return fail("--node-id: expected this node's name (the site's zones/<node-id>.yaml) without --zone, got none");
     if (!MakeSiteClientOptions(*this).Check(why)) return false;  // --site-endpoint, --cache-dir, --site-poll
   } else if (!(site_poll_s >= 0.05 && site_poll_s <= 3600)) {
     return fail("--site-poll: expected 0.05..3600 s, got " + util::FormatNumber(site_poll_s));
+  }
+  if (zone_path.empty() && !UsesSite(*this) && !CameraOnly(*this)) {
+    return fail("--zone: expected a zone file (birdseye-calib zone), or --aggregator and --node-id to fetch it from the aggregator's "
+                "site, or --serve alone to serve the camera only, got none");
   }
   if (source.empty()) return fail("--source: expected images:DIR, video:PATH, camera:DEVICE, gst:PIPELINE or sim:SCENE, got none");
   if (!output.empty() && (output.rfind("jsonl:", 0) != 0 || output.size() == 6)) {
@@ -187,11 +190,26 @@ bool NodeOptions::Check(std::string* why) const {
   if (!source_options.Check(why)) return false;
   if (!stall.Check(why)) return false;  // --stall-timeout
   if (!drift.Check(why)) return false;  // --drift-*, --moved-threshold
+  if (!serve.Check(why)) return false;  // --serve, --preview-fps, --preview-width
   // The link's ranges are checked even without --aggregator, so that a bad value never waits
   // for the day an aggregator is given.
   LinkOptions link = MakeLinkOptions(*this, "node");
   if (link.endpoint.empty()) link.endpoint = "tcp://unused:1";
   return link.Check(why);
+}
+
+namespace {
+
+// A file's text, "" when it cannot be read (the camera server's zone answer).
+std::string ReadText(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+}  // namespace
+
+bool CameraOnly(const NodeOptions& o) {
+  return !o.serve.endpoint.empty() && o.zone_path.empty() && o.field_path.empty() && o.aggregator.empty();
 }
 
 LinkOptions MakeLinkOptions(const NodeOptions& o, const std::string& zone_name) {
@@ -205,7 +223,7 @@ LinkOptions MakeLinkOptions(const NodeOptions& o, const std::string& zone_name) 
   return lo;
 }
 
-bool UsesSite(const NodeOptions& o) { return o.zone_path.empty() && o.field_path.empty(); }
+bool UsesSite(const NodeOptions& o) { return o.zone_path.empty() && o.field_path.empty() && !o.aggregator.empty(); }
 
 SiteClientOptions MakeSiteClientOptions(const NodeOptions& o) {
   SiteClientOptions so;
@@ -242,6 +260,7 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
   std::unique_ptr<DriftMonitor> drift;
   uint64_t reregistrations = 0;
   field::FieldLayout layout;
+  std::unique_ptr<CameraServer> server;
   vision::Zone zone;
   std::string why;
   if (!o.Check(&why)) {
@@ -253,24 +272,34 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
   cv::Size frame_size;  // the camera's, from the latest frame
   // The zone and layout the node runs with, its pipeline and drift check, from the files or a
   // site revision (from: "site revision R" for the log; "" files).
+  // The camera server (--serve) answers zone requests with the site files in use.
+  std::string site_zone_file, site_field_file;
   auto install = [&](const vision::Zone& z, const field::FieldLayout& l, const std::string& from) {
     zone = z;
     layout = l;
     pipe = std::make_unique<pipeline::ZonePipeline>(zone, layout, o.pipeline);
     drift = std::make_unique<DriftMonitor>(zone, layout, WithRefiner(o.drift, o.pipeline.refiner));
+    if (server && !site_zone_file.empty()) server->SetZone(ReadText(site_zone_file), ReadText(site_field_file));
     if (!from.empty()) {
       BE_LOG_INFO("zone '{}' (calibration {}, {} {}x{}) from {}", zone.name, zone.calibration_id,
                   geometry::ToString(zone.camera.model), zone.camera.width, zone.camera.height, from);
     }
   };
+  const bool camera_only = CameraOnly(o);
   try {
+    // Camera-only: no zone, so no pipeline; the node goes by --node-id or the host's name.
+    if (camera_only) zone.name = o.node_id.empty() ? HostName() : o.node_id;
     if (UsesSite(o)) {
       std::optional<SiteConfig> cached;
       site = StartSiteClient(o, &frame_size, &cached);
       effective.site_endpoint = MakeSiteClientOptions(o).endpoint;
       effective.cache_dir = MakeSiteClientOptions(o).cache_dir;
-      if (cached) install(cached->zone, cached->layout, "site revision " + cached->revision);
-    } else {
+      if (cached) {
+        site_zone_file = cached->zone_path;
+        site_field_file = cached->field_path;
+        install(cached->zone, cached->layout, "site revision " + cached->revision);
+      }
+    } else if (!camera_only) {
       const vision::Zone file_zone = vision::LoadZone(o.zone_path);
       RequirePipelineInputs(file_zone, o.zone_path, o);
       install(file_zone, field::LoadFieldLayout(o.field_path), "");
@@ -285,6 +314,13 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
       effective.clock_endpoint = lo.clock_endpoint;
       link = std::make_unique<AggregatorLink>(lo);
     }
+    if (!o.serve.endpoint.empty()) {
+      CameraServerOptions serve = o.serve;
+      serve.node_id = effective.node_id;
+      serve.detector = o.pipeline.detector;
+      server = StartCameraServer(serve, UsesSite(o) ? "" : o.zone_path, UsesSite(o) ? "" : o.field_path);
+      if (pipe && !site_zone_file.empty()) server->SetZone(ReadText(site_zone_file), ReadText(site_field_file));
+    }
     if (!o.publish.empty()) {
       pub = std::make_unique<zmq::socket_t>(pub_context, zmq::socket_type::pub);
       pub->set(zmq::sockopt::linger, 0);
@@ -297,7 +333,8 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
     }
     BE_LOG_INFO("birdseye-node: {}", ToString(effective));
     BE_LOG_INFO("drift check: {}", ToString(o.drift));
-    if (!site) {
+    if (camera_only) BE_LOG_INFO("camera-only: no --zone/--field, so no pipeline and no zone frames; source {}", source->Describe());
+    if (!site && !camera_only) {
       BE_LOG_INFO("zone '{}' (calibration {}, {} {}x{}), source {}, mapping {}", zone.name, zone.calibration_id,
                   geometry::ToString(zone.camera.model), zone.camera.width, zone.camera.height, source->Describe(),
                   vision::ToString(o.pipeline.mapper.mode));
@@ -363,6 +400,7 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
     st.config_error = site ? site->error() : "";
     st.site_revision = site ? site->revision() : "";
     if (drift) FillDrift(drift->report(), reregistrations, &st);
+    if (server) st.serve_endpoint = AdvertisedEndpoint(server->endpoint(), HostName());
     link->SendStatus(st);
     interval_start_ns = now;
     interval_frames = 0;
@@ -370,7 +408,11 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
   };
   while ((o.max_frames < 0 || static_cast<int64_t>(summary.frames) < o.max_frames) && !util::StopRequested()) {
     if (site) {
-      if (auto config = site->Poll(util::WallNs())) install(config->zone, config->layout, "site revision " + config->revision);
+      if (auto config = site->Poll(util::WallNs())) {
+        site_zone_file = config->zone_path;
+        site_field_file = config->field_path;
+        install(config->zone, config->layout, "site revision " + config->revision);
+      }
     }
     SourceResult next = source->Next();
     if (next.status == SourceResult::Status::kEnd) {
@@ -409,7 +451,10 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
     heartbeat->Frame();
     frame_size = next.frame.gray.size();
     if (!pipe) {
-      // Camera-only: no zone yet (the site has none for this node, or has not answered).
+      // No pipeline (camera-only, or the site has no zone for this node yet): the frame is only served.
+      if (server) server->Offer(next.frame, nullptr);
+      ++summary.frames;
+      ++interval_frames;
       const int64_t now_ns = util::WallNs();
       if (link) link->Poll(now_ns);
       if (now_ns >= status_due_ns) {
@@ -455,6 +500,7 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
         BE_LOG_DEBUG("camera moved, live pose not adopted: {}", refused);
       }
     }
+    if (server) server->Offer(next.frame, &result);
     if (writer) writer->Write(FrameToJson(result, summary.frames));
     const int64_t now_ns = util::WallNs();
     if (link || pub) {
