@@ -51,13 +51,14 @@ bool AppOptions::Check(std::string* why) const {
 }
 
 std::string DescribeAppOptions(const AppOptions& o) {
+  const std::string site_endpoint = o.site.endpoint.empty() ? DefaultSiteEndpoint(o.listen) : o.site.endpoint;
   return fmt::format(
-      "birdseye-aggregator: field={} site={} site-endpoint={} listen={} publish={} clock={} record={} rate={} segment-seconds={} compression={} "
-      "keep={} max-bytes={} seconds={} scene-rate={} clock-warn={} metrics={} {}",
-      FieldPathOf(o), o.site.dir.empty() ? "(off)" : o.site.dir,
-      o.site.dir.empty() ? "(off)" : (o.site.endpoint.empty() ? DefaultSiteEndpoint(o.listen) : o.site.endpoint), o.listen, o.publish, o.clock, o.record_dir.empty() ? "(off)" : o.record_dir, o.rate_hz, o.segment_seconds,
+      "birdseye-aggregator: field={} listen={} publish={} clock={} record={} rate={} segment-seconds={} compression={} "
+      "keep={} max-bytes={} seconds={} scene-rate={} clock-warn={} metrics={} site={} site-endpoint={} {}",
+      FieldPathOf(o), o.listen, o.publish, o.clock, o.record_dir.empty() ? "(off)" : o.record_dir, o.rate_hz, o.segment_seconds,
       record::FlagName(o.compression), o.record_keep, o.record_max_bytes, o.run_seconds, o.router.scene_rate_hz,
-      o.router.clock_warn_ms, o.metrics.empty() ? "(off)" : o.metrics, DescribeAggregatorOptions(o.core));
+      o.router.clock_warn_ms, o.metrics.empty() ? "(off)" : o.metrics, o.site.dir.empty() ? "(off)" : o.site.dir,
+      o.site.dir.empty() ? "(off)" : site_endpoint, DescribeAggregatorOptions(o.core));
 }
 
 int RunAggregator(const AppOptions& o, std::atomic<bool>* stop, AppSummary* summary_out) {
