@@ -28,9 +28,10 @@ std::string WhyNot(const NodeOptions& o) {
 TEST(NodeOptions, WithoutZoneAndFieldTheSiteNeedsTheAggregatorAndANodeId) {
   NodeOptions o = Good();
   o.zone_path = o.field_path = "";
-  EXPECT_TRUE(UsesSite(o));
+  EXPECT_FALSE(UsesSite(o)) << "no --aggregator to fetch it from";
   EXPECT_EQ(WhyNot(o).rfind("--zone: ", 0), 0u) << "no --aggregator to fetch it from";
   o.aggregator = "tcp://agg:5555";
+  EXPECT_TRUE(UsesSite(o));
   EXPECT_EQ(WhyNot(o).rfind("--node-id: ", 0), 0u);
   o.node_id = "zone3";
   std::string why;
@@ -145,7 +146,7 @@ TEST(NodeOptions, ServeAloneIsCameraOnlyAndZoneAndFieldGoTogether) {
   EXPECT_TRUE(CameraOnly(o));
   o.zone_path = "zone.yaml";
   EXPECT_FALSE(CameraOnly(o));
-  EXPECT_EQ(WhyNot(o), "--field: expected a field layout file, got none (--zone needs it)");
+  EXPECT_EQ(WhyNot(o).rfind("--field: expected a field layout file with --zone", 0), 0u);
   o.zone_path = "";
   o.field_path = "field.yaml";
   EXPECT_EQ(WhyNot(o).rfind("--zone: expected a zone file", 0), 0u);
