@@ -6,6 +6,7 @@
 // unbumped camera over 10 simulated minutes (every drift check fed to the aggregator's core, in
 // process) never raises it.
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -293,7 +294,7 @@ TEST(CameraMoved, AnUnbumpedCameraNeverRaisesItInTenSimulatedMinutes) {
   node::DriftMonitor drift(zone, scene.layout, node::WithRefiner(node::DriftOptions{}, po.refiner));
   const sim::ZoneRenderer renderer(scene.camera, scene.polygon_from_camera, scene.layout, so.render);
   aggregator::Aggregator agg({}, {});
-  double largest = 0, sum = 0;
+  double largest = 0, sum = 0, pipeline_s = 0, drift_s = 0;
   int checks = 0, measured = 0, raised = 0;
   const int frames = static_cast<int>(600 * so.fps);
   for (int k = 0; k < frames; ++k) {
@@ -301,8 +302,13 @@ TEST(CameraMoved, AnUnbumpedCameraNeverRaisesItInTenSimulatedMinutes) {
     f.seq = k;
     f.t_capture_ns = static_cast<int64_t>(k * 1e9 / so.fps);
     f.gray = renderer.Render(sim::RobotsAt(scene, k / so.fps), k);
+    const auto t0 = std::chrono::steady_clock::now();
     const auto result = pipe.Feed(f);
-    if (!drift.Feed(f.gray, result.known_detections, f.t_capture_ns)) continue;
+    const auto t1 = std::chrono::steady_clock::now();
+    const bool checked = drift.Feed(f.gray, result.known_detections, f.t_capture_ns);
+    pipeline_s += std::chrono::duration<double>(t1 - t0).count();
+    drift_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+    if (!checked) continue;
     ++checks;
     messages::NodeStatus st;
     st.node_id = "zone1";
@@ -319,6 +325,8 @@ TEST(CameraMoved, AnUnbumpedCameraNeverRaisesItInTenSimulatedMinutes) {
   }
   std::printf("unbumped, 600 s at %.0f fps: %d checks, %d measured; drift_floor mean %.3f mm, largest %.3f mm (threshold 3 mm: margin x%.0f)\n",
               so.fps, checks, measured, measured ? sum / measured : 0.0, largest, largest > 0 ? 3 / largest : 0.0);
+  std::printf("cost: pipeline %.2f ms a frame, drift check %.2f ms a check (%.0f %% of a frame's pipeline)\n", 1e3 * pipeline_s / frames,
+              1e3 * drift_s / checks, 100 * drift_s / pipeline_s);
   testing::Test::RecordProperty("largest_drift_floor_mm", std::to_string(largest));
   EXPECT_EQ(checks, frames);  // 2 fps: every frame is a check
   EXPECT_GT(measured, frames - 5);
