@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include "core/vision/tag_detector.h"
+#include "node/node_run.h"
 #include "sim/renderer.h"
 #include "sim/scene.h"
 
@@ -98,6 +99,16 @@ TEST(DriftMonitor, OptionsCheckNamesTheFlag) {
   o.threshold_mm = 0;
   EXPECT_FALSE(o.Check(&why));
   EXPECT_NE(why.find("--moved-threshold"), std::string::npos) << why;
+}
+
+TEST(DriftMonitor, ToStringNamesEveryFlagAndTheNodesEchoHasThem) {
+  DriftOptions o;
+  o.auto_reregister = true;
+  const std::string s = ToString(o);
+  EXPECT_EQ(s, "drift-rate=2Hz drift-window=10s drift-min-tags=3 moved-threshold=3mm auto-reregister=true");
+  NodeOptions n;
+  n.drift = o;
+  EXPECT_NE(ToString(n).find(s), std::string::npos) << ToString(n);
 }
 
 TEST(DriftMonitor, FloorShiftOfTwoPoses) {

@@ -166,7 +166,7 @@ std::string ToString(const NodeOptions& o) {
       OrNone(o.clock_endpoint), OrNone(o.node_id), OrNone(o.publish), o.realtime, o.queue_limit, o.ping_period_s, o.clock_window,
       vision::ToString(o.pipeline.mapper.mode), d.decimate, d.threads, d.blur_sigma, d.max_hamming,
       d.min_decision_margin, o.pipeline.refiner.enabled, o.pipeline.mapper.corner_sigma_px, o.source_options.file_fps,
-      o.stall.stall_timeout_s);
+      o.stall.stall_timeout_s) + " " + ToString(o.drift);
 }
 
 int Run(const NodeOptions& o, NodeSummary* summary_out) {
@@ -217,7 +217,6 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
       }
     }
     BE_LOG_INFO("birdseye-node: {}", ToString(effective));
-    BE_LOG_INFO("drift check: {}", ToString(o.drift));
     BE_LOG_INFO("zone '{}' (calibration {}, {} {}x{}), source {}, mapping {}", zone.name, zone.calibration_id,
                 geometry::ToString(zone.camera.model), zone.camera.width, zone.camera.height, source->Describe(),
                 vision::ToString(o.pipeline.mapper.mode));
