@@ -44,7 +44,10 @@ std::optional<std::array<Eigen::Vector3d, 4>> FieldLayout::KnownTagCorners(int i
     return c;
   };
   for (const auto& f : floor_tags) {
-    if (f.id == id) return place(f.PolygonFromTag(), f.size);
+    if (f.id == id) {
+      if (!f.surveyed) return std::nullopt;
+      return place(f.PolygonFromTag(), f.size);
+    }
   }
   for (const auto& l : landmarks) {
     if (l.id == id) return place(l.polygon_from_tag, l.size);
@@ -97,7 +100,7 @@ LandmarkTag ParseLandmark(const YAML::Node& n, const std::string& path, const st
 
 }  // namespace
 
-FieldLayout LoadFieldLayout(const std::string& path) {
+FieldLayout LoadFieldLayout(const std::string& path, Unsurveyed unsurveyed) {
   const YAML::Node root = util::LoadYamlFile(path);
   if (!root.IsMap()) throw ConfigError(path, "", "expected a YAML map at the top level");
   FieldLayout f;
@@ -131,9 +134,18 @@ FieldLayout LoadFieldLayout(const std::string& path) {
       FloorTag t;
       t.id = Require<int>(tags[i], "id", path, field);
       t.size = PositiveSize(tags[i], path, field);
-      t.x = Require<double>(tags[i], "x", path, field);
-      t.y = Require<double>(tags[i], "y", path, field);
+      t.surveyed = Optional<bool>(tags[i], "surveyed", true, path, field);
+      if (!t.surveyed && unsurveyed == Unsurveyed::kRefuse) {
+        throw ConfigError(path, field + " (id " + std::to_string(t.id) + ")",
+                          "surveyed: false \u2014 run birdseye-calib survey first");
+      }
+      // An unsurveyed tag may omit its position; one it gives is kept as a rough hint.
+      t.x = t.surveyed ? Require<double>(tags[i], "x", path, field) : Optional<double>(tags[i], "x", 0.0, path, field);
+      t.y = t.surveyed ? Require<double>(tags[i], "y", path, field) : Optional<double>(tags[i], "y", 0.0, path, field);
       t.yaw = Optional<double>(tags[i], "yaw", 0.0, path, field);
+      t.anchor = Optional<bool>(tags[i], "anchor", false, path, field);
+      t.sigma_mm = Optional<double>(tags[i], "sigma_mm", 0.0, path, field);
+      if (!(t.sigma_mm >= 0)) throw ConfigError(path, field + ".sigma_mm", "must not be negative");
       claim(t.id, field);
       f.floor_tags.push_back(t);
     }
@@ -243,8 +255,16 @@ void SaveFieldLayout(const std::string& path, const FieldLayout& f) {
   out << YAML::Key << "floor_tags" << YAML::Value << YAML::BeginSeq;
   for (const auto& t : f.floor_tags) {
     out << YAML::Flow << YAML::BeginMap << YAML::Key << "id" << YAML::Value << t.id << YAML::Key << "size"
-        << YAML::Value << t.size << YAML::Key << "x" << YAML::Value << t.x << YAML::Key << "y" << YAML::Value
-        << t.y << YAML::Key << "yaw" << YAML::Value << t.yaw << YAML::EndMap;
+        << YAML::Value << t.size;
+    if (t.surveyed) {
+      out << YAML::Key << "x" << YAML::Value << t.x << YAML::Key << "y" << YAML::Value << t.y << YAML::Key << "yaw"
+          << YAML::Value << t.yaw;
+    }
+    if (!t.surveyed || t.anchor || t.sigma_mm > 0) out << YAML::Key << "surveyed" << YAML::Value << t.surveyed;
+    if (t.anchor || t.sigma_mm > 0) {
+      out << YAML::Key << "anchor" << YAML::Value << t.anchor << YAML::Key << "sigma_mm" << YAML::Value << t.sigma_mm;
+    }
+    out << YAML::EndMap;
   }
   out << YAML::EndSeq;
   out << YAML::Key << "landmarks" << YAML::Value << YAML::BeginSeq;

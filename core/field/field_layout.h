@@ -24,6 +24,9 @@ struct FloorTag {
   double x = 0;     // lower-left corner of the black square (as printed, upright), m
   double y = 0;
   double yaw = 0;   // tag x axis against polygon +x, counter-clockwise, rad
+  bool surveyed = true;  // false: x, y, yaw unknown yet (birdseye-calib survey solves them)
+  bool anchor = false;   // held fixed by the survey that wrote this file
+  double sigma_mm = 0;   // the survey's 1-sigma position uncertainty, mm (0: hand-surveyed or anchor)
 
   geometry::Isometry3 PolygonFromTag() const;
 };
@@ -86,19 +89,28 @@ struct FieldLayout {
   // The robot carrying tag id, or nullptr.
   const Robot* FindRobot(int tag) const;
   // The four corners of a floor or landmark tag in the polygon frame, in libapriltag's order
-  // (bottom-left, bottom-right, top-right, top-left as printed); nullopt for other ids.
+  // (bottom-left, bottom-right, top-right, top-left as printed); nullopt for other ids and for
+  // floor tags that are not surveyed.
   std::optional<std::array<Eigen::Vector3d, 4>> KnownTagCorners(int id) const;
 };
 
 // Corners of a tag of edge `size` in its own frame, libapriltag's order.
 std::array<Eigen::Vector3d, 4> TagCornersInTag(double size);
 
+// Whether a layout may hold floor tags written `surveyed: false` (position still unknown).
+enum class Unsurveyed {
+  kRefuse,  // everything that tracks or registers: every floor tag needs its position
+  kAllow,   // birdseye-calib survey, which solves them
+};
+
 // Loads and checks a field layout YAML file (see deploy/examples/field.yaml). Throws
 // util::ConfigError naming the file and field: missing keys, non-positive sizes, a tag id listed
-// twice (across floor tags, landmarks and robots), a duplicate robot name, an unsupported family.
-FieldLayout LoadFieldLayout(const std::string& path);
+// twice (across floor tags, landmarks and robots), a duplicate robot name, an unsupported family,
+// and (with kRefuse) a floor tag written `surveyed: false`, named as "floor_tags[3] (id 7)".
+FieldLayout LoadFieldLayout(const std::string& path, Unsurveyed unsurveyed = Unsurveyed::kRefuse);
 
-// Writes a layout that LoadFieldLayout reads back unchanged.
+// Writes a layout that LoadFieldLayout reads back unchanged (unsurveyed tags without x, y, yaw;
+// anchor, sigma_mm and surveyed only on tags a survey wrote).
 void SaveFieldLayout(const std::string& path, const FieldLayout& layout);
 
 }  // namespace birdseye::field

@@ -88,6 +88,44 @@ TEST(FieldLayout, SaveLoadRoundTrip) {
   EXPECT_EQ(g.background.width, 4.0);
 }
 
+TEST(FieldLayout, UnsurveyedTagsLoadOnlyForTheSurvey) {
+  const std::string text =
+      "floor_tags:\n  - {id: 0, size: 0.12, x: 0.2, y: 0.3}\n  - {id: 4, size: 0.12, x: 1.0, y: 0.3}\n"
+      "  - {id: 7, size: 0.12, surveyed: false}\n";
+  const std::string path = Write("unsurveyed.yaml", text);
+  try {
+    LoadFieldLayout(path);
+    FAIL() << "a layout with an unsurveyed tag loaded for tracking";
+  } catch (const util::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find(path + ": floor_tags[2] (id 7): surveyed: false"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("run birdseye-calib survey first"), std::string::npos) << e.what();
+  }
+  const FieldLayout f = LoadFieldLayout(path, Unsurveyed::kAllow);
+  ASSERT_EQ(f.floor_tags.size(), 3u);
+  EXPECT_TRUE(f.floor_tags[0].surveyed);
+  EXPECT_FALSE(f.floor_tags[2].surveyed);
+  EXPECT_TRUE(f.KnownTagCorners(4));
+  EXPECT_FALSE(f.KnownTagCorners(7));  // no position to give
+  // Written back as it was read; a survey's output (anchor, sigma) survives a round trip and
+  // loads for tracking.
+  FieldLayout g = f;
+  SaveFieldLayout(testing::TempDir() + "unsurveyed_saved.yaml", g);
+  const FieldLayout h = LoadFieldLayout(testing::TempDir() + "unsurveyed_saved.yaml", Unsurveyed::kAllow);
+  ASSERT_EQ(h.floor_tags.size(), 3u);
+  EXPECT_FALSE(h.floor_tags[2].surveyed);
+  EXPECT_DOUBLE_EQ(h.floor_tags[1].x, 1.0);
+  g.floor_tags[0].anchor = true;
+  g.floor_tags[2] = {7, 0.12, 2.5, 1.25, 0.3, true, false, 0.42};
+  SaveFieldLayout(testing::TempDir() + "surveyed_saved.yaml", g);
+  const FieldLayout k = LoadFieldLayout(testing::TempDir() + "surveyed_saved.yaml");
+  EXPECT_TRUE(k.floor_tags[0].anchor);
+  EXPECT_FALSE(k.floor_tags[1].anchor);
+  EXPECT_TRUE(k.floor_tags[2].surveyed);
+  EXPECT_DOUBLE_EQ(k.floor_tags[2].sigma_mm, 0.42);
+  EXPECT_DOUBLE_EQ(k.floor_tags[2].yaw, 0.3);
+  EXPECT_DOUBLE_EQ(k.floor_tags[2].x, 2.5);
+}
+
 void ExpectError(const std::string& text, const std::string& needle) {
   const std::string path = Write("bad.yaml", text);
   try {
@@ -106,6 +144,8 @@ TEST(FieldLayout, BadInputNamesTheField) {
               "robots[0].tag: tag id 3 is listed twice");
   ExpectError("floor_tags:\n  - {id: 3, size: -0.1, x: 0, y: 0}\n", "floor_tags[0].size: must be positive");
   ExpectError("floor_tags:\n  - {id: 3, size: 0.1, y: 0}\n", "floor_tags[0].x: missing required key");
+  ExpectError("floor_tags:\n  - {id: 3, size: 0.1, x: 0, y: 0, sigma_mm: -1}\n", "floor_tags[0].sigma_mm: must not be negative");
+  ExpectError("floor_tags:\n  - {id: 3, size: 0.1, x: 0, y: 0, surveyed: maybe}\n", "floor_tags[0].surveyed: has the wrong type");
   ExpectError("robots:\n  - {name: a, tag: 4, size: 0.1, height: high}\n", "robots[0].height: has the wrong type");
   ExpectError("tag_family: tag16h5\n", "tag_family: only tag36h11");
   ExpectError("units: mm\n", "units:");
