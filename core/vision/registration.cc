@@ -73,6 +73,38 @@ double TagRmsMm(const std::array<Eigen::Vector3d, 4>& corners, const RefinedCorn
 
 }  // namespace
 
+std::vector<Isometry3> SingleTagPoses(const std::array<Eigen::Vector3d, 4>& corners, const RefinedCorners& seen) {
+  // IPPE wants the tag's own frame: express corners relative to the tag plane.
+  const Eigen::Vector3d o = corners[0];
+  const Eigen::Vector3d ex = (corners[1] - o).normalized();
+  const Eigen::Vector3d ez = ex.cross(corners[3] - o).normalized();
+  const Eigen::Vector3d ey = ez.cross(ex);
+  Eigen::Matrix3d polygon_from_plane_r;
+  polygon_from_plane_r << ex, ey, ez;
+  std::vector<cv::Point3d> obj;
+  std::vector<cv::Point2d> img;
+  for (int c = 0; c < 4; ++c) {
+    const Eigen::Vector3d q = polygon_from_plane_r.transpose() * (corners[c] - o);
+    obj.emplace_back(q.x(), q.y(), 0);
+    img.emplace_back(seen.normalized[c].x(), seen.normalized[c].y());
+  }
+  std::vector<cv::Mat> rvecs, tvecs;
+  try {
+    cv::solvePnPGeneric(obj, img, cv::Mat::eye(3, 3, CV_64F), cv::noArray(), rvecs, tvecs, false, cv::SOLVEPNP_IPPE);
+  } catch (const cv::Exception&) {
+    return {};
+  }
+  Isometry3 plane_in_polygon = Isometry3::Identity();
+  plane_in_polygon.linear() = polygon_from_plane_r;
+  plane_in_polygon.translation() = o;
+  std::vector<Isometry3> out;
+  for (size_t s = 0; s < rvecs.size(); ++s) {
+    const Isometry3 camera_from_plane = geometry::FromRvecTvec(cv::Vec3d(rvecs[s]), cv::Vec3d(tvecs[s]));
+    out.push_back(camera_from_plane * plane_in_polygon.inverse());
+  }
+  return out;
+}
+
 Isometry3 RefinePose(const geometry::CameraModel& camera, const std::vector<Eigen::Vector3d>& pts,
                      const std::vector<Eigen::Vector2d>& px, const Isometry3& initial) {
   Isometry3 t = initial;
@@ -131,35 +163,8 @@ std::optional<Registration> RegisterCamera(const geometry::CameraModel& camera,
   }
   // Hypotheses: IPPE on each tag's own 4 corners (both solutions), in normalized coordinates.
   std::vector<Isometry3> hypotheses;
-  const cv::Mat eye = cv::Mat::eye(3, 3, CV_64F);
   for (const auto& k : known) {
-    // IPPE wants the tag's own frame: express corners relative to the tag plane.
-    const Eigen::Vector3d o = k.corners[0];
-    const Eigen::Vector3d ex = (k.corners[1] - o).normalized();
-    const Eigen::Vector3d ez = ex.cross(k.corners[3] - o).normalized();
-    const Eigen::Vector3d ey = ez.cross(ex);
-    Eigen::Matrix3d polygon_from_plane_r;
-    polygon_from_plane_r << ex, ey, ez;
-    std::vector<cv::Point3d> obj;
-    std::vector<cv::Point2d> img;
-    for (int c = 0; c < 4; ++c) {
-      const Eigen::Vector3d q = polygon_from_plane_r.transpose() * (k.corners[c] - o);
-      obj.emplace_back(q.x(), q.y(), 0);
-      img.emplace_back(k.seen->corners.normalized[c].x(), k.seen->corners.normalized[c].y());
-    }
-    std::vector<cv::Mat> rvecs, tvecs;
-    try {
-      cv::solvePnPGeneric(obj, img, eye, cv::noArray(), rvecs, tvecs, false, cv::SOLVEPNP_IPPE);
-    } catch (const cv::Exception&) {
-      continue;
-    }
-    Isometry3 plane_in_polygon = Isometry3::Identity();
-    plane_in_polygon.linear() = polygon_from_plane_r;
-    plane_in_polygon.translation() = o;
-    for (size_t s = 0; s < rvecs.size(); ++s) {
-      const Isometry3 camera_from_plane = geometry::FromRvecTvec(cv::Vec3d(rvecs[s]), cv::Vec3d(tvecs[s]));
-      hypotheses.push_back(camera_from_plane * plane_in_polygon.inverse());
-    }
+    for (const auto& h : SingleTagPoses(k.corners, k.seen->corners)) hypotheses.push_back(h);
   }
   if (hypotheses.empty()) {
     if (why) *why = "no pose hypothesis could be formed from the visible tags";

@@ -47,6 +47,11 @@ std::optional<Registration> RegisterCamera(const geometry::CameraModel& camera,
                                            const std::vector<ObservedTag>& observed,
                                            const RegistrationOptions& options, std::string* why);
 
+// Both IPPE solutions (camera_from_polygon, 0 to 2) of one planar tag from its four corners in
+// the polygon frame and their normalized image points, libapriltag's order. Pure.
+std::vector<geometry::Isometry3> SingleTagPoses(const std::array<Eigen::Vector3d, 4>& corners_in_polygon,
+                                                const RefinedCorners& seen);
+
 // Camera pose from 3D points and their raw pixels by Levenberg-Marquardt from `initial`
 // (camera_from_points). Exposed for tests and intrinsics work.
 geometry::Isometry3 RefinePose(const geometry::CameraModel& camera,
