@@ -1,6 +1,7 @@
 #include "calib/commands.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdarg>
 #include <cstdio>
 #include <filesystem>
@@ -12,7 +13,9 @@
 #include "core/field/field_layout.h"
 #include "core/geometry/camera_io.h"
 #include "core/util/config_error.h"
+#include "core/util/delimited.h"
 #include "core/util/logging.h"
+#include "core/util/number_lists.h"
 
 namespace birdseye::calib {
 namespace {
@@ -225,6 +228,201 @@ int RunZone(const ZoneOptions& o) {
   if (!o.overlay.empty()) {
     if (!cv::imwrite(o.overlay, DrawOverlay(gray, layout, *r))) throw util::ConfigError(o.overlay, "", "cannot write image");
     std::printf("wrote %s\n", o.overlay.c_str());
+  }
+  return 0;
+}
+
+namespace {
+
+// A comma-separated list of paths, empty items refused.
+std::vector<std::string> PathList(const std::string& option, const std::string& list) {
+  std::vector<std::string> out = util::SplitLine(list, util::Split::kComma);
+  for (const auto& p : out) {
+    if (p.empty()) throw std::invalid_argument(option + ": empty item in the list '" + list + "'");
+  }
+  return out;
+}
+
+}  // namespace
+
+bool SurveyCommandOptions::Check(std::string* why) const {
+  auto fail = [why](const std::string& reason) { return util::Reject(why, reason); };
+  if (field.empty()) return fail("--field must name a field layout file");
+  if (zones.empty()) return fail("--zones must name the zone files, comma-separated");
+  if (images.empty()) return fail("--images must name one image or folder of frames per zone, comma-separated");
+  if (out.empty()) return fail("--out must name the surveyed field file to write");
+  if (!(survey.huber_px > 0 && survey.huber_px <= 50)) return fail("--huber-px must be within (0, 50] px, got " + Num(survey.huber_px));
+  if (!(survey.flag_min_mm >= 0 && survey.flag_min_mm <= 1000)) {
+    return fail("--flag-mm must be within [0, 1000] mm, got " + Num(survey.flag_min_mm));
+  }
+  if (!(detector.decimate >= 1 && detector.decimate <= 16)) {
+    return fail("--decimate must be within [1, 16] (1: full resolution), got " + Num(detector.decimate));
+  }
+  return survey.Check(why) && detector.Check(why);
+}
+
+std::string ToString(const SurveyCommandOptions& o) {
+  std::ostringstream s;
+  s << "field=" << o.field << " zones=" << o.zones << " images=" << o.images
+    << " anchors=" << (o.anchors.empty() ? "(every surveyed tag)" : o.anchors)
+    << " distances=" << (o.distances.empty() ? "(none)" : o.distances) << " out=" << o.out
+    << " zones-out=" << (o.zones_out.empty() ? "(none)" : o.zones_out) << " huber-px=" << o.survey.huber_px
+    << " flag-mm=" << o.survey.flag_min_mm << " decimate=" << o.detector.decimate;
+  return s.str();
+}
+
+std::vector<TagDistance> LoadTagDistances(const std::string& path) {
+  const util::DelimitedFile file = util::ReadDelimited(path, {util::Split::kWhitespace, '#', -1}, "distances file");
+  std::vector<TagDistance> out;
+  for (const auto& row : file.rows) {
+    if (row.cells.size() < 3 || row.cells.size() > 4) {
+      throw util::ConfigError(path, row.Where(), "expected ID ID METRES [SIGMA_M], got '" + row.text + "'");
+    }
+    TagDistance d;
+    const double a = util::NumberCell(file, row, 0, "ID"), b = util::NumberCell(file, row, 1, "ID");
+    if (a != std::floor(a) || b != std::floor(b)) throw util::ConfigError(path, row.Where(), "tag ids are whole numbers");
+    d.a = static_cast<int>(a);
+    d.b = static_cast<int>(b);
+    d.metres = util::NumberCell(file, row, 2, "METRES");
+    if (row.cells.size() == 4) d.sigma_m = util::NumberCell(file, row, 3, "SIGMA_M");
+    if (!(d.metres > 0) || !(d.sigma_m > 0)) throw util::ConfigError(path, row.Where(), "METRES and SIGMA_M must be positive");
+    if (d.a == d.b) throw util::ConfigError(path, row.Where(), "a distance needs two different tags");
+    out.push_back(d);
+  }
+  return out;
+}
+
+std::string SurveyReport(const SurveyResult& r) {
+  std::string s;
+  Appendf(&s, "%-5s %9s %9s %8s %9s %-9s %8s  %s\n", "tag", "x_m", "y_m", "yaw_deg", "sigma_mm", "status", "off_mm", "cameras");
+  for (const auto& t : r.tags) {
+    std::string cams;
+    for (const auto& c : t.cameras) cams += (cams.empty() ? "" : ",") + c;
+    char off[32] = "-";
+    if (t.compared) std::snprintf(off, sizeof(off), "%.2f", t.disagreement_mm);
+    if (t.status == TagStatus::kUnsolved && !t.tag.surveyed) {
+      Appendf(&s, "%-5d %9s %9s %8s %9s %-9s %8s  %s\n", t.id, "?", "?", "?", "-", ToString(t.status).c_str(), off,
+              cams.empty() ? "(none)" : cams.c_str());
+      continue;
+    }
+    Appendf(&s, "%-5d %9.4f %9.4f %8.3f %9.3f %-9s %8s  %s\n", t.id, t.tag.x, t.tag.y, t.tag.yaw * 180 / M_PI, t.tag.sigma_mm,
+            ToString(t.status).c_str(), off, cams.empty() ? "(none)" : cams.c_str());
+  }
+  Appendf(&s, "%-8s %9s %9s %9s %9s %9s %8s %5s  %s\n", "camera", "x_m", "y_m", "z_m", "sigma_mm", "sigma_deg", "rms_px", "tags",
+          "moved_mm (vs zone file)");
+  for (const auto& c : r.cameras) {
+    if (!c.connected) {
+      Appendf(&s, "%-8s %s (%d tags seen)\n", c.name.c_str(), "not connected to an anchor: not solved", c.tags_seen);
+      continue;
+    }
+    const Eigen::Vector3d p = c.polygon_from_camera.translation();
+    char moved[32] = "-";
+    if (c.hint_shift_mm) std::snprintf(moved, sizeof(moved), "%.1f", *c.hint_shift_mm);
+    Appendf(&s, "%-8s %9.4f %9.4f %9.4f %9.3f %9.4f %8.4f %5d  %s\n", c.name.c_str(), p.x(), p.y(), p.z(), c.sigma_mm, c.sigma_deg,
+            c.rms_px, c.tags_seen, moved);
+  }
+  Appendf(&s, "RMS %.4f px over %d corners, %d iterations; anchors", r.rms_px, r.corners, r.iterations);
+  for (int a : r.anchors) Appendf(&s, " %d", a);
+  Appendf(&s, "\n");
+  for (const auto& g : r.groups) {
+    std::string names;
+    for (const auto& n : g.cameras) names += (names.empty() ? "" : " ") + n;
+    std::string anchors;
+    for (int a : g.anchors) anchors += " " + std::to_string(a);
+    Appendf(&s, "cameras tied by shared tags: %s; anchors:%s%s\n", names.c_str(), anchors.empty() ? " none" : anchors.c_str(),
+            g.anchors.size() == 1 ? " (one anchor only: its yaw alone holds these zones' rotation; add a tag two groups share or an anchor)"
+                                  : "");
+  }
+  if (!r.unconnected.empty()) {
+    Appendf(&s, "warning: zones not connected to an anchor (no chain of shared tags), not solved:");
+    for (const auto& n : r.unconnected) Appendf(&s, " %s", n.c_str());
+    Appendf(&s, "\n");
+  }
+  if (!r.never_seen.empty()) {
+    Appendf(&s, "warning: floor tags no camera saw:");
+    for (int id : r.never_seen) Appendf(&s, " %d", id);
+    Appendf(&s, "\n");
+  }
+  for (const auto& t : r.tags) {
+    if (t.status == TagStatus::kFlagged) {
+      Appendf(&s, "FLAGGED: tag %d is %.1f mm from its hand-surveyed position (sigma %.2f mm): a typo in the survey? "
+                  "The views' position is written.\n", t.id, t.disagreement_mm, t.disagreement_sigma_mm);
+    }
+  }
+  return s;
+}
+
+int RunSurvey(const SurveyCommandOptions& o) {
+  std::string why;
+  if (!o.Check(&why)) throw std::invalid_argument(why);
+  BE_LOG_INFO("birdseye-calib survey: {}", ToString(o));
+  const field::FieldLayout layout = field::LoadFieldLayout(o.field, field::Unsurveyed::kAllow);
+  const std::vector<std::string> zone_files = PathList("--zones", o.zones), image_items = PathList("--images", o.images);
+  if (zone_files.size() != image_items.size()) {
+    throw std::invalid_argument("--images must give one image or folder per --zones file: " + std::to_string(zone_files.size()) +
+                                " zones, " + std::to_string(image_items.size()) + " images");
+  }
+  SurveyOptions survey = o.survey;
+  if (!o.anchors.empty()) survey.anchors = util::ParseIntList("--anchors", o.anchors);
+  const std::vector<TagDistance> distances = o.distances.empty() ? std::vector<TagDistance>{} : LoadTagDistances(o.distances);
+  const vision::TagDetector detector(o.detector);
+  const vision::CornerRefinerOptions refiner;
+  std::vector<SurveyCamera> cameras;
+  std::vector<vision::Zone> zones;
+  for (size_t i = 0; i < zone_files.size(); ++i) {
+    const vision::Zone zone = vision::LoadZone(zone_files[i]);
+    SurveyCamera cam;
+    cam.name = zone.name;
+    cam.camera = zone.camera;
+    cam.polygon_from_camera_hint = zone.polygon_from_camera;
+    const std::vector<std::string> frames =
+        fs::is_directory(image_items[i]) ? ListImages(image_items[i]) : std::vector<std::string>{image_items[i]};
+    size_t tags = 0;
+    for (const auto& f : frames) {
+      const cv::Mat gray = ReadGray(f);
+      if (gray.cols != zone.camera.width || gray.rows != zone.camera.height) {
+        throw util::ConfigError(zone_files[i], "camera", "camera is calibrated for " + std::to_string(zone.camera.width) + "x" +
+                                                             std::to_string(zone.camera.height) + " but " + f + " is " +
+                                                             std::to_string(gray.cols) + "x" + std::to_string(gray.rows));
+      }
+      cam.frames.push_back(ObserveFloorTags(gray, zone.camera, layout, detector, refiner));
+      tags += cam.frames.back().size();
+    }
+    std::printf("%s: %zu frames, %zu floor tag views\n", cam.name.c_str(), frames.size(), tags);
+    cameras.push_back(std::move(cam));
+    zones.push_back(zone);
+  }
+  std::fflush(stdout);
+  const auto r = SurveyFloor(layout, cameras, distances, survey, &why);
+  if (!r) throw util::ConfigError(o.field, "", "survey failed: " + why);
+  std::fputs(SurveyReport(*r).c_str(), stdout);
+  field::SaveFieldLayout(o.out, r->layout);
+  std::printf("wrote %s\n", o.out.c_str());
+  if (!o.zones_out.empty()) {
+    fs::create_directories(o.zones_out);
+    for (size_t i = 0; i < cameras.size(); ++i) {
+      if (!r->cameras[i].connected) continue;
+      std::vector<vision::ObservedTag> seen;
+      for (const auto& f : cameras[i].frames) seen.insert(seen.end(), f.begin(), f.end());
+      const auto reg = vision::RegisterCamera(cameras[i].camera, r->layout, seen, {}, &why);
+      if (!reg) {
+        std::printf("warning: %s: not re-registered on the surveyed field: %s\n", cameras[i].name.c_str(), why.c_str());
+        continue;
+      }
+      vision::Zone z = zones[i];
+      z.polygon_from_camera = reg->polygon_from_camera;
+      z.polygon_from_image = reg->polygon_from_image;
+      z.tags_used.clear();
+      for (const auto& t : reg->tags) {
+        if (t.inlier) z.tags_used.push_back(t.id);
+      }
+      z.residual_px = reg->rms_px;
+      z.residual_mm = reg->rms_mm;
+      z.calibration_id = vision::CalibrationId(z);
+      const std::string path = (fs::path(o.zones_out) / fs::path(zone_files[i]).filename()).string();
+      vision::SaveZone(path, z);
+      std::printf("wrote %s (%zu tags, RMS %.4f px)\n", path.c_str(), z.tags_used.size(), z.residual_px);
+    }
   }
   return 0;
 }

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "calib/intrinsics.h"
+#include "calib/survey.h"
 #include "calib/zone_calib.h"
 
 namespace birdseye::calib {
@@ -67,5 +68,36 @@ std::string ZoneReport(const ZoneCalibResult& result);
 // naming the option or file for bad options, unreadable files, an image of another size than
 // the camera's, and a failed registration.
 int RunZone(const ZoneOptions& options);
+
+// `birdseye-calib survey`.
+struct SurveyCommandOptions {
+  std::string field;      // --field: field layout; tags may be written surveyed: false
+  std::string zones;      // --zones: zone files, comma-separated (intrinsics and a pose hint each)
+  std::string images;     // --images: per zone, in the same order, an image or a folder of frames
+  std::string anchors;    // --anchors: tag ids held fixed, comma-separated ("": every surveyed tag)
+  std::string distances;  // --distances: file of "ID ID METRES [SIGMA_M]" lines ("": none)
+  std::string out;        // --out: surveyed field file to write
+  std::string zones_out;  // --zones-out: folder for the zone files re-registered on it ("": none)
+  SurveyOptions survey;   // --huber-px (px), --flag-mm (mm); anchors from --anchors
+  vision::TagDetectorOptions detector;  // --decimate
+  // False with *why naming the option as typed and its accepted range.
+  bool Check(std::string* why) const;
+};
+
+// The options on one line, "field=... zones=... images=...", names as the flags without dashes.
+std::string ToString(const SurveyCommandOptions& options);
+
+// Reads a --distances file: one "ID ID METRES [SIGMA_M]" per line (default sigma 1 mm), '#'
+// comments. Throws util::ConfigError naming the file and line.
+std::vector<TagDistance> LoadTagDistances(const std::string& path);
+
+// What `survey` prints: the tag table, the camera poses, the groups of cameras and their
+// anchors, unconnected zones, never-seen and flagged tags. Pure.
+std::string SurveyReport(const SurveyResult& result);
+
+// Runs `survey`: 0 when the field (and the zone files) were written. Throws util::ConfigError
+// naming the option or file for bad options, unreadable files, images of another size than their
+// zone's camera, and a survey that cannot be solved.
+int RunSurvey(const SurveyCommandOptions& options);
 
 }  // namespace birdseye::calib

@@ -41,8 +41,22 @@ int main(int argc, char** argv) {
   zone->add_option("--inlier-px", zo.calib.registration.inlier_px, "tag inlier threshold, px")->capture_default_str();
   zone->add_option("--decimate", zo.calib.detector.decimate, "libapriltag quad_decimate")->capture_default_str();
 
+  calib::SurveyCommandOptions so;
+  auto* survey = app.add_subcommand("survey", "solve every floor tag and camera pose from the zones' views and a few surveyed tags");
+  survey->add_option("--field", so.field, "field layout YAML (tags may be surveyed: false)")->required();
+  survey->add_option("--zones", so.zones, "zone files, comma-separated")->required();
+  survey->add_option("--images", so.images, "per zone, an image or a folder of frames, comma-separated")->required();
+  survey->add_option("--anchors", so.anchors, "tag ids held fixed, comma-separated (default: every surveyed tag)");
+  survey->add_option("--distances", so.distances, "file of 'ID ID METRES [SIGMA_M]' lines between tag centres");
+  survey->add_option("--out", so.out, "surveyed field file to write")->required();
+  survey->add_option("--zones-out", so.zones_out, "folder for the zone files re-registered on the surveyed field");
+  survey->add_option("--huber-px", so.survey.huber_px, "corner residual where the robust loss turns linear, px")->capture_default_str();
+  survey->add_option("--flag-mm", so.survey.flag_min_mm, "least disagreement that flags a surveyed tag, mm")->capture_default_str();
+  survey->add_option("--decimate", so.detector.decimate, "libapriltag quad_decimate")->capture_default_str();
+
   return util::RunTool(app, argc, argv, "birdseye-calib", log_level, [&] {
     if (*intr) return calib::RunIntrinsics(io);
+    if (*survey) return calib::RunSurvey(so);
     return calib::RunZone(zo);
   });
 }

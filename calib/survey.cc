@@ -434,6 +434,19 @@ double CentreShiftMm(const Vector3d& a, const Vector3d& b) { return 1000 * (a.he
 
 }  // namespace
 
+std::vector<vision::ObservedTag> ObserveFloorTags(const cv::Mat& gray, const geometry::CameraModel& camera,
+                                                  const field::FieldLayout& layout, const vision::TagDetector& detector,
+                                                  const vision::CornerRefinerOptions& refiner) {
+  std::set<int> floor;
+  for (const auto& t : layout.floor_tags) floor.insert(t.id);
+  std::vector<vision::ObservedTag> out;
+  for (const auto& d : detector.Detect(gray)) {
+    if (!floor.count(d.id)) continue;
+    if (const auto corners = vision::RefineCorners(gray, camera, d, refiner)) out.push_back({d.id, *corners});
+  }
+  return out;
+}
+
 std::optional<SurveyResult> SurveyFloor(const field::FieldLayout& layout, const std::vector<SurveyCamera>& cameras,
                                         const std::vector<TagDistance>& distances, const SurveyOptions& options,
                                         std::string* why) {
@@ -593,6 +606,35 @@ std::optional<SurveyResult> SurveyFloor(const field::FieldLayout& layout, const 
     }
     result.cameras.push_back(sc);
   }
+  // Groups: cameras joined through every tag they share.
+  std::vector<int> root(cameras.size());
+  for (size_t c = 0; c < cameras.size(); ++c) root[c] = static_cast<int>(c);
+  auto find = [&](int c) {
+    while (root[c] != c) c = root[c] = root[root[c]];
+    return c;
+  };
+  std::map<int, int> first_camera_of_tag;
+  for (const auto& o : p.obs) {
+    const auto [it, fresh] = first_camera_of_tag.emplace(o.tag, o.camera);
+    if (!fresh) root[find(o.camera)] = find(it->second);
+  }
+  std::map<int, size_t> group_of_root;
+  for (size_t c = 0; c < cameras.size(); ++c) {
+    const int r = find(static_cast<int>(c));
+    if (!group_of_root.count(r)) {
+      group_of_root[r] = result.groups.size();
+      result.groups.emplace_back();
+    }
+    result.groups[group_of_root[r]].cameras.push_back(cameras[c].name);
+  }
+  for (int a : anchors) {
+    std::set<size_t> in;
+    for (const auto& o : p.obs) {
+      if (o.tag == a) in.insert(group_of_root[find(o.camera)]);
+    }
+    for (size_t g : in) result.groups[g].anchors.push_back(layout.floor_tags[a].id);
+  }
+  for (auto& g : result.groups) std::sort(g.anchors.begin(), g.anchors.end());
   return result;
 }
 

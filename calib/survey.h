@@ -16,7 +16,9 @@
 #include "core/field/field_layout.h"
 #include "core/geometry/camera_model.h"
 #include "core/geometry/pose.h"
+#include "core/vision/corner_refiner.h"
 #include "core/vision/registration.h"
+#include "core/vision/tag_detector.h"
 
 namespace birdseye::calib {
 
@@ -40,7 +42,8 @@ struct TagDistance {
 
 struct SurveyOptions {
   std::vector<int> anchors;       // tags held fixed (hand-surveyed); empty: every surveyed floor tag
-  double huber_px = 1.0;          // corner residual beyond which the loss grows linearly, px
+  double huber_px = 0.2;          // corner residual beyond which the loss grows linearly, px (about
+                                  // twice the refined corners' noise: blurred, noisy tags bias a few)
   double corner_sigma_px = 0.2;   // corner noise a distance residual is weighed against, px
   double flag_min_mm = 5;         // a hand-surveyed tag is flagged when off by more than this, mm
   double flag_sigmas = 4;         // ... and by more than this many of its sigma
@@ -83,6 +86,12 @@ struct SurveyedCamera {
   std::optional<double> hint_shift_mm;  // solved centre minus the hint's, mm
 };
 
+// Cameras tied together by shared tags, and the final anchors they see.
+struct CameraGroup {
+  std::vector<std::string> cameras;
+  std::vector<int> anchors;  // ids; one anchor alone holds the group by that tag's yaw only
+};
+
 struct SurveyResult {
   std::vector<SurveyedTag> tags;         // every floor tag of the layout, in layout order
   std::vector<SurveyedCamera> cameras;   // in input order
@@ -90,10 +99,18 @@ struct SurveyResult {
   std::vector<int> anchors;              // the anchors the final solve held fixed
   std::vector<int> never_seen;           // floor tags no camera saw
   std::vector<std::string> unconnected;  // cameras no chain of shared tags ties to an anchor
+  std::vector<CameraGroup> groups;       // cameras sharing tags, in order of their first camera
   double rms_px = 0;                     // over every corner of the connected cameras, px
   int corners = 0;                       // corner observations used
   int iterations = 0;                    // of the final solve
 };
+
+// The floor tags of the layout (surveyed or not) that `detector` finds on gray (a raw frame of
+// the camera's size), their corners refined as birdseye-calib zone refines them; other tags and
+// corners that cannot be refined are left out.
+std::vector<vision::ObservedTag> ObserveFloorTags(const cv::Mat& gray, const geometry::CameraModel& camera,
+                                                  const field::FieldLayout& layout, const vision::TagDetector& detector,
+                                                  const vision::CornerRefinerOptions& refiner);
 
 // Solves the survey. The layout may hold unsurveyed floor tags (field::Unsurveyed::kAllow).
 // nullopt with *why for options out of range, anchors that are not surveyed floor tags, fewer than

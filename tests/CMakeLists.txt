@@ -23,6 +23,7 @@ if(BIRDSEYE_BUILD_TOOLS)
     DEPS birdseye_calib birdseye_sim birdseye_pipeline opencv_imgcodecs nlohmann_json::nlohmann_json LABELS golden)
   birdseye_add_test(tests/full_chain_test SOURCES full_chain_test.cc scene_scoring.cc
     DEPS birdseye_calib birdseye_sim birdseye_pipeline LABELS golden)
+  birdseye_add_test(tests/survey_test SOURCES survey_test.cc DEPS birdseye_calib birdseye_sim LABELS golden)
 endif()
 if(BIRDSEYE_BUILD_DEMO)
   birdseye_add_test(tests/cli_test SOURCES cli_test.cc shell.cc
