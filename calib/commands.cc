@@ -53,14 +53,9 @@ cv::Mat ReadGray(const std::string& path) {
 
 }  // namespace
 
-bool IntrinsicsOptions::Check(std::string* why) const {
+bool CheckBoardFlags(const std::string& board, const std::string& dictionary, const BoardOptions& b, std::string* why) {
   auto fail = [why](const std::string& reason) { return util::Reject(why, reason); };
-  const BoardOptions& b = board_geometry;
-  if (images.empty()) return fail("--images must name a folder of board views");
-  if (out.empty()) return fail("--out must name the camera file to write");
   if (board != "chessboard" && board != "charuco") return fail("--board must be chessboard or charuco, not '" + board + "'");
-  if (!geometry::ParseLensModel(model)) return fail("--model: unknown lens model '" + model + "', expected pinhole or fisheye");
-  if (format != "opencv" && format != "ros") return fail("--format must be opencv or ros, not '" + format + "'");
   if (b.cols < 2 || b.cols > 100) return fail("--cols must be 2..100 (chessboard: inner corners across; charuco: squares across)");
   if (b.rows < 2 || b.rows > 100) return fail("--rows must be 2..100 (chessboard: inner corners down; charuco: squares down)");
   if (!(b.square > 0 && b.square <= 1)) return fail("--square must be within (0, 1] m, got " + Num(b.square));
@@ -69,17 +64,28 @@ bool IntrinsicsOptions::Check(std::string* why) const {
     const auto dict = ParseDictionary(dictionary);
     if (!dict || *dict > 20) return fail("--dictionary: unknown ArUco dictionary '" + dictionary + "' (DICT_6X6_250 style, or an id 0..20)");
   }
-  return BoardFor(*this).Check(why);
+  return BoardFromFlags(board, dictionary, b).Check(why);
 }
 
-BoardOptions BoardFor(const IntrinsicsOptions& o) {
-  BoardOptions b = o.board_geometry;
-  b.kind = o.board == "charuco" ? BoardOptions::Kind::kCharuco : BoardOptions::Kind::kChessboard;
+BoardOptions BoardFromFlags(const std::string& board, const std::string& dictionary, const BoardOptions& geometry) {
+  BoardOptions b = geometry;
+  b.kind = board == "charuco" ? BoardOptions::Kind::kCharuco : BoardOptions::Kind::kChessboard;
   if (b.kind == BoardOptions::Kind::kCharuco) {
-    if (const auto dict = ParseDictionary(o.dictionary)) b.dictionary = *dict;
+    if (const auto dict = ParseDictionary(dictionary)) b.dictionary = *dict;
   }
   return b;
 }
+
+bool IntrinsicsOptions::Check(std::string* why) const {
+  auto fail = [why](const std::string& reason) { return util::Reject(why, reason); };
+  if (images.empty()) return fail("--images must name a folder of board views");
+  if (out.empty()) return fail("--out must name the camera file to write");
+  if (!geometry::ParseLensModel(model)) return fail("--model: unknown lens model '" + model + "', expected pinhole or fisheye");
+  if (format != "opencv" && format != "ros") return fail("--format must be opencv or ros, not '" + format + "'");
+  return CheckBoardFlags(board, dictionary, board_geometry, why);
+}
+
+BoardOptions BoardFor(const IntrinsicsOptions& o) { return BoardFromFlags(o.board, o.dictionary, o.board_geometry); }
 
 std::string ToString(const IntrinsicsOptions& o) {
   std::ostringstream s;

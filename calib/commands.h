@@ -29,6 +29,12 @@ struct IntrinsicsOptions {
 // Check (unknown names fall back to the chessboard and to board_geometry.dictionary).
 BoardOptions BoardFor(const IntrinsicsOptions& options);
 
+// The board flags `intrinsics` and `capture` share (--board, --dictionary, --cols, --rows,
+// --square, --marker): false with *why naming the flag as typed and its accepted range.
+bool CheckBoardFlags(const std::string& board, const std::string& dictionary, const BoardOptions& geometry, std::string* why);
+// The board those flags select (unknown names fall back as BoardFor does).
+BoardOptions BoardFromFlags(const std::string& board, const std::string& dictionary, const BoardOptions& geometry);
+
 // The options on one line, "images=... out=... board=...", names as the flags without dashes.
 std::string ToString(const IntrinsicsOptions& options);
 

@@ -1,0 +1,134 @@
+#include "calib/capture.h"
+
+#include <algorithm>
+#include <filesystem>
+#include <memory>
+#include <sstream>
+#include <stdexcept>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "calib/commands.h"
+#include "core/util/config_error.h"
+#include "core/util/logging.h"
+
+namespace birdseye::calib {
+namespace {
+
+namespace fs = std::filesystem;
+
+bool IsViewFile(const fs::path& p) { return p.filename().string().rfind("view_", 0) == 0 && p.extension() == ".png"; }
+
+int Lines(const std::string& s) { return static_cast<int>(std::count(s.begin(), s.end(), '\n')); }
+
+}  // namespace
+
+bool CaptureOptions::Check(std::string* why) const {
+  auto fail = [why](const std::string& reason) { return util::Reject(why, reason); };
+  if (node.rfind("tcp://", 0) != 0 || node.size() <= 6) return fail("--node: expected the node's camera service as tcp://HOST:PORT (birdseye-node --serve), got '" + node + "'");
+  if (out.empty()) return fail("--out must name the folder for the views");
+  if (!(timeout_s > 0 && timeout_s <= 3600)) return fail("--timeout: expected (0, 3600] s");
+  if (!CheckBoardFlags(board, dictionary, board_geometry, why)) return false;
+  ViewSelectorOptions s = select;
+  if (!ParseCellGrid(cell_grid, &s.grid_cols, &s.grid_rows, why)) return false;
+  return s.Check(why);
+}
+
+ViewSelectorOptions SelectorFor(const CaptureOptions& o) {
+  ViewSelectorOptions s = o.select;
+  std::string why;
+  ParseCellGrid(o.cell_grid, &s.grid_cols, &s.grid_rows, &why);
+  return s;
+}
+
+std::string ToString(const CaptureOptions& o) {
+  std::ostringstream s;
+  s << "node=" << o.node << " out=" << o.out << " board=" << o.board << " cols=" << o.board_geometry.cols
+    << " rows=" << o.board_geometry.rows << " square=" << o.board_geometry.square;
+  if (o.board == "charuco") s << " marker=" << o.board_geometry.marker << " dictionary=" << o.dictionary;
+  s << " count=" << o.select.count << " cell-grid=" << o.cell_grid << " still-px=" << o.select.still_px << " timeout=" << o.timeout_s;
+  return s.str();
+}
+
+std::string IntrinsicsCommand(const CaptureOptions& o) {
+  std::ostringstream s;
+  s << "birdseye-calib intrinsics --images " << o.out << " --board " << o.board << " --cols " << o.board_geometry.cols << " --rows "
+    << o.board_geometry.rows << " --square " << o.board_geometry.square;
+  if (o.board == "charuco") s << " --marker " << o.board_geometry.marker << " --dictionary " << o.dictionary;
+  s << " --out camera.yaml";
+  return s.str();
+}
+
+CaptureResult CaptureViews(const CaptureOptions& o, const FrameGrabber& grab, std::FILE* progress, bool ansi,
+                           const std::function<bool()>& keep_going) {
+  std::error_code ec;
+  fs::create_directories(o.out, ec);
+  if (!fs::is_directory(o.out)) throw util::ConfigError(o.out, "", "--out: cannot make the folder" + (ec ? ": " + ec.message() : ""));
+  for (const auto& e : fs::directory_iterator(o.out)) {
+    if (IsViewFile(e.path())) {
+      throw util::ConfigError(o.out, "", "--out already holds views (" + e.path().filename().string() +
+                                             "); give an empty folder so the coverage starts from nothing");
+    }
+  }
+  const BoardOptions board = BoardFromFlags(o.board, o.dictionary, o.board_geometry);
+  const ViewSelectorOptions select = SelectorFor(o);
+  CaptureResult result;
+  std::unique_ptr<ViewSelector> selector;
+  cv::Size size;
+  uint64_t seq = 0;
+  int drawn = 0;  // lines of the live block to redraw (ansi)
+  int wrong_size = 0;
+  while (!(selector && selector->done()) && (!keep_going || keep_going())) {
+    std::string why;
+    auto frame = grab(seq, &why);
+    if (!frame) throw util::ConfigError(o.node, "--node", why);
+    seq = frame->seq;
+    ++result.frames;
+    if (frame->gray.empty() || frame->gray.type() != CV_8UC1) {
+      BE_LOG_WARN("birdseye-calib capture: {}: frame {} is not an 8-bit grey image; skipped", o.node, seq);
+      continue;
+    }
+    if (!selector) {
+      size = frame->gray.size();
+      selector = std::make_unique<ViewSelector>(select, size);
+    } else if (frame->gray.size() != size) {
+      if (wrong_size++ == 0) {
+        BE_LOG_WARN("birdseye-calib capture: {}: frame {} is {}x{}, not {}x{} as the first; such frames are skipped", o.node, seq,
+                    frame->gray.cols, frame->gray.rows, size.width, size.height);
+      }
+      continue;
+    }
+    std::string no_board;
+    const auto corners = DetectBoard(frame->gray, board, &no_board);
+    const ViewVerdict v = selector->Feed(corners);
+    std::string kept_line;
+    if (v.keep()) {
+      char name[32];
+      std::snprintf(name, sizeof(name), "view_%03d.png", selector->kept());
+      const std::string path = (fs::path(o.out) / name).string();
+      if (!cv::imwrite(path, frame->gray)) throw util::ConfigError(path, "", "--out: cannot write the view");
+      result.files.push_back(path);
+      result.seqs.push_back(seq);
+      kept_line = std::string(name) + " (frame " + std::to_string(seq) + "): " + v.reason + "\n";
+    }
+    const std::string status = "frame " + std::to_string(seq) + ": " + (corners ? v.reason : "no board: " + no_board) + "\n";
+    if (ansi) {
+      if (drawn > 0) std::fprintf(progress, "\x1b[%dA\x1b[J", drawn);
+      std::fputs(kept_line.c_str(), progress);
+      const std::string block = status + selector->CoverageText(corners);
+      std::fputs(block.c_str(), progress);
+      drawn = Lines(block);
+    } else if (v.keep()) {
+      std::fputs(kept_line.c_str(), progress);
+      std::fputs(selector->CoverageText().c_str(), progress);
+    } else if (result.frames % 30 == 0) {
+      std::fputs(status.c_str(), progress);
+    }
+    std::fflush(progress);
+  }
+  result.done = selector && selector->done();
+  result.coverage = selector ? selector->CoverageText() : "";
+  return result;
+}
+
+}  // namespace birdseye::calib
