@@ -40,8 +40,29 @@ std::string CalibrationId(const Zone& zone) {
   return buf;
 }
 
-Zone LoadZone(const std::string& path) {
-  const YAML::Node root = util::LoadYamlFile(path);
+namespace {
+Zone ZoneFromYaml(const YAML::Node& root, const std::string& path);
+}  // namespace
+
+Zone LoadZone(const std::string& path) { return ZoneFromYaml(util::LoadYamlFile(path), path); }
+
+Zone ParseZone(const std::string& yaml_text, const std::string& source) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::ParserException& e) {
+    throw ConfigError(source, "",
+                      "malformed YAML at line " + std::to_string(e.mark.line + 1) + ", column " + std::to_string(e.mark.column + 1) +
+                          ": " + e.msg);
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(source, "", std::string("cannot read YAML: ") + e.what());
+  }
+  if (!root.IsMap()) throw ConfigError(source, "", "expected a zone file (a YAML map)");
+  return ZoneFromYaml(root, source);
+}
+
+namespace {
+Zone ZoneFromYaml(const YAML::Node& root, const std::string& path) {
   Zone z;
   z.name = util::Optional<std::string>(root, "name", "zone", path, "");
   const YAML::Node cam = root["camera"];
@@ -83,6 +104,7 @@ Zone LoadZone(const std::string& path) {
   z.calibration_id = util::Optional<std::string>(root, "calibration_id", CalibrationId(z), path, "");
   return z;
 }
+}  // namespace
 
 void SaveZone(const std::string& path, const Zone& z) {
   YAML::Emitter out;

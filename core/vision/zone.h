@@ -28,6 +28,9 @@ struct Zone {
 
 // Loads and checks a zone file; throws util::ConfigError naming the file and field.
 Zone LoadZone(const std::string& path);
+// The same from a zone file's text (a node's reply, a site file); `source` names it in errors
+// (an endpoint, "zones/zone3.yaml").
+Zone ParseZone(const std::string& yaml_text, const std::string& source);
 // Writes a zone file that LoadZone reads back (every number with full precision).
 void SaveZone(const std::string& path, const Zone& zone);
 // A short hex digest of the camera model and pose, used as calibration_id.

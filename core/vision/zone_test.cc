@@ -53,6 +53,32 @@ TEST(ZoneFile, NotARotationIsNamed) {
   }
 }
 
+// A zone file's text (a node's reply) parses as the file does; errors name the source given.
+TEST(ZoneFile, ParseZoneReadsTheTextAndNamesTheSource) {
+  Zone z;
+  z.camera.width = 640;
+  z.camera.height = 480;
+  z.camera.fx = z.camera.fy = 500;
+  z.camera.cx = 319.5;
+  z.camera.cy = 239.5;
+  z.polygon_from_camera.translation() = Eigen::Vector3d(1, 2, 2.2);
+  const std::string path = testing::TempDir() + "text_zone.yaml";
+  SaveZone(path, z);
+  std::ifstream in(path);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const Zone g = ParseZone(text, "tcp://pi-zone3:5560");
+  EXPECT_EQ(g.calibration_id, LoadZone(path).calibration_id);
+  EXPECT_TRUE(g.polygon_from_camera.isApprox(z.polygon_from_camera, 1e-15));
+  for (const std::string bad : {"camera: [1, 2", "just text", "camera: {model: pinhole}"}) {
+    try {
+      ParseZone(bad, "tcp://pi-zone3:5560");
+      FAIL() << bad;
+    } catch (const util::ConfigError& e) {
+      EXPECT_EQ(std::string(e.what()).rfind("tcp://pi-zone3:5560", 0), 0u) << e.what();
+    }
+  }
+}
+
 }  // namespace
 }  // namespace birdseye::vision
 
