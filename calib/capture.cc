@@ -6,11 +6,14 @@
 #include <sstream>
 #include <stdexcept>
 
+#include <unistd.h>
+
 #include <opencv2/imgcodecs.hpp>
 
 #include "calib/commands.h"
 #include "core/util/config_error.h"
 #include "core/util/logging.h"
+#include "remote/camera_client.h"
 
 namespace birdseye::calib {
 namespace {
@@ -81,7 +84,7 @@ CaptureResult CaptureViews(const CaptureOptions& o, const FrameGrabber& grab, st
   while (!(selector && selector->done()) && (!keep_going || keep_going())) {
     std::string why;
     auto frame = grab(seq, &why);
-    if (!frame) throw util::ConfigError(o.node, "--node", why);
+    if (!frame) throw util::ConfigError("--node", "", why);  // why names the endpoint
     seq = frame->seq;
     ++result.frames;
     if (frame->gray.empty() || frame->gray.type() != CV_8UC1) {
@@ -129,6 +132,30 @@ CaptureResult CaptureViews(const CaptureOptions& o, const FrameGrabber& grab, st
   result.done = selector && selector->done();
   result.coverage = selector ? selector->CoverageText() : "";
   return result;
+}
+
+int RunCapture(const CaptureOptions& o) {
+  std::string why;
+  if (!o.Check(&why)) throw std::invalid_argument(why);
+  BE_LOG_INFO("birdseye-calib capture: {}", ToString(o));
+  remote::CameraClientOptions co;
+  co.endpoint = o.node;
+  co.timeout_s = o.timeout_s;
+  if (!co.Check(&why)) throw std::invalid_argument(why);
+  remote::CameraClient client(co);
+  const FrameGrabber grab = [&client](uint64_t after_seq, std::string* reason) -> std::optional<GrabbedFrame> {
+    auto f = client.Grab(after_seq, reason);
+    if (!f) return std::nullopt;
+    return GrabbedFrame{f->gray, f->seq};
+  };
+  const bool ansi = ::isatty(::fileno(stdout));
+  std::printf("capture: hold the board still in each place; '#' covered, '.' still needed, 'o' under the board now\n");
+  // Ctrl-C ends the tool; the views written so far stay for intrinsics.
+  const CaptureResult r = CaptureViews(o, grab, stdout, ansi);
+  std::printf("%s%zu views in %s from %d frames%s\nnext: %s\n", ansi ? "" : r.coverage.c_str(), r.files.size(), o.out.c_str(),
+              r.frames, r.done ? "" : " (stopped before --count or full coverage)", IntrinsicsCommand(o).c_str());
+  if (r.files.size() < 3) throw util::ConfigError(o.out, "", "only " + std::to_string(r.files.size()) + " views kept (intrinsics needs at least 3)");
+  return 0;
 }
 
 }  // namespace birdseye::calib

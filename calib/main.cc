@@ -6,6 +6,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "calib/capture.h"
 #include "calib/commands.h"
 #include "core/util/tool_main.h"
 
@@ -44,8 +45,24 @@ int main(int argc, char** argv) {
   zone->add_option("--inlier-px", zo.calib.registration.inlier_px, "tag inlier threshold, px")->capture_default_str();
   zone->add_option("--decimate", zo.calib.detector.decimate, "libapriltag quad_decimate")->capture_default_str();
 
+  calib::CaptureOptions co;
+  auto* capture = app.add_subcommand("capture", "keep board views from a node's live camera for intrinsics");
+  capture->add_option("--node", co.node, "the node's --serve endpoint, e.g. tcp://pi-zone3:5560")->required();
+  capture->add_option("--board", co.board, "chessboard or charuco")->capture_default_str();
+  capture->add_option("--cols", co.board_geometry.cols, "chessboard: inner corners across; charuco: squares across")->capture_default_str();
+  capture->add_option("--rows", co.board_geometry.rows, "chessboard: inner corners down; charuco: squares down")->capture_default_str();
+  capture->add_option("--square", co.board_geometry.square, "square edge, m")->capture_default_str();
+  capture->add_option("--marker", co.board_geometry.marker, "charuco marker edge, m")->capture_default_str();
+  capture->add_option("--dictionary", co.dictionary, "charuco ArUco dictionary")->capture_default_str();
+  capture->add_option("--out", co.out, "folder for view_NNN.png")->required();
+  capture->add_option("--count", co.select.count, "stop after this many views")->capture_default_str();
+  capture->add_option("--cell-grid", co.cell_grid, "coverage grid, COLSxROWS image cells")->capture_default_str();
+  capture->add_option("--still-px", co.select.still_px, "RMS corner motion between frames that still counts as held, px")->capture_default_str();
+  capture->add_option("--timeout", co.timeout_s, "give up when the node sends no frame for this long, s")->capture_default_str();
+
   return util::RunTool(app, argc, argv, "birdseye-calib", log_level, [&] {
     if (*intr) return calib::RunIntrinsics(io);
+    if (*capture) return calib::RunCapture(co);
     return calib::RunZone(zo);
   });
 }
