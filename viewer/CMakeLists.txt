@@ -25,8 +25,11 @@ find_library(STB_LIB stb REQUIRED)
 target_link_libraries(birdseye_imgui_backends PUBLIC ${IMGUI_LIB} ${STB_LIB} glfw OpenGL::GL ${CMAKE_DL_LIBS})
 target_compile_options(birdseye_imgui_backends PRIVATE -w)
 
-birdseye_add_library(birdseye_viewer SOURCES draw.cc app.cc
-  DEPS birdseye_viewer_feed birdseye_imgui_backends
-  PRIVATE_DEPS birdseye_util opencv_imgcodecs opencv_imgproc)
+birdseye_add_library(birdseye_viewer SOURCES draw.cc app.cc camera_panel.cc
+  DEPS birdseye_viewer_feed birdseye_imgui_backends opencv_core
+  PRIVATE_DEPS birdseye_util birdseye_camera_client opencv_imgcodecs opencv_imgproc)
 add_executable(birdseye-viewer main.cc)
 target_link_libraries(birdseye-viewer PRIVATE birdseye_viewer CLI11::CLI11)
+if(BIRDSEYE_BUILD_TOOLS)  # the simulator (sim/, configured after this folder) renders the test frames
+  birdseye_add_test(viewer/camera_panel_test SOURCES camera_panel_test.cc DEPS birdseye_viewer birdseye_sim birdseye_vision)
+endif()

@@ -17,6 +17,7 @@
 
 #include "core/util/config_error.h"
 #include "core/util/logging.h"
+#include "viewer/camera_panel.h"
 #include "viewer/draw.h"
 #include "viewer/feed.h"
 #include "viewer/replay_feed.h"
@@ -217,6 +218,7 @@ int RunViewer(const ViewerOptions& o) {
   draw.dashboard = o.dashboard;
   draw.highlight = o.highlight;
   window->LoadBackground(model->layout(), &draw);
+  CameraPanelModel cameras(o.cameras, model->layout(), RemoteCameraLinks());
 
   ImGuiIO& io = ImGui::GetIO();
   const bool panels = o.panels && !o.dashboard;
@@ -257,6 +259,9 @@ int RunViewer(const ViewerOptions& o) {
     DrawTrackTooltip(io, *model, view);
     if (panels) DrawPanels(*model, draw, &follow, feed->recorded(), feed->Describe(), map_max.x + 5, side - 10, static_cast<float>(fb_h));
     if (replay) DrawTimeline(replay, map_max.y, map_max.x);
+    cameras.AddDiscovered(model->statuses());
+    const bool new_camera_frame = cameras.Poll();
+    if (panels && cameras.active()) DrawCameraPanel(&cameras, new_camera_frame, 10, 10, std::min(640.f, map_max.x - 20));
     ImGui::Render();
     glViewport(0, 0, fb_w, fb_h);
     glClearColor(0.1f, 0.1f, 0.12f, 1);
@@ -286,6 +291,7 @@ int RunViewer(const ViewerOptions& o) {
       std::this_thread::sleep_until(now + std::chrono::milliseconds(33));
     }
   }
+  ReleaseCameraPanelTexture();
   return status;
 }
 

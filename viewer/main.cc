@@ -34,6 +34,7 @@ int Main(int argc, char** argv) {
   app.add_option("--synthetic", o.synthetic_robots, "draw N made-up robots driving circles (benchmark, docs)");
   app.add_option("--synthetic-zones", o.synthetic_zones, "zones of the made-up site")->capture_default_str();
   app.add_option("--bench", o.bench_seconds, "run this many seconds, print the frame rate, exit");
+  app.add_option("--camera", o.cameras, "a node's --serve endpoint for the camera panel (repeat, or comma separated)")->delimiter(',');
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off")->capture_default_str();
   return birdseye::util::RunTool(app, argc, argv, "birdseye-viewer", log_level, [&] {
     std::stringstream s(highlight);

@@ -2,6 +2,7 @@
 #include "core/util/config_error.h"
 
 #include <cmath>
+#include <regex>
 #include <sstream>
 
 namespace birdseye::viewer {
@@ -34,6 +35,10 @@ bool ViewerOptions::Check(std::string* why) const {
   if (synthetic_robots < 0 || synthetic_robots > 10000) return fail("--synthetic: expected 0..10000 robots" + got(synthetic_robots));
   if (synthetic_zones < 1 || synthetic_zones > 64) return fail("--synthetic-zones: expected 1..64" + got(synthetic_zones));
   if (!in(bench_seconds, 0, 3600)) return fail("--bench: expected 0..3600 s" + got(bench_seconds));
+  for (const auto& c : cameras) {
+    static const std::regex kEndpoint("tcp://[^:/]+:[0-9]{1,5}");
+    if (!std::regex_match(c, kEndpoint)) return fail("--camera: expected a node's --serve endpoint tcp://HOST:PORT, got '" + c + "'");
+  }
   const int feeds = !replay.empty() + !node.empty() + (synthetic_robots > 0);
   if (feeds > 1) return fail("--replay, --node, --synthetic: expected at most one of them");
   return true;
@@ -56,6 +61,7 @@ std::string ToString(const ViewerOptions& o) {
     << " follow=" << (o.follow.empty() ? "-" : o.follow);
   if (!o.screenshot.empty()) s << " screenshot=" << o.screenshot << " frames=" << o.frames;
   if (o.bench_seconds > 0) s << " bench=" << o.bench_seconds << "s";
+  if (!o.cameras.empty()) s << " cameras=" << Join(o.cameras);
   return s.str();
 }
 

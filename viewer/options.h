@@ -27,10 +27,12 @@ struct ViewerOptions {
   int synthetic_robots = 0;                         // --synthetic: > 0: this many robots driving circles, no input (benchmark, docs)
   int synthetic_zones = 6;                          // --synthetic-zones: with synthetic robots, zones in a grid
   double bench_seconds = 0;                         // --bench: > 0: run this long after the trails fill, print the frame rate, exit
+  std::vector<std::string> cameras;                 // --camera: nodes' camera services (birdseye-node --serve), tcp://HOST:PORT, for the camera panel
 
   // Accepted ranges: --width 200..16384 and --height 150..16384 px, --speed 0.01..100, --time
   // >= 0 s, --trail 0..3600 s, --frames 1..100000, --synthetic 0..10000, --synthetic-zones
-  // 1..64, --bench 0..3600 s; at most one of --replay, --node and --synthetic. False with *why
+  // 1..64, --bench 0..3600 s, --camera tcp://HOST:PORT; at most one of --replay, --node and
+  // --synthetic. False with *why
   // naming the option (as typed) and its range.
   bool Check(std::string* why) const;
 };
