@@ -10,6 +10,20 @@
 #include "calib/commands.h"
 #include "core/util/tool_main.h"
 
+namespace {
+
+// The board flags `intrinsics` and `capture` share.
+void AddBoardFlags(CLI::App* command, std::string* board, std::string* dictionary, birdseye::calib::BoardOptions* geometry) {
+  command->add_option("--board", *board, "chessboard or charuco")->capture_default_str();
+  command->add_option("--cols", geometry->cols, "chessboard: inner corners across; charuco: squares across")->capture_default_str();
+  command->add_option("--rows", geometry->rows, "chessboard: inner corners down; charuco: squares down")->capture_default_str();
+  command->add_option("--square", geometry->square, "square edge, m")->capture_default_str();
+  command->add_option("--marker", geometry->marker, "charuco marker edge, m")->capture_default_str();
+  command->add_option("--dictionary", *dictionary, "charuco ArUco dictionary")->capture_default_str();
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   using namespace birdseye;
   CLI::App app{"birdseye-calib: camera intrinsics and zone registration"};
@@ -21,12 +35,7 @@ int main(int argc, char** argv) {
   calib::IntrinsicsOptions io;
   auto* intr = app.add_subcommand("intrinsics", "calibrate a camera from board views");
   intr->add_option("--images", io.images, "folder of board views")->required();
-  intr->add_option("--board", io.board, "chessboard or charuco")->capture_default_str();
-  intr->add_option("--cols", io.board_geometry.cols, "chessboard: inner corners across; charuco: squares across")->capture_default_str();
-  intr->add_option("--rows", io.board_geometry.rows, "chessboard: inner corners down; charuco: squares down")->capture_default_str();
-  intr->add_option("--square", io.board_geometry.square, "square edge, m")->capture_default_str();
-  intr->add_option("--marker", io.board_geometry.marker, "charuco marker edge, m")->capture_default_str();
-  intr->add_option("--dictionary", io.dictionary, "charuco ArUco dictionary")->capture_default_str();
+  AddBoardFlags(intr, &io.board, &io.dictionary, &io.board_geometry);
   intr->add_option("--model", io.model, "pinhole or fisheye")->capture_default_str();
   intr->add_option("--format", io.format, "camera file format: opencv or ros")->capture_default_str();
   intr->add_option("--out", io.out, "camera file to write")->required();
@@ -48,12 +57,7 @@ int main(int argc, char** argv) {
   calib::CaptureOptions co;
   auto* capture = app.add_subcommand("capture", "keep board views from a node's live camera for intrinsics");
   capture->add_option("--node", co.node, "the node's --serve endpoint, e.g. tcp://pi-zone3:5560")->required();
-  capture->add_option("--board", co.board, "chessboard or charuco")->capture_default_str();
-  capture->add_option("--cols", co.board_geometry.cols, "chessboard: inner corners across; charuco: squares across")->capture_default_str();
-  capture->add_option("--rows", co.board_geometry.rows, "chessboard: inner corners down; charuco: squares down")->capture_default_str();
-  capture->add_option("--square", co.board_geometry.square, "square edge, m")->capture_default_str();
-  capture->add_option("--marker", co.board_geometry.marker, "charuco marker edge, m")->capture_default_str();
-  capture->add_option("--dictionary", co.dictionary, "charuco ArUco dictionary")->capture_default_str();
+  AddBoardFlags(capture, &co.board, &co.dictionary, &co.board_geometry);
   capture->add_option("--out", co.out, "folder for view_NNN.png")->required();
   capture->add_option("--count", co.select.count, "stop after this many views")->capture_default_str();
   capture->add_option("--cell-grid", co.cell_grid, "coverage grid, COLSxROWS image cells")->capture_default_str();
