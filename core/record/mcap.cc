@@ -3,7 +3,11 @@
 #include <lz4frame.h>
 #include <zstd.h>
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <array>
+#include <cerrno>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -183,13 +187,15 @@ McapWriter::~McapWriter() { Close(); }
 
 bool McapWriter::Open(const std::string& path, std::string* why) {
   Close();
-  file_ = std::fopen(path.c_str(), "wb");
-  if (!file_) {
+  fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd_ < 0) {
     if (why) *why = path + ": cannot create the file: " + std::strerror(errno);
     return false;
   }
   path_ = path;
-  offset_ = 0;
+  offset_ = complete_offset_ = 0;
+  failed_ = false;
+  error_.clear();
   schemas_.clear();
   channels_.clear();
   chunk_indexes_.clear();
@@ -201,19 +207,39 @@ bool McapWriter::Open(const std::string& path, std::string* why) {
   last_time_ = 0;
   channel_counts_.clear();
   sequence_.clear();
-  WriteRaw(std::string(kMagic, 8));
   std::string h;
   Str(&h, options_.profile);
   Str(&h, options_.library);
-  WriteRaw(Record(kHeader, h));
-  std::fflush(file_);
+  if (!WriteRaw(std::string(kMagic, 8) + Record(kHeader, h))) {
+    if (why) *why = error_;
+    return false;
+  }
   return true;
 }
 
-void McapWriter::WriteRaw(const std::string& bytes) {
-  if (!file_) return;
-  std::fwrite(bytes.data(), 1, bytes.size(), file_);
+void McapWriter::Fail(const std::string& what, int error_number) {
+  if (failed_) return;
+  failed_ = true;
+  error_ = path_ + ": " + what + ": " + std::strerror(error_number);
+}
+
+bool McapWriter::WriteRaw(const std::string& bytes) {
+  if (fd_ < 0 || failed_) return false;
+  size_t done = 0;
+  while (done < bytes.size()) {
+    const long n = options_.write_fn ? options_.write_fn(fd_, bytes.data() + done, bytes.size() - done)
+                                     : ::write(fd_, bytes.data() + done, bytes.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      // write(2) returns 0 only for a zero-byte request; treat it as a full disk all the same.
+      Fail("write", n < 0 ? errno : ENOSPC);
+      return false;
+    }
+    done += static_cast<size_t>(n);
+  }
   offset_ += bytes.size();
+  complete_offset_ = offset_;
+  return true;
 }
 
 namespace {
@@ -260,8 +286,8 @@ uint16_t McapWriter::AddChannel(uint16_t schema_id, const std::string& topic, co
   return id;
 }
 
-void McapWriter::Write(uint16_t channel_id, uint64_t log_time, uint64_t publish_time, const std::string& data) {
-  if (!file_) return;
+bool McapWriter::Write(uint16_t channel_id, uint64_t log_time, uint64_t publish_time, const std::string& data) {
+  if (fd_ < 0 || failed_) return false;
   if (chunk_empty_) {
     chunk_start_ = chunk_end_ = log_time;
   }
@@ -284,10 +310,11 @@ void McapWriter::Write(uint16_t channel_id, uint64_t log_time, uint64_t publish_
       static_cast<double>(chunk_end_ - chunk_start_) >= options_.chunk_seconds * 1e9) {
     Flush();
   }
+  return true;
 }
 
 void McapWriter::CloseChunk() {
-  if (!file_ || chunk_empty_) return;
+  if (fd_ < 0 || failed_ || chunk_empty_) return;
   Compression compression = options_.compression;
   std::string records = CompressChunk(compression, chunk_records_, options_.zstd_level);
   if (records.empty()) {  // the compressor failed (out of memory): keep the data, uncompressed
@@ -311,7 +338,8 @@ void McapWriter::CloseChunk() {
   index.length = chunk.size();
   index.compressed_size = records.size();
   index.uncompressed_size = chunk_records_.size();
-  WriteRaw(chunk);
+  // A chunk that did not reach the file stays open: TakeUnwritten hands its messages back.
+  if (!WriteRaw(chunk)) return;
   const uint64_t indexes_start = offset_;
   for (const auto& [channel, entries] : chunk_index_entries_) {
     std::string m;
@@ -331,13 +359,42 @@ void McapWriter::CloseChunk() {
   chunk_empty_ = true;
 }
 
-void McapWriter::Flush() {
+bool McapWriter::Flush() {
   CloseChunk();
-  if (file_) std::fflush(file_);
+  return fd_ >= 0 && !failed_;
 }
 
-void McapWriter::Close() {
-  if (!file_) return;
+std::vector<McapMessage> McapWriter::TakeUnwritten() {
+  std::vector<McapMessage> out;
+  // The open chunk's records are ours: op, length, then channel, sequence, log and publish time.
+  size_t at = 0;
+  while (chunk_records_.size() - at >= 9 + 22) {
+    uint64_t len = 0;
+    for (int k = 0; k < 8; ++k) len |= static_cast<uint64_t>(static_cast<uint8_t>(chunk_records_[at + 1 + k])) << (8 * k);
+    const char* b = chunk_records_.data() + at + 9;
+    auto le = [b](size_t from, size_t n) {
+      uint64_t x = 0;
+      for (size_t k = 0; k < n; ++k) x |= static_cast<uint64_t>(static_cast<uint8_t>(b[from + k])) << (8 * k);
+      return x;
+    };
+    McapMessage m;
+    m.channel_id = static_cast<uint16_t>(le(0, 2));
+    m.sequence = static_cast<uint32_t>(le(2, 4));
+    m.log_time_ns = le(6, 8);
+    m.publish_time_ns = le(14, 8);
+    m.data.assign(b + 22, len - 22);
+    out.push_back(std::move(m));
+    at += 9 + len;
+  }
+  message_count_ -= std::min<uint64_t>(message_count_, out.size());
+  chunk_records_.clear();
+  chunk_index_entries_.clear();
+  chunk_empty_ = true;
+  return out;
+}
+
+bool McapWriter::Close() {
+  if (fd_ < 0) return true;
   CloseChunk();
   std::string data_end;
   Le<uint32_t>(&data_end, 0);  // data section CRC not computed
@@ -381,10 +438,17 @@ void McapWriter::Close() {
   Le<uint64_t>(&footer, summary_start);
   Le<uint64_t>(&footer, 0);  // no summary offset section
   Le<uint32_t>(&footer, 0);  // summary CRC not computed
-  WriteRaw(Record(kFooter, footer));
-  WriteRaw(std::string(kMagic, 8));
-  std::fclose(file_);
-  file_ = nullptr;
+  WriteRaw(Record(kFooter, footer) + std::string(kMagic, 8));
+  if (!failed_ && ::fsync(fd_) != 0 && errno != EINVAL) Fail("fsync", errno);
+  if (failed_) {
+    // Whatever was cut short goes: the file ends on a record boundary and reads up to there.
+    if (::ftruncate(fd_, static_cast<off_t>(complete_offset_)) != 0) {
+      // Nothing more to do: the reader stops at the truncated record all the same.
+    }
+  }
+  if (::close(fd_) != 0) Fail("close", errno);
+  fd_ = -1;
+  return !failed_;
 }
 
 namespace {

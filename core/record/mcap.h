@@ -2,11 +2,16 @@
 // MCAP files, written from the public specification (mcap.dev/spec), version 0: chunked,
 // chunks compressed with zstd (default), lz4 (the LZ4 frame format) or not at all, with message
 // indexes, a summary (schemas, channels, statistics, chunk indexes)
-// and a footer. Chunks are closed and flushed to disk at least every `chunk_seconds` of log
+// and a footer. Chunks are closed and handed to the OS at least every `chunk_seconds` of log
 // time, so a process killed with SIGKILL leaves a file whose every closed chunk is readable by
 // a streaming reader: at most one chunk (default 0.25 s) is lost.
+//
+// Write errors (a full disk: ENOSPC; EIO; a short write) are detected on every write(2), and at
+// Close on fsync(2) and close(2). After the first one the writer takes nothing more: the file
+// is cut back to the end of its last complete record (so what was written stays readable by
+// ReadMcap, without a footer) and TakeUnwritten hands back the messages that are not in it.
 #include <cstdint>
-#include <cstdio>
+#include <functional>
 #include <map>
 #include <optional>
 #include <string>
@@ -39,9 +44,21 @@ struct McapWriterOptions {
   std::string library = "birdseye";
   Compression compression = Compression::kZstd;  // chunk compression (--compression)
   int zstd_level = 3;                   // zstd level when compression is zstd, 1 (fast) .. 19
+  // Every write(2) of the file goes through this (fd, bytes, size; returns what write(2) does,
+  // errno set on -1). Empty: ::write. Tests inject a full disk here.
+  std::function<long(int fd, const char* data, size_t size)> write_fn;
   // False with *why naming the field when chunk_seconds or chunk_bytes is not positive or
   // zstd_level is outside 1..19.
   bool Check(std::string* why = nullptr) const;
+};
+
+// One message record: what a streaming read found, or what a writer could not write
+// (McapWriter::TakeUnwritten).
+struct McapMessage {
+  uint16_t channel_id;
+  uint32_t sequence;
+  uint64_t log_time_ns, publish_time_ns;
+  std::string data;
 };
 
 // Not thread-safe. Every write goes to the OS at chunk close; nothing throws.
@@ -54,19 +71,29 @@ class McapWriter {
 
   // Creates the file and writes magic and header; false with *why on failure.
   bool Open(const std::string& path, std::string* why);
-  bool is_open() const { return file_ != nullptr; }
+  bool is_open() const { return fd_ >= 0; }
+  // True once a write, fsync or close of the file failed; error() says which and why
+  // ("PATH: write: No space left on device").
+  bool failed() const { return failed_; }
+  const std::string& error() const { return error_; }
 
   // Registers a schema (id > 0) and a channel; written before any message that uses them.
   uint16_t AddSchema(const std::string& name, const std::string& encoding, const std::string& data);
   uint16_t AddChannel(uint16_t schema_id, const std::string& topic, const std::string& message_encoding,
                       const std::map<std::string, std::string>& metadata = {});
 
-  // Buffers one message into the open chunk; closes the chunk when it is full or old.
-  void Write(uint16_t channel_id, uint64_t log_time_ns, uint64_t publish_time_ns, const std::string& data);
-  // Closes the open chunk and flushes it to the OS.
-  void Flush();
-  // Flushes, then writes data end, summary and footer, and closes the file.
-  void Close();
+  // Buffers one message into the open chunk; closes the chunk when it is full or old. False
+  // (the message not taken) when the file is not open or has failed.
+  bool Write(uint16_t channel_id, uint64_t log_time_ns, uint64_t publish_time_ns, const std::string& data);
+  // Closes the open chunk and writes it to the OS; false when the file has failed.
+  bool Flush();
+  // Flushes, then writes data end, summary and footer, fsyncs and closes the file. A file that
+  // has failed (or fails now) is cut back to the end of its last complete record and closed
+  // without a summary. False when anything failed (see error()).
+  bool Close();
+  // The messages Write accepted that are not in the file (the open chunk, or the chunk whose
+  // write failed), in write order; the writer forgets them. Channel ids are this writer's.
+  std::vector<McapMessage> TakeUnwritten();
 
   uint64_t message_count() const { return message_count_; }
   // Bytes handed to the file so far (the open chunk's records not included).
@@ -89,13 +116,18 @@ class McapWriter {
     std::string topic, encoding;
     std::map<std::string, std::string> metadata;
   };
-  void WriteRaw(const std::string& bytes);
+  // Writes one or more whole records; false (and failed_) on the first error.
+  bool WriteRaw(const std::string& bytes);
+  void Fail(const std::string& what, int error_number);
   void CloseChunk();
 
   McapWriterOptions options_;
-  FILE* file_ = nullptr;
+  int fd_ = -1;
   std::string path_;
   uint64_t offset_ = 0;
+  uint64_t complete_offset_ = 0;  // end of the last record written whole, B
+  bool failed_ = false;
+  std::string error_;
   std::vector<Schema> schemas_;
   std::vector<Channel> channels_;
   // Open chunk.
@@ -111,12 +143,6 @@ class McapWriter {
 };
 
 // What a streaming read of an MCAP file found.
-struct McapMessage {
-  uint16_t channel_id;
-  uint32_t sequence;
-  uint64_t log_time_ns, publish_time_ns;
-  std::string data;
-};
 struct McapChannelInfo {
   uint16_t id, schema_id;
   std::string topic, message_encoding;

@@ -1,5 +1,8 @@
 #include "core/record/mcap.h"
 
+#include <unistd.h>
+
+#include <cerrno>
 #include <fstream>
 
 #include <gtest/gtest.h>
@@ -75,6 +78,44 @@ TEST(Mcap, AFileCutAnywhereKeepsEveryClosedChunk) {
     w.Close();
   }
   EXPECT_TRUE(ReadMcap(path).complete);
+}
+
+TEST(Mcap, AWriteFailureCutsTheFileAtItsLastWholeRecordAndHandsBackTheRest) {
+  // A disk with room for 5000 bytes: the chunk that crosses it is written short, then ENOSPC.
+  auto free_bytes = std::make_shared<long>(5000);
+  McapWriterOptions o = TenthSecondChunks();
+  o.write_fn = [free_bytes](int fd, const char* data, size_t size) -> long {
+    if (*free_bytes <= 0) {
+      errno = ENOSPC;
+      return -1;
+    }
+    const long n = ::write(fd, data, std::min<size_t>(size, static_cast<size_t>(*free_bytes)));
+    *free_bytes -= n;
+    return n;
+  };
+  const std::string path = Temp("mcap_enospc.mcap");
+  McapWriter w(o);
+  WriteLetters(&w, path);
+  ASSERT_TRUE(w.failed());
+  EXPECT_NE(w.error().find("No space left on device"), std::string::npos) << w.error();
+  EXPECT_FALSE(w.Write(1, 5'000'000'000ull, 0, "refused"));
+  const std::vector<McapMessage> unwritten = w.TakeUnwritten();
+  EXPECT_FALSE(w.Close());
+  const auto c = ReadMcap(path);
+  EXPECT_FALSE(c.complete);
+  EXPECT_EQ(c.damaged_chunks, 0u);
+  EXPECT_NE(c.error.find("ends without a footer"), std::string::npos) << c.error;
+  EXPECT_LE(ReadBytes(path).size(), 5000u);
+  // What is in the file and what was handed back: the first messages, each once, in order.
+  ASSERT_GT(c.messages.size(), 0u);
+  ASSERT_EQ(unwritten.size(), 11u);  // one chunk: log times spanning 0.1 s, ends included
+  for (size_t i = 0; i < c.messages.size(); ++i) EXPECT_EQ(c.messages[i].log_time_ns, i * 10'000'000ull);
+  for (size_t i = 0; i < unwritten.size(); ++i) {
+    const size_t k = c.messages.size() + i;
+    EXPECT_EQ(unwritten[i].log_time_ns, k * 10'000'000ull);
+    EXPECT_EQ(unwritten[i].data, std::string(50, static_cast<char>('a' + k % 26)));
+    EXPECT_EQ(unwritten[i].channel_id, 1);
+  }
 }
 
 TEST(Mcap, GarbageIsAnErrorNotACrash) {

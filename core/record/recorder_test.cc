@@ -1,5 +1,12 @@
 #include "core/record/recorder.h"
 
+#include <fcntl.h>
+#include <sys/mount.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -213,6 +220,261 @@ TEST(Recorder, RetentionLeavesASegmentAnotherRecorderHasOpen) {
   const auto read = ReadMcap(a.segments()[0]);
   EXPECT_TRUE(read.complete) << read.error;
   EXPECT_EQ(read.messages.size(), 2u);
+}
+
+// A disk that takes `free_bytes` more bytes, then fails every write with ENOSPC (a short write
+// first when a write straddles the limit), as a full filesystem does.
+struct FakeDisk {
+  uint64_t free_bytes = 0;
+  uint64_t failed_writes = 0;
+  std::function<long(int, const char*, size_t)> Hook() {
+    return [this](int fd, const char* data, size_t size) -> long {
+      if (free_bytes == 0) {
+        ++failed_writes;
+        errno = ENOSPC;
+        return -1;
+      }
+      const size_t n = std::min<uint64_t>(size, free_bytes);
+      const long written = ::write(fd, data, n);
+      if (written > 0) free_bytes -= static_cast<uint64_t>(written);
+      return written;
+    };
+  }
+};
+
+// A manual monotonic clock.
+struct ManualClock {
+  std::shared_ptr<int64_t> now = std::make_shared<int64_t>(1'000'000'000);
+  std::function<int64_t()> Fn() const {
+    return [t = now] { return *t; };
+  }
+  void Advance(double seconds) { *now += static_cast<int64_t>(seconds * 1e9); }
+};
+
+// Message i: its index as 8 digits, padded to 200 bytes; log time 5 s + i * 10 ms.
+std::string Payload(int i) {
+  char head[16];
+  std::snprintf(head, sizeof head, "%08d", i);
+  return std::string(head) + std::string(192, 'x');
+}
+void WriteIndexed(Recorder* r, int channel, int from, int to) {
+  for (int i = from; i < to; ++i) r->Write(channel, 5'000'000'000 + int64_t{i} * 10'000'000, 0, Payload(i));
+}
+// The indexes of the messages in every segment of dir, in log-time order; every segment must
+// read without damage (a broken one may lack its footer).
+std::vector<int> RecordedIndexes(const std::string& dir, size_t* incomplete = nullptr) {
+  LogReadStats stats;
+  std::vector<int> out;
+  for (const auto& m : ReadTopics(Segments(dir), {"/a"}, &stats)) out.push_back(std::stoi(m.data.substr(0, 8)));
+  EXPECT_EQ(stats.damaged_chunks, 0u);
+  if (incomplete) *incomplete = stats.incomplete_segments;
+  return out;
+}
+std::vector<int> Range(int from, int to) {
+  std::vector<int> v;
+  for (int i = from; i < to; ++i) v.push_back(i);
+  return v;
+}
+
+TEST(RecorderOutage, AFullDiskIsBufferedThenWrittenInOrderWithExactCounts) {
+  const std::string dir = FreshDir("recorder_full_disk");
+  FakeDisk disk;
+  disk.free_bytes = 30'000;  // the first segment's header and about 120 messages
+  ManualClock mono;
+  RecorderOptions o;
+  o.dir = dir;
+  o.segment_seconds = 100;
+  o.mcap.chunk_seconds = 0.1;  // a chunk of 10 messages
+  o.mcap.compression = Compression::kNone;
+  o.mcap.write_fn = disk.Hook();
+  Recorder r(o, SteppingClock(1'000'000'000), mono.Fn());
+  std::string why;
+  ASSERT_TRUE(r.Start(&why)) << why;
+  const int a = r.AddChannel("/a", "s.A", "protobuf", "A");
+  WriteIndexed(&r, a, 0, 200);  // the disk fills on the way
+  RecorderFaults f = r.faults();
+  EXPECT_TRUE(f.in_outage);
+  EXPECT_EQ(f.write_errors, 1u);
+  EXPECT_EQ(f.outages, 1u);
+  EXPECT_EQ(f.dropped_messages, 0u);
+  EXPECT_EQ(f.buffered_messages + r.messages(), 200u);  // what is not in the file waits
+  EXPECT_GT(f.buffered_messages, 60u);
+  // Retries at +1 s and +3 s (1 s, then 2 s back-off) find the disk still full; each leaves no file.
+  for (int k = 0; k < 40; ++k) {
+    mono.Advance(0.1);
+    WriteIndexed(&r, a, 200 + k, 201 + k);
+  }
+  EXPECT_EQ(r.faults().write_errors, 3u);
+  EXPECT_EQ(Files(dir).size(), 1u);  // only the broken segment
+  // Space again (old files deleted): the next retry, 4 s after the second, writes the buffer out.
+  disk.free_bytes = 10'000'000;
+  mono.Advance(3.0);  // t = +7 s: due
+  WriteIndexed(&r, a, 240, 300);
+  f = r.faults();
+  EXPECT_FALSE(f.in_outage);
+  EXPECT_EQ(f.write_errors, 3u);
+  EXPECT_EQ(f.dropped_messages, 0u);
+  EXPECT_EQ(f.buffered_messages, 0u);
+  EXPECT_NEAR(f.outage_seconds, 7.0, 0.15);  // began during the first 200 messages (no clock advance then)
+  r.Close();
+  EXPECT_EQ(r.messages(), 300u);
+  EXPECT_EQ(r.segments().size(), 2u);
+  EXPECT_EQ(Files(dir).size(), 2u);
+  size_t incomplete = 0;
+  EXPECT_EQ(RecordedIndexes(dir, &incomplete), Range(0, 300));  // each once, in order
+  EXPECT_EQ(incomplete, 1u);  // the broken one, cut at its last whole record
+  const auto second = ReadMcap(r.segments()[1]);
+  EXPECT_TRUE(second.complete) << second.error;
+}
+
+TEST(RecorderOutage, MessagesBeyondTheBufferAreDroppedAndCounted) {
+  const std::string dir = FreshDir("recorder_buffer_full");
+  FakeDisk disk;
+  disk.free_bytes = 20'000;
+  ManualClock mono;
+  RecorderOptions o;
+  o.dir = dir;
+  o.mcap.chunk_seconds = 0.1;
+  o.mcap.compression = Compression::kNone;
+  o.mcap.write_fn = disk.Hook();
+  o.buffer_bytes = 10'000;  // 50 messages of 200 bytes
+  Recorder r(o, SteppingClock(1'000'000'000), mono.Fn());
+  std::string why;
+  ASSERT_TRUE(r.Start(&why)) << why;
+  const int a = r.AddChannel("/a", "s.A", "protobuf", "A");
+  WriteIndexed(&r, a, 0, 500);
+  const uint64_t written_before = r.messages();
+  RecorderFaults f = r.faults();
+  EXPECT_EQ(f.buffered_messages, 50u);
+  EXPECT_EQ(f.dropped_messages, 500u - written_before - 50u);
+  disk.free_bytes = 10'000'000;
+  mono.Advance(1.0);
+  WriteIndexed(&r, a, 500, 510);
+  r.Close();
+  f = r.faults();
+  EXPECT_FALSE(f.in_outage);
+  EXPECT_EQ(f.dropped_messages, 500u - written_before - 50u);
+  const auto got = RecordedIndexes(dir);
+  // The messages before the failure, the 50 oldest held, then the ones after the recovery.
+  std::vector<int> expected = Range(0, static_cast<int>(written_before) + 50);
+  for (int i = 500; i < 510; ++i) expected.push_back(i);
+  EXPECT_EQ(got, expected);
+  EXPECT_EQ(got.size() + f.dropped_messages, 510u);
+}
+
+TEST(RecorderOutage, MessagesStillHeldAtCloseAreCountedAsDropped) {
+  const std::string dir = FreshDir("recorder_close_in_outage");
+  FakeDisk disk;
+  disk.free_bytes = 5'000;
+  ManualClock mono;
+  RecorderOptions o;
+  o.dir = dir;
+  o.mcap.chunk_seconds = 0.1;
+  o.mcap.compression = Compression::kNone;
+  o.mcap.write_fn = disk.Hook();
+  Recorder r(o, SteppingClock(1'000'000'000), mono.Fn());
+  std::string why;
+  ASSERT_TRUE(r.Start(&why)) << why;
+  const int a = r.AddChannel("/a", "s.A", "protobuf", "A");
+  WriteIndexed(&r, a, 0, 100);
+  const uint64_t written = r.messages();
+  mono.Advance(0.5);
+  r.Close();  // one last attempt fails
+  const RecorderFaults f = r.faults();
+  EXPECT_EQ(f.dropped_messages, 100u - written);
+  EXPECT_EQ(f.write_errors, 2u);
+  EXPECT_NEAR(f.outage_seconds, 0.5, 1e-9);
+  EXPECT_EQ(RecordedIndexes(dir), Range(0, static_cast<int>(written)));
+}
+
+// A real full filesystem: a 256 KiB tmpfs (needs CAP_SYS_ADMIN; skipped without it) filled by a
+// filler file, which is then deleted.
+TEST(RecorderOutage, ARealFullTmpfsRecoversWhenSpaceIsFreed) {
+  const std::string mount_point = FreshDir("recorder_tmpfs");
+  fs::create_directories(mount_point);
+  if (::mount("tmpfs", mount_point.c_str(), "tmpfs", 0, "size=256k") != 0) {
+    GTEST_SKIP() << "cannot mount a tmpfs here: " << std::strerror(errno);
+  }
+  struct Unmount {
+    std::string path;
+    ~Unmount() { ::umount2(path.c_str(), MNT_DETACH); }
+  } unmount{mount_point};
+  const std::string dir = mount_point + "/rec";
+  ManualClock mono;
+  RecorderOptions o;
+  o.dir = dir;
+  o.mcap.chunk_seconds = 0.1;
+  o.mcap.compression = Compression::kNone;
+  Recorder r(o, SteppingClock(1'000'000'000), mono.Fn());
+  std::string why;
+  ASSERT_TRUE(r.Start(&why)) << why;
+  const int a = r.AddChannel("/a", "s.A", "protobuf", "A");
+  WriteIndexed(&r, a, 0, 100);
+  {  // fill the rest of the filesystem
+    const int fd = ::open((mount_point + "/filler").c_str(), O_WRONLY | O_CREAT, 0644);
+    ASSERT_GE(fd, 0);
+    const std::string block(4096, 'f');
+    while (::write(fd, block.data(), block.size()) > 0) {
+    }
+    ::close(fd);
+  }
+  WriteIndexed(&r, a, 100, 300);
+  EXPECT_TRUE(r.faults().in_outage);
+  mono.Advance(1.0);
+  WriteIndexed(&r, a, 300, 310);  // the retry finds it still full
+  EXPECT_TRUE(r.faults().in_outage);
+  fs::remove(mount_point + "/filler");
+  mono.Advance(2.0);
+  WriteIndexed(&r, a, 310, 400);
+  r.Close();
+  const RecorderFaults f = r.faults();
+  EXPECT_FALSE(f.in_outage);
+  EXPECT_EQ(f.dropped_messages, 0u);
+  EXPECT_EQ(f.write_errors, 2u);
+  EXPECT_EQ(r.messages(), 400u);
+  EXPECT_EQ(RecordedIndexes(dir), Range(0, 400));
+  EXPECT_EQ(Files(dir).size(), 2u);
+}
+
+TEST(RecorderRetention, AClockSetBackDeletesEarlierRunsFirstNeverThisRunsNewest) {
+  // A Pi without a real-time clock: the first run's clock said 2026, the second boots in 2020
+  // (before NTP), so its segments' names sort before the first run's.
+  const std::string dir = FreshDir("recorder_clock_back");
+  RecorderOptions o;
+  o.dir = dir;
+  o.segment_seconds = 1;
+  o.mcap.chunk_seconds = 0.1;
+  std::vector<std::string> first_run;
+  {
+    Recorder first(o, SteppingClock(1'000'000'000));
+    std::string why;
+    ASSERT_TRUE(first.Start(&why)) << why;
+    const int a = first.AddChannel("/a", "s.A", "protobuf", "A");
+    WriteSeconds(&first, a, 0, 300);  // three segments
+    first.Close();
+    first_run = first.segments();
+    ASSERT_EQ(first_run.size(), 3u);
+  }
+  o.keep = 4;
+  auto t2020 = std::make_shared<int64_t>(1'577'836'800'000'000'000);  // 2020-01-01 00:00:00 UTC
+  Recorder second(o, [t2020] { return *t2020 += 1'000'000'000; });
+  std::string why;
+  ASSERT_TRUE(second.Start(&why)) << why;
+  const int a = second.AddChannel("/a", "s.A", "protobuf", "A");
+  WriteSeconds(&second, a, 0, 500);  // five segments
+  ASSERT_EQ(second.segments().size(), 5u);
+  EXPECT_LT(Name(second.segments()[0]), Name(first_run[0]));  // the names do sort first
+  // The newest four by when they were written: the second run's last four, the open one among
+  // them; name order would have deleted the second run's own instead.
+  std::vector<std::string> expected;
+  for (size_t i = 1; i < 5; ++i) expected.push_back(Name(second.segments()[i]));
+  std::sort(expected.begin(), expected.end());
+  EXPECT_EQ(Files(dir), expected);
+  EXPECT_EQ(second.deleted_segments(), 4u);  // the first run's three, then the second run's first
+  second.Close();
+  const auto last = ReadMcap(second.segments().back());
+  EXPECT_TRUE(last.complete) << last.error;
+  EXPECT_EQ(last.messages.size(), 100u);
 }
 
 TEST(Recorder, SegmentNamesArePrefixStampIndex) {
