@@ -27,6 +27,7 @@ record::RecorderOptions RecorderOptionsOf(const AppOptions& o) {
   ro.segment_seconds = o.segment_seconds;
   ro.keep = o.record_keep;
   ro.max_bytes = o.record_max_bytes;
+  ro.buffer_bytes = o.record_buffer_bytes;
   ro.mcap.compression = o.compression;
   return ro;
 }
@@ -46,9 +47,9 @@ bool AppOptions::Check(std::string* why) const {
 std::string DescribeAppOptions(const AppOptions& o) {
   return fmt::format(
       "birdseye-aggregator: field={} listen={} publish={} clock={} record={} rate={} segment-seconds={} compression={} "
-      "keep={} max-bytes={} seconds={} scene-rate={} clock-warn={} metrics={} {}",
+      "keep={} max-bytes={} record-buffer={} seconds={} scene-rate={} clock-warn={} metrics={} {}",
       o.field_path, o.listen, o.publish, o.clock, o.record_dir.empty() ? "(off)" : o.record_dir, o.rate_hz, o.segment_seconds,
-      record::FlagName(o.compression), o.record_keep, o.record_max_bytes, o.run_seconds, o.router.scene_rate_hz,
+      record::FlagName(o.compression), o.record_keep, o.record_max_bytes, o.record_buffer_bytes, o.run_seconds, o.router.scene_rate_hz,
       o.router.clock_warn_ms, o.metrics.empty() ? "(off)" : o.metrics, DescribeAggregatorOptions(o.core));
 }
 
@@ -115,8 +116,9 @@ int RunAggregator(const AppOptions& o, std::atomic<bool>* stop, AppSummary* summ
   RecordingTally recording_tally;
   std::unique_ptr<MetricsServer> metrics_server;
   auto publish_metrics = [&](messages::WorldState world, int64_t now_ns) {
-    const RecordingCounters recording =
+    RecordingCounters recording =
         recorder ? recording_tally.Update(recorder->segments(), recorder->messages()) : RecordingCounters{};
+    if (recorder) SetFaults(recorder->faults(), &recording);
     metrics_board.Publish(MetricsStateOf(router, std::move(world), layout, recording, start_ns, now_ns));
   };
   if (!o.metrics.empty()) {
@@ -193,8 +195,9 @@ int RunAggregator(const AppOptions& o, std::atomic<bool>* stop, AppSummary* summ
     if (notifier.enabled() && now >= service_status_due) {
       service_status_due = now + 1'000'000'000;
       const auto s = router.summary();
-      notifier.Status(fmt::format("{} zones, {} robots, {} frames, {} messages ({} malformed), {} recorded", zones, tracks,
-                                  s.frames, s.messages, s.malformed, s.recorded));
+      notifier.Status(fmt::format("{} zones, {} robots, {} frames, {} messages ({} malformed), {} recorded{}", zones, tracks,
+                                  s.frames, s.messages, s.malformed, s.recorded,
+                                  recorder ? RecordingStatus(recorder->faults()) : ""));
     }
     if (now - last_log > 5'000'000'000) {
       last_log = now;
@@ -211,6 +214,7 @@ int RunAggregator(const AppOptions& o, std::atomic<bool>* stop, AppSummary* summ
   if (recorder) {
     recorder->Close();
     summary.segments = recorder->segments();
+    summary.recording_faults = recorder->faults();
   }
   BE_LOG_INFO("aggregator stopped: {} messages, {} malformed, {} world states, {} recorded", summary.ingest.messages,
               summary.ingest.malformed, summary.ingest.world_published, summary.ingest.recorded);

@@ -11,6 +11,7 @@
 #include "aggregator/aggregator.h"
 #include "aggregator/ingest_router.h"
 #include "core/record/mcap.h"
+#include "core/record/recorder.h"
 
 namespace birdseye::aggregator {
 
@@ -25,6 +26,7 @@ struct AppOptions {
   record::Compression compression = record::Compression::kZstd;  // --compression of MCAP chunks
   int record_keep = 0;                   // --keep: at most this many segments, the open one included (0: all)
   uint64_t record_max_bytes = 0;         // --max-bytes: segments in all, bytes (0: no limit)
+  uint64_t record_buffer_bytes = uint64_t{64} << 20;  // --record-buffer: messages held while writes fail, B (64 MiB)
   double run_seconds = -1;               // stop after this long, s (<= 0: until SIGINT/SIGTERM)
   std::string metrics;                   // Prometheus GET /metrics address, e.g. tcp://*:9109 ("": off)
   IngestRouterOptions router;            // /map scene rate, clock warning
@@ -37,6 +39,7 @@ struct AppOptions {
 struct AppSummary {
   IngestSummary ingest;               // the router's counters at the end
   std::vector<std::string> segments;  // MCAP segments written
+  record::RecorderFaults recording_faults;  // write errors, drops and outages of the recording
 };
 
 // The effective options as one "birdseye-aggregator: option=value ..." line, for the start-up

@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   app.add_option("--segment-seconds", o.segment_seconds, "MCAP segment length, s")->capture_default_str();
   record::AddCompressionFlag(&app, &o.compression);
   record::AddRetentionFlags(&app, &o.record_keep, &o.record_max_bytes);
+  record::AddRecordBufferFlag(&app, &o.record_buffer_bytes);
   app.add_option("--seconds", o.run_seconds, "stop after this long, s (-1: until a signal)")->capture_default_str();
   app.add_option("--metrics", o.metrics, "serve Prometheus metrics (HTTP GET /metrics) on tcp://*:9109, tcp://HOST:PORT or PORT (\"\": off)")
       ->capture_default_str();

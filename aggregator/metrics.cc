@@ -229,8 +229,36 @@ std::string RenderMetrics(const MetricsState& s) {
     e.Counter("birdseye_recording_bytes_total", "Bytes written to MCAP segments, B.", s.recording.bytes);
     e.Counter("birdseye_recording_segments_total", "MCAP segments opened.", s.recording.segments);
     e.Counter("birdseye_recording_messages_total", "Messages written to MCAP segments.", s.recording.messages);
+    e.Counter("birdseye_recording_write_errors_total", "Failed writes, fsyncs and segment opens of the recording (a full disk).",
+              s.recording.write_errors);
+    e.Counter("birdseye_recording_dropped_messages_total",
+              "Messages lost to a write outage: the --record-buffer full, or still held at exit.", s.recording.dropped_messages);
+    e.Family("birdseye_recording_outage_seconds_total", "counter", "Time not recording because writes failed, s.");
+    e.Sample({}, s.recording.outage_seconds);
+    e.Family("birdseye_recording_paused", "gauge", "1 while writes fail and messages wait in the buffer, else 0.");
+    e.Sample({}, s.recording.paused ? 1 : 0);
+    e.Family("birdseye_recording_buffered_bytes", "gauge", "Bytes of messages waiting for the recording to resume, B.");
+    e.Sample({}, static_cast<double>(s.recording.buffered_bytes));
   }
   return e.Take();
+}
+
+void SetFaults(const record::RecorderFaults& f, RecordingCounters* c) {
+  c->write_errors = f.write_errors;
+  c->dropped_messages = f.dropped_messages;
+  c->outage_seconds = f.outage_seconds;
+  c->paused = f.in_outage;
+  c->buffered_bytes = f.buffered_bytes;
+}
+
+std::string RecordingStatus(const record::RecorderFaults& f) {
+  if (f.in_outage) {
+    return fmt::format(", recording paused {:.0f} s ({} held, {} dropped, {} write errors)", f.outage_seconds,
+                       f.buffered_messages, f.dropped_messages, f.write_errors);
+  }
+  if (f.write_errors == 0 && f.dropped_messages == 0) return "";
+  return fmt::format(", recording: {} write errors, {} dropped, {:.0f} s paused", f.write_errors, f.dropped_messages,
+                     f.outage_seconds);
 }
 
 std::string MetricsBuildVersion() {

@@ -14,6 +14,7 @@
 
 #include "aggregator/ingest_router.h"
 #include "core/messages/messages.h"
+#include "core/record/recorder.h"
 
 namespace birdseye::aggregator {
 
@@ -23,7 +24,20 @@ struct RecordingCounters {
   uint64_t bytes = 0;     // bytes in the segments written, closed ones in full, the open one so far
   uint64_t segments = 0;  // segments opened
   uint64_t messages = 0;  // messages written
+  uint64_t write_errors = 0;      // failed writes, fsyncs and segment opens (record::RecorderFaults)
+  uint64_t dropped_messages = 0;  // messages lost to a write outage (the buffer full, or still held at close)
+  double outage_seconds = 0;      // time not recording because of write failures, s
+  bool paused = false;            // in a write outage now: messages wait in the buffer
+  uint64_t buffered_bytes = 0;    // their bytes now, B
 };
+
+// Copies the recorder's faults (write errors, drops, outage time, paused, buffered bytes) into *counters.
+void SetFaults(const record::RecorderFaults& faults, RecordingCounters* counters);
+
+// The recording's trouble for the systemd STATUS line: "" while nothing ever failed; else
+// ", recording paused 12 s (340 held, 5 dropped, 3 write errors)" during an outage and
+// ", recording: 3 write errors, 5 dropped, 12 s paused" after.
+std::string RecordingStatus(const record::RecorderFaults& faults);
 
 // Everything one scrape shows, as of now_ns.
 struct MetricsState {

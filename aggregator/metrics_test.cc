@@ -81,7 +81,7 @@ MetricsState KnownState() {
   odd.zones = {"zone1"};
   s.world.tracks = {odd, r1};
   s.robots = {"r1", "r3"};
-  s.recording = {true, 123456789, 3, 5555};
+  s.recording = {true, 123456789, 3, 5555, 4, 321, 12.5, true, 65536};
   return s;
 }
 
@@ -194,6 +194,32 @@ TEST(Metrics, AggregatorCountersRecordingAndBuildInfo) {
   EXPECT_EQ(p.Value("birdseye_recording_bytes_total"), 123456789);
   EXPECT_EQ(p.Value("birdseye_recording_segments_total"), 3);
   EXPECT_EQ(p.Value("birdseye_recording_messages_total"), 5555);
+  EXPECT_EQ(p.Value("birdseye_recording_write_errors_total"), 4);
+  EXPECT_EQ(p.Value("birdseye_recording_dropped_messages_total"), 321);
+  EXPECT_EQ(p.Value("birdseye_recording_outage_seconds_total"), 12.5);
+  EXPECT_EQ(p.Value("birdseye_recording_paused"), 1);
+  EXPECT_EQ(p.Value("birdseye_recording_buffered_bytes"), 65536);
+}
+
+TEST(Metrics, RecorderFaultsReachTheCountersAndTheStatusLine) {
+  record::RecorderFaults f;
+  EXPECT_EQ(RecordingStatus(f), "");
+  f.write_errors = 3;
+  f.dropped_messages = 5;
+  f.outage_seconds = 12.4;
+  f.in_outage = true;
+  f.buffered_messages = 340;
+  f.buffered_bytes = 9000;
+  EXPECT_EQ(RecordingStatus(f), ", recording paused 12 s (340 held, 5 dropped, 3 write errors)");
+  RecordingCounters c;
+  SetFaults(f, &c);
+  EXPECT_EQ(c.write_errors, 3u);
+  EXPECT_EQ(c.dropped_messages, 5u);
+  EXPECT_EQ(c.outage_seconds, 12.4);
+  EXPECT_TRUE(c.paused);
+  EXPECT_EQ(c.buffered_bytes, 9000u);
+  f.in_outage = false;
+  EXPECT_EQ(RecordingStatus(f), ", recording: 3 write errors, 5 dropped, 12 s paused");
 }
 
 TEST(Metrics, NoRecordingNoRecordingFamiliesAndAnEmptyStateStillParses) {

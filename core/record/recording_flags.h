@@ -1,6 +1,7 @@
 #pragma once
 // The recording flags every program that writes MCAP segments shares (birdseye-aggregator,
-// birdseye-log refuse): --compression, and the retention flags --keep and --max-bytes.
+// birdseye-log refuse): --compression, and the retention flags --keep and --max-bytes; the
+// aggregator's --record-buffer.
 // Header-only over CLI11, which only the tools link.
 #include <cstdint>
 #include <string>
@@ -33,6 +34,16 @@ inline void AddRetentionFlags(CLI::App* app, int* keep, uint64_t* max_bytes) {
   app->add_option("--keep", *keep, "keep at most N segments of this prefix, the open one included (0: all)")
       ->capture_default_str();
   app->add_option("--max-bytes", *max_bytes, "delete the oldest segments beyond SIZE bytes in all (K/M/G = 1000-based, KiB/MiB/GiB; 0: no limit)")
+      ->transform(CLI::AsSizeValue(true))
+      ->capture_default_str();
+}
+
+// --record-buffer SIZE: messages held in memory while the recording cannot be written (a full
+// disk), bytes (same units as --max-bytes; 0: none held, all dropped during an outage).
+inline void AddRecordBufferFlag(CLI::App* app, uint64_t* buffer_bytes) {
+  app->add_option("--record-buffer", *buffer_bytes,
+                  "hold up to SIZE bytes of messages in memory while the recording cannot be written, then drop and count "
+                  "(K/M/G, KiB/MiB/GiB)")
       ->transform(CLI::AsSizeValue(true))
       ->capture_default_str();
 }
