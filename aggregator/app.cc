@@ -12,6 +12,7 @@
 #include "core/record/recorder.h"
 #include "core/util/clock.h"
 #include "core/util/config_error.h"
+#include "core/util/journal.h"
 #include "core/util/logging.h"
 #include "core/util/service.h"
 #include "core/util/version.h"
@@ -57,13 +58,13 @@ int RunAggregator(const AppOptions& o, std::atomic<bool>* stop, AppSummary* summ
   field::FieldLayout layout;
   std::string why;
   if (!o.Check(&why)) {
-    std::fprintf(stderr, "birdseye-aggregator: error: %s\n", why.c_str());
+    util::PrintError("birdseye-aggregator", why);
     return 2;
   }
   try {
     layout = field::LoadFieldLayout(o.field_path);
   } catch (const util::ConfigError& e) {
-    std::fprintf(stderr, "birdseye-aggregator: error: %s\n", e.what());
+    util::PrintError("birdseye-aggregator", e.what());
     return 2;
   }
   const std::string version = util::VersionLine("birdseye-aggregator");
@@ -80,7 +81,7 @@ int RunAggregator(const AppOptions& o, std::atomic<bool>* stop, AppSummary* summ
     try {
       socket->bind(endpoint);
     } catch (const zmq::error_t& e) {
-      std::fprintf(stderr, "birdseye-aggregator: error: %s: cannot bind: %s\n", endpoint.c_str(), e.what());
+      util::PrintError("birdseye-aggregator", endpoint + ": cannot bind: " + e.what());
       return 2;
     }
   }
@@ -92,7 +93,7 @@ int RunAggregator(const AppOptions& o, std::atomic<bool>* stop, AppSummary* summ
     ro.mcap.library = version;
     recorder = std::make_unique<record::Recorder>(ro);
     if (!recorder->Start(&why)) {
-      std::fprintf(stderr, "birdseye-aggregator: error: %s\n", why.c_str());
+      util::PrintError("birdseye-aggregator", why);
       return 2;
     }
     recorder_sink = std::make_unique<RecorderSink>(recorder.get());
@@ -126,7 +127,7 @@ int RunAggregator(const AppOptions& o, std::atomic<bool>* stop, AppSummary* summ
     mo.listen = o.metrics;
     metrics_server = MetricsServer::Start(mo, [&metrics_board] { return RenderMetrics(metrics_board.Latest()); }, &why);
     if (!metrics_server) {
-      std::fprintf(stderr, "birdseye-aggregator: error: %s\n", why.c_str());
+      util::PrintError("birdseye-aggregator", why);
       return 2;
     }
     publish_metrics({}, start_ns);

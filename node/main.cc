@@ -44,6 +44,10 @@ int Main(int argc, char** argv) {
   app.add_option("--stall-timeout", o.stall.stall_timeout_s, "no frame for this long: warn and stop feeding the systemd watchdog, s (0.1..3600)")->capture_default_str();
   app.add_option("--file-fps", o.source_options.file_fps, "frame rate of images: timestamps, Hz (0.01..10000)")->capture_default_str();
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off")->capture_default_str();
+  app.footer(
+      "Exit status: 0 done (a file or sim: source read to its end, --max-frames, or a stop requested); 2 bad options, "
+      "configuration or start-up; 3 done, but some frames were unreadable; 4 a live source (camera:, gst:) ended "
+      "(\"source ended\"), so that systemd's Restart=on-failure starts the node again.");
   return util::RunTool(app, argc, argv, "birdseye-node", log_level, [&] {
     const auto mode = vision::ParseMappingMode(mapping);
     if (!mode) throw std::invalid_argument("--mapping: expected ray or homography, got '" + mapping + "'");

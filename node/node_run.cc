@@ -15,7 +15,9 @@
 #include "core/field/field_layout.h"
 #include "core/util/clock.h"
 #include "core/util/config_error.h"
+#include "core/util/journal.h"
 #include "core/util/logging.h"
+#include "core/util/rate_limiter.h"
 #include "core/util/service.h"
 #include "core/util/version.h"
 #include "core/vision/zone.h"
@@ -145,6 +147,8 @@ LinkOptions MakeLinkOptions(const NodeOptions& o, const std::string& zone_name) 
   return lo;
 }
 
+bool IsLiveSourceSpec(const std::string& spec) { return spec.rfind("camera:", 0) == 0 || spec.rfind("gst:", 0) == 0; }
+
 std::string DefaultClockEndpoint(const std::string& ingest) {
   const auto colon = ingest.rfind(':');
   if (colon == std::string::npos) return "";
@@ -179,7 +183,7 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
   vision::Zone zone;
   std::string why;
   if (!o.Check(&why)) {
-    std::fprintf(stderr, "birdseye-node: error: %s\n", why.c_str());
+    util::PrintError("birdseye-node", why);
     return 2;
   }
   NodeOptions effective = o;
@@ -218,7 +222,7 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
   } catch (const std::exception& e) {
     // Configuration and input errors name their file and field; any other start-up failure
     // (a device, a socket) is just as fatal.
-    std::fprintf(stderr, "birdseye-node: error: %s\n", e.what());
+    util::PrintError("birdseye-node", e.what());
     return 2;
   }
 
@@ -242,6 +246,16 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
   double interval_latency_ms = 0, interval_detect_ms = 0, interval_map_ms = 0;
   int64_t pace_wall0 = 0, pace_frame0 = 0;
   bool ended = false;
+  bool live_source_ended = false;  // camera:/gst: ended: a failure, so that systemd restarts the node
+  // Unreadable frames: the first logged, then at most one line per 10 s with the count since.
+  util::RateLimiter bad_frame_log(10'000'000'000);
+  auto bad_frame = [&](const std::string& what) {
+    ++summary.bad_frames;
+    const uint64_t since = bad_frame_log.suppressed();
+    if (bad_frame_log.Allow(util::MonotonicNs())) {
+      BE_LOG_ERROR("{}; skipped{}", what, since ? fmt::format(" ({} more unreadable frames skipped since the last report)", since) : "");
+    }
+  };
   auto send_status = [&](int64_t now) {
     if (!link) return;
     messages::NodeStatus st;
@@ -280,7 +294,13 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
   while ((o.max_frames < 0 || static_cast<int64_t>(summary.frames) < o.max_frames) && !util::StopRequested()) {
     SourceResult next = source->Next();
     if (next.status == SourceResult::Status::kEnd) {
-      if (!next.error.empty()) BE_LOG_WARN("{}: {}", source->Describe(), next.error);
+      if (IsLiveSourceSpec(o.source) && !util::StopRequested()) {
+        live_source_ended = true;
+        BE_LOG_ERROR("{}: source ended{}; exit status 4, so that systemd (Restart=on-failure) starts the node again",
+                     source->Describe(), next.error.empty() ? "" : ": " + next.error);
+      } else if (!next.error.empty()) {
+        BE_LOG_WARN("{}: {}", source->Describe(), next.error);
+      }
       break;
     }
     if (next.status == SourceResult::Status::kIdle) {
@@ -295,8 +315,7 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
       continue;
     }
     if (next.status == SourceResult::Status::kBadFrame) {
-      ++summary.bad_frames;
-      BE_LOG_ERROR("{}; skipped", next.error);
+      bad_frame(next.error);
       continue;
     }
     if (o.realtime && !source->live()) {
@@ -316,16 +335,15 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
     pipeline::FeedError error;
     const auto result = pipe->Feed(next.frame, &error);
     if (error == pipeline::FeedError::kSizeMismatch) {
-      std::fprintf(stderr,
-                   "birdseye-node: error: %s: camera.image_width, camera.image_height: the zone is calibrated for "
-                   "%dx%d but frame '%s' from %s is %dx%d\n",
-                   o.zone_path.c_str(), zone.camera.width, zone.camera.height, next.frame.source.c_str(),
-                   source->Describe().c_str(), next.frame.gray.cols, next.frame.gray.rows);
+      util::PrintError("birdseye-node",
+                       fmt::format("{}: camera.image_width, camera.image_height: the zone is calibrated for {}x{} but frame "
+                                   "'{}' from {} is {}x{}",
+                                   o.zone_path, zone.camera.width, zone.camera.height, next.frame.source, source->Describe(),
+                                   next.frame.gray.cols, next.frame.gray.rows));
       return 2;
     }
     if (error != pipeline::FeedError::kNone) {
-      ++summary.bad_frames;
-      BE_LOG_ERROR("frame '{}': {}; skipped", next.frame.source, pipeline::ToString(error));
+      bad_frame(fmt::format("frame '{}': {}", next.frame.source, pipeline::ToString(error)));
       continue;
     }
     if (writer) writer->Write(FrameToJson(result, summary.frames));
@@ -391,7 +409,8 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
               summary.detections, summary.bad_frames, summary.dropped,
               summary.seconds > 0 ? summary.frames / summary.seconds : 0.0);
   if (summary_out) *summary_out = summary;
-  const int status = util::StopRequested() || summary.bad_frames == 0 ? 0 : 3;  // a stop asked for is a success
+  // A stop asked for is a success; a live source that ended is not (4), nor unreadable input (3).
+  const int status = util::StopRequested() ? 0 : live_source_ended ? 4 : summary.bad_frames == 0 ? 0 : 3;
   if (util::StopRequested()) {
     // A live source blocked in a read that nothing interrupts (a FIFO without a writer, a hung
     // driver) may never close; the results are written, so do not wait for it longer than 3 s.

@@ -39,6 +39,9 @@ struct NodeOptions {
 // the node id to `zone_name`.
 LinkOptions MakeLinkOptions(const NodeOptions& options, const std::string& zone_name);
 
+// True for the live sources' specs (camera:, gst:), whose end is a failure (exit status 4).
+bool IsLiveSourceSpec(const std::string& spec);
+
 // The aggregator's clock endpoint for an ingest endpoint: "tcp://host:5555" -> "tcp://host:5557";
 // "" when the endpoint has no numeric port.
 std::string DefaultClockEndpoint(const std::string& ingest);
@@ -63,9 +66,13 @@ struct NodeSummary {
 // STATUS= once a second, STOPPING=1 when the loop ends, and WATCHDOG=1 pings from a heartbeat
 // thread only while frames keep arriving: no frame for longer than --stall-timeout (a silent
 // camera, a hung loop) logs one warning and stops the pings, so systemd restarts the node.
-// Exit status: 0 success; 2 bad options, configuration or input at start-up (message on stderr,
+// Exit status: 0 success (a file or sim: source read to its end, --max-frames reached, or a stop
+// requested); 2 bad options, configuration or input at start-up (message on stderr,
 // "birdseye-node: error: ...", naming the option or the file and field); 3 the run finished but
-// some inputs were unreadable.
+// some inputs were unreadable (counted in NodeStatus.bad_frames and the final summary; logged
+// the first time, then at most once per 10 s with the count skipped since); 4 a live source
+// (camera:, gst:) ended ("source ended": reopen=0, or a pipeline's end of stream), so that
+// systemd's Restart=on-failure starts the node again.
 int Run(const NodeOptions& options, NodeSummary* summary = nullptr);
 
 }  // namespace birdseye::node

@@ -140,6 +140,65 @@ TEST_F(Cli, NodeUnreadableImageIsNamedSkippedAndTheRestKept) {
   EXPECT_EQ(sources, (std::vector<std::string>{"a.png", "c.png"}));
 }
 
+// Occurrences of needle in text.
+size_t Count(const std::string& text, const std::string& needle) {
+  size_t n = 0;
+  for (size_t at = text.find(needle); at != std::string::npos; at = text.find(needle, at + 1)) ++n;
+  return n;
+}
+
+TEST_F(Cli, NodeManyUnreadableFramesAreOneErrorLineAndCountedInTheSummary) {
+  // 40 unreadable frames in well under 10 s: the first is logged, the rest only counted.
+  const fs::path frames = dir_ / "frames_flood";
+  fs::create_directories(frames);
+  fs::copy_file(dir_ / "frames" / "frame_00000.png", frames / "a.png", fs::copy_options::overwrite_existing);
+  for (int i = 0; i < 40; ++i) Write(frames / ("b" + std::to_string(100 + i) + ".png"), "this is not a png");
+  const Outcome o = Shell(Bin("birdseye-node") + " --zone " + D("truth/zone.yaml") + " --field " + D("field.yaml") +
+                          " --source images:" + frames.string() + " --output ''");
+  EXPECT_EQ(o.status, 3) << o.output;
+  EXPECT_EQ(Count(o.output, "unreadable image"), 1u) << o.output;
+  EXPECT_EQ(Count(o.output, "[error]"), 1u) << o.output;
+  EXPECT_NE(o.output.find("done: 1 frames, 3 robot detections, 40 unreadable"), std::string::npos) << o.output;
+}
+
+TEST_F(Cli, ALiveSourceThatEndsExitsFourAFileSourceZero) {
+  const std::string node = Bin("birdseye-node") + " --zone " + D("truth/zone.yaml") + " --field " + D("field.yaml") +
+                           " --output '' --decimate 4 --source ";
+  const std::string gst = "'gst:videotestsrc num-buffers=3 ! video/x-raw,width=1280,height=720,format=GRAY8 ! videoconvert ! appsink?reopen=0'";
+  const Outcome live = Shell(node + gst);
+  EXPECT_EQ(live.status, 4) << live.output;
+  EXPECT_NE(live.output.find("source ended"), std::string::npos) << live.output;
+  const Outcome enough = Shell(node + gst + " --max-frames 2");
+  EXPECT_EQ(enough.status, 0) << "--max-frames reached is a success: " << enough.output;
+  const Outcome file = Shell(node + "images:" + D("frames"));
+  EXPECT_EQ(file.status, 0) << file.output;
+  EXPECT_EQ(file.output.find("source ended"), std::string::npos) << file.output;
+  const Outcome help = Shell(Bin("birdseye-node") + " --help");
+  EXPECT_NE(help.output.find("4 a live source (camera:, gst:) ended"), std::string::npos) << help.output;
+}
+
+TEST_F(Cli, StartUpErrorsCarryTheErrPriorityOnlyWhenStderrIsTheJournal) {
+  // systemd's StandardError=journal: JOURNAL_STREAM names stderr's device:inode. Here stderr is
+  // a file, and the variable names that file (as journald's stream would be named), or nothing.
+  const std::string err = D("stderr.txt");
+  auto run = [&](const std::string& command, bool journal) {
+    Shell(": > " + err + "; { " + (journal ? "JOURNAL_STREAM=$(stat -c %d:%i " + err + ") " : "") + command + " 2>>" + err + "; }");
+    std::ifstream in(err);
+    std::string line;
+    std::getline(in, line);
+    return line;
+  };
+  const std::string node = Bin("birdseye-node");
+  const std::string bad_zone = node + " --zone /nonexistent/zone.yaml --field " + D("field.yaml") + " --source images:" + D("frames");
+  EXPECT_EQ(run(bad_zone, true).rfind("<3>birdseye-node: error: /nonexistent/zone.yaml", 0), 0u) << run(bad_zone, true);
+  EXPECT_EQ(run(bad_zone, false).rfind("birdseye-node: error: /nonexistent/zone.yaml", 0), 0u) << run(bad_zone, false);
+  const std::string bad_flag = node + " --bogus";  // util::RunTool's parse error
+  EXPECT_EQ(run(bad_flag, true).rfind("<3>birdseye-node: error: ", 0), 0u) << run(bad_flag, true);
+  EXPECT_EQ(run(bad_flag, false).rfind("birdseye-node: error: ", 0), 0u) << run(bad_flag, false);
+  const std::string bad_range = node + " --zone z --field f --source images:x --queue-limit 0";  // NodeOptions::Check
+  EXPECT_EQ(run(bad_range, true).rfind("<3>birdseye-node: error: --queue-limit", 0), 0u) << run(bad_range, true);
+}
+
 TEST_F(Cli, CalibAndSimBadInput) {
   const std::string calib = Bin("birdseye-calib");
   Write(dir_ / "cam_mei.yaml",

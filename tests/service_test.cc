@@ -388,7 +388,7 @@ TEST_F(Service, NodeStdoutCarriesOnlyJsonLines) {
   const auto r = Shell("{ " + Bin("node", "birdseye-node") + " --zone " + D("truth/zone.yaml") + " --field " + D("field.yaml") +
                        " --source 'gst:videotestsrc num-buffers=4 ! video/x-raw,width=1280,height=720,format=GRAY8 ! "
                        "videoconvert ! appsink?reopen=0' --output jsonl:- --log-level debug --decimate 4 > " + out + "; }");
-  ASSERT_EQ(r.status, 0) << r.output;
+  ASSERT_EQ(r.status, 4) << "a live source that ends is a failure (exit 4): " << r.output;
   EXPECT_NE(r.output.find("birdseye-node"), std::string::npos) << "the log went to stderr: " << r.output;
   std::ifstream in(out);
   std::string line;

@@ -92,6 +92,15 @@ TEST(Logging, StderrIsJournalOnlyForAMatchingWellFormedStream) {
   unsetenv("JOURNAL_STREAM");
 }
 
+TEST(Logging, StartUpErrorLinesCarryTheErrPriorityOnlyUnderTheJournal) {
+  EXPECT_EQ(birdseye::util::ErrorLine("birdseye-node", "--zone: x", true), "<3>birdseye-node: error: --zone: x\n");
+  EXPECT_EQ(birdseye::util::ErrorLine("birdseye-node", "--zone: x", false), "birdseye-node: error: --zone: x\n");
+  EXPECT_EQ(CaptureStderr(true, [] { birdseye::util::PrintError("birdseye-aggregator", "--field is required"); }),
+            "<3>birdseye-aggregator: error: --field is required\n");
+  EXPECT_EQ(CaptureStderr(false, [] { birdseye::util::PrintError("birdseye-aggregator", "--field is required"); }),
+            "birdseye-aggregator: error: --field is required\n");
+}
+
 TEST(Logging, PrioritiesFollowSdDaemonLevels) {
   using birdseye::util::SyslogPriority;
   namespace lv = spdlog::level;

@@ -8,6 +8,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "core/util/journal.h"
 #include "core/util/logging.h"
 #include "core/util/version.h"
 
@@ -17,8 +18,9 @@ namespace birdseye::util {
 // to app's --log-level), runs body() and returns its status. --help prints the help and returns
 // 0; --version prints VersionLine(program) ("birdseye-node 0.1.0 (git 8242bbf)") on stdout and
 // returns 0. Everything else that goes wrong before or inside body() prints one line
-// "PROGRAM: error: WHAT" on stderr and returns 2: a parse error ("... (see --help)"), an unknown
-// log level ("--log-level: ..."), or an exception escaping body().
+// "PROGRAM: error: WHAT" on stderr (util::PrintError: with "<3>" first when stderr is the
+// journal) and returns 2: a parse error ("... (see --help)"), an unknown log level
+// ("--log-level: ..."), or an exception escaping body().
 template <typename Body>
 int RunTool(CLI::App& app, int argc, char** argv, const std::string& program, const std::string& log_level, Body body) {
   app.set_version_flag("--version", VersionLine(program), "print the version and exit");
@@ -26,21 +28,21 @@ int RunTool(CLI::App& app, int argc, char** argv, const std::string& program, co
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     if (e.get_exit_code() == 0) return app.exit(e);  // --help, --help-all, --version
-    std::fprintf(stderr, "%s: error: %s (see --help)\n", program.c_str(), e.what());
+    PrintError(program, std::string(e.what()) + " (see --help)");
     return 2;
   }
   try {
     InitLogging(log_level);
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "%s: error: --log-level: %s\n", program.c_str(), e.what());
+    PrintError(program, std::string("--log-level: ") + e.what());
     return 2;
   }
   try {
     return body();
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "%s: error: %s\n", program.c_str(), e.what());
+    PrintError(program, e.what());
   } catch (...) {
-    std::fprintf(stderr, "%s: error: unknown exception\n", program.c_str());
+    PrintError(program, "unknown exception");
   }
   return 2;
 }
