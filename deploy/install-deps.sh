@@ -1,30 +1,88 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages birdseye builds and tests with. Idempotent: asks apt only for
 # what is missing. Runs as root, or through sudo when not root.
+#
+#   deploy/install-deps.sh [--role ROLE[,ROLE...]] [--list]
+#
+# ROLE is one of the CMake build roles (CMakeLists.txt, BIRDSEYE_BUILD_*):
+#   node        birdseye-node on a Pi: the core libraries, GStreamer, GoogleTest (its unit tests)
+#   aggregator  birdseye-aggregator, -log, -eval, -belief: + civetweb, Node.js/npm (the MCAP reader tests)
+#   viewer      birdseye-viewer: + Dear ImGui, GLFW, OpenGL, Xvfb (its tests)
+#   tools       birdseye-calib, -sim, -plan: + OpenCV contrib (aruco); the demo also needs node,aggregator
+#   all         every role, Google Benchmark and the packaging tools (the default; what CI and
+#               quickstart.sh use)
+# --list prints the packages of the roles, one a line, and installs nothing.
+#
+# Debian's libopencv-dev (the only package with OpenCVConfig.cmake) itself depends on
+# libopencv-contrib-dev, so apt still brings that in for every role; the lists name what the
+# build looks up.
 set -euo pipefail
 
-packages=(
+core=(
   build-essential cmake pkg-config
-  libapriltag-dev libopencv-dev libopencv-contrib-dev libeigen3-dev
+  libapriltag-dev libopencv-dev libeigen3-dev
   libyaml-cpp-dev libcli11-dev libspdlog-dev nlohmann-json3-dev
-  libzmq3-dev cppzmq-dev libprotobuf-dev protobuf-compiler libcivetweb-dev
-  libzstd-dev liblz4-dev
-  libimgui-dev libglfw3-dev libgl-dev
-  libgtest-dev libbenchmark-dev
-  libgstreamer1.0-dev libgstreamer-plugins-base1.0-dev gstreamer1.0-plugins-base gstreamer1.0-plugins-good
-  xvfb xauth libgl1-mesa-dri
-  nodejs
-  dpkg-dev file systemd libsystemd-dev
+  libzmq3-dev cppzmq-dev libprotobuf-dev protobuf-compiler
+  libzstd-dev liblz4-dev libsystemd-dev
+  libgtest-dev
 )
+node=(libgstreamer1.0-dev libgstreamer-plugins-base1.0-dev gstreamer1.0-plugins-base gstreamer1.0-plugins-good)
+aggregator=(libcivetweb-dev nodejs)
+viewer=(libimgui-dev libglfw3-dev libgl-dev xvfb xauth libgl1-mesa-dri)
+tools=(libopencv-contrib-dev)
+extras=(libbenchmark-dev dpkg-dev file systemd)
+
+roles="all"
+list=0
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --role) [ $# -ge 2 ] || { echo "install-deps: error: --role: expected node, aggregator, viewer, tools or all" >&2; exit 2; }
+            roles="$2"; shift 2 ;;
+    --role=*) roles="${1#--role=}"; shift ;;
+    --list) list=1; shift ;;
+    -h|--help) sed -n '2,19p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    *) echo "install-deps: error: unknown argument '$1' (expected --role ROLE[,ROLE...] or --list)" >&2; exit 2 ;;
+  esac
+done
+
+packages=("${core[@]}")
+needs_npm=0
+IFS=',' read -r -a wanted <<< "$roles"
+[ ${#wanted[@]} -gt 0 ] || { echo "install-deps: error: --role: expected node, aggregator, viewer, tools or all, got ''" >&2; exit 2; }
+for role in "${wanted[@]}"; do
+  case "$role" in
+    node) packages+=("${node[@]}") ;;
+    aggregator) packages+=("${aggregator[@]}"); needs_npm=1 ;;
+    viewer) packages+=("${viewer[@]}") ;;
+    tools) packages+=("${tools[@]}") ;;
+    all) packages+=("${node[@]}" "${aggregator[@]}" "${viewer[@]}" "${tools[@]}" "${extras[@]}"); needs_npm=1 ;;
+    *) echo "install-deps: error: --role: expected node, aggregator, viewer, tools or all, got '$role'" >&2; exit 2 ;;
+  esac
+done
+# Each package once, in the order first named.
+declare -A seen=()
+unique=()
+for p in "${packages[@]}"; do
+  [ -n "${seen[$p]:-}" ] && continue
+  seen[$p]=1
+  unique+=("$p")
+done
+packages=("${unique[@]}")
+
+if [ "$list" -eq 1 ]; then
+  printf '%s\n' "${packages[@]}"
+  [ "$needs_npm" -eq 0 ] || echo npm
+  exit 0
+fi
 
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
 # npm installs the tests' reference readers (tests/js); any npm will do.
-command -v npm >/dev/null || missing+=(npm)
+[ "$needs_npm" -eq 0 ] || command -v npm >/dev/null || missing+=(npm)
 if [ ${#missing[@]} -eq 0 ]; then
-  echo "install-deps: all ${#packages[@]} packages present"
+  echo "install-deps: all ${#packages[@]} packages of role $roles present"
   exit 0
 fi
 

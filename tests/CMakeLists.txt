@@ -63,3 +63,6 @@ if(BIRDSEYE_BUILD_NODE AND BIRDSEYE_BUILD_AGGREGATOR)
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(packaging/package_test PROPERTIES LABELS package TIMEOUT 600)
 endif()
+# deploy/install-deps.sh's per-role package lists (--list: nothing installed).
+add_test(NAME packaging/install_deps_test COMMAND bash ${PROJECT_SOURCE_DIR}/tests/packaging/install_deps_test.sh)
+set_tests_properties(packaging/install_deps_test PROPERTIES LABELS unit TIMEOUT 60)
