@@ -16,16 +16,18 @@ struct mg_connection;
 
 namespace birdseye::aggregator {
 
-// Where the metrics are served: host ("" = every IPv4 interface) and TCP port (0 = a free one).
+// Where the metrics are served: host ("" = every IPv4 interface; an IPv6 address without its
+// brackets when ipv6, "::" = every IPv6 interface) and TCP port (0 = a free one).
 struct MetricsEndpoint {
   std::string host;
   int port = 0;
+  bool ipv6 = false;
   bool operator==(const MetricsEndpoint&) const = default;
 };
 
-// Parses --metrics: "tcp://*:9109", "tcp://127.0.0.1:9109", ":9109" or "9109" (port 0..65535;
-// "*" and an empty host mean every IPv4 interface). nullopt with *why naming --metrics and the
-// accepted forms otherwise.
+// Parses --metrics: "tcp://*:9109", "tcp://127.0.0.1:9109", "tcp://[::]:9109", "tcp://[::1]:9109",
+// ":9109" or "9109" (port 0..65535; "*" and an empty host mean every IPv4 interface, "[::]"
+// every IPv6 one). nullopt with *why naming --metrics and the accepted forms otherwise.
 std::optional<MetricsEndpoint> ParseMetricsEndpoint(const std::string& text, std::string* why);
 
 struct MetricsServerOptions {
@@ -43,7 +45,8 @@ class MetricsServer {
   // Binds and starts serving; nullptr with *why (naming the address) when the options fail
   // Check or the address cannot be bound.
   static std::unique_ptr<MetricsServer> Start(const MetricsServerOptions& options, Render render, std::string* why);
-  // Stops the server: waits for the requests being answered.
+  // Stops the server: waits for the requests being answered. Takes milliseconds, not civetweb's
+  // 2 s listening poll: a connection to the port wakes that poll.
   ~MetricsServer();
   MetricsServer(const MetricsServer&) = delete;
   MetricsServer& operator=(const MetricsServer&) = delete;
@@ -58,6 +61,8 @@ class MetricsServer {
   Render render_;
   mg_context* context_ = nullptr;
   int port_ = 0;
+  std::string wake_host_;  // a local address of the listening socket, for the stop's wake-up connection
+  bool wake_ipv6_ = false;
 };
 
 // A recorder's output measured on disk, for RecordingCounters: each segment counted once, at its

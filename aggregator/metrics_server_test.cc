@@ -1,6 +1,14 @@
 #include "aggregator/metrics_server.h"
 
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
 #include <atomic>
+#include <cerrno>
+#include <chrono>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <thread>
@@ -39,7 +47,7 @@ TEST(MetricsEndpoint, TakesTheDocumentedFormsAndNamesTheFlagOtherwise) {
   EXPECT_EQ(ParseMetricsEndpoint("9109", &why), (MetricsEndpoint{"", 9109})) << why;
   EXPECT_EQ(ParseMetricsEndpoint("tcp://127.0.0.1:0", &why), (MetricsEndpoint{"127.0.0.1", 0})) << why;
   for (const char* bad : {"", "tcp://*", "tcp://*:", "http://*:9109", "tcp://*:65536", "tcp://*:-1", "tcp://*:91x", "nine",
-                          "tcp://[::1]:9109", "tcp://a b:1"}) {
+                          "tcp://[::1:9109", "tcp://a b:1"}) {
     why.clear();
     EXPECT_FALSE(ParseMetricsEndpoint(bad, &why)) << bad;
     EXPECT_NE(why.find("--metrics"), std::string::npos) << bad << ": " << why;
@@ -136,6 +144,53 @@ TEST(MetricsServer, ScrapesWhileTheLoopPublishesSeeWholeStates) {
   }
   done = true;
   loop.join();
+}
+
+TEST(MetricsServer, StopsWithoutWaitingForCivetwebsListeningPoll) {
+  // civetweb polls its listening socket for 2 s at a time; mg_stop alone took 1.7 s here.
+  auto server = StartOrFail([] { return std::string("x 1\n"); });
+  GetOrFail(server->port(), "GET", "/metrics");
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the poll is under way
+  const auto t0 = std::chrono::steady_clock::now();
+  server.reset();
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 1.0);
+}
+
+TEST(MetricsServer, ServesOnIPv6Loopback) {
+  std::string why;
+  EXPECT_EQ(ParseMetricsEndpoint("tcp://[::]:9109", &why), (MetricsEndpoint{"::", 9109, true})) << why;
+  EXPECT_EQ(ParseMetricsEndpoint("tcp://[::1]:0", &why), (MetricsEndpoint{"::1", 0, true})) << why;
+  EXPECT_FALSE(ParseMetricsEndpoint("tcp://[nope]:9109", &why));
+  EXPECT_NE(why.find("not an IPv6 address"), std::string::npos) << why;
+  const int probe = ::socket(AF_INET6, SOCK_STREAM, 0);
+  sockaddr_in6 loopback{};
+  loopback.sin6_family = AF_INET6;
+  loopback.sin6_addr = in6addr_loopback;
+  const bool has_ipv6 = probe >= 0 && ::bind(probe, reinterpret_cast<const sockaddr*>(&loopback), sizeof loopback) == 0;
+  if (probe >= 0) ::close(probe);
+  if (!has_ipv6) GTEST_SKIP() << "no IPv6 loopback here";
+  MetricsServerOptions o;
+  o.listen = "tcp://[::1]:0";
+  auto server = MetricsServer::Start(o, [] { return std::string("x 1\n"); }, &why);
+  if (!server) {
+    // Debian 12's civetweb is built without IPv6: a clear refusal, not civetweb's own words.
+    EXPECT_NE(why.find("has no IPv6 support"), std::string::npos) << why;
+    GTEST_SKIP() << why;
+  }
+  const int fd = ::socket(AF_INET6, SOCK_STREAM, 0);
+  loopback.sin6_port = htons(static_cast<uint16_t>(server->port()));
+  ASSERT_EQ(::connect(fd, reinterpret_cast<const sockaddr*>(&loopback), sizeof loopback), 0) << std::strerror(errno);
+  const std::string request = "GET /metrics HTTP/1.1\r\nHost: [::1]\r\nConnection: close\r\n\r\n";
+  ASSERT_EQ(::write(fd, request.data(), request.size()), static_cast<long>(request.size()));
+  std::string reply;
+  char buffer[4096];
+  for (long n; (n = ::read(fd, buffer, sizeof buffer)) > 0;) reply.append(buffer, static_cast<size_t>(n));
+  ::close(fd);
+  EXPECT_EQ(reply.rfind("HTTP/1.1 200 OK", 0), 0u) << reply;
+  EXPECT_NE(reply.find("\r\n\r\nx 1\n"), std::string::npos) << reply;
+  const auto t0 = std::chrono::steady_clock::now();
+  server.reset();
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 1.0);
 }
 
 TEST(RecordingTally, CountsEachSegmentOnceAtItsFinalSize) {

@@ -40,7 +40,7 @@ while [ $# -gt 0 ]; do
             roles="$2"; shift 2 ;;
     --role=*) roles="${1#--role=}"; shift ;;
     --list) list=1; shift ;;
-    -h|--help) sed -n '2,19p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,18p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "install-deps: error: unknown argument '$1' (expected --role ROLE[,ROLE...] or --list)" >&2; exit 2 ;;
   esac
 done
