@@ -13,6 +13,7 @@
 #include "core/record/recorder.h"
 #include "core/util/clock.h"
 #include "core/util/config_error.h"
+#include "core/util/journal.h"
 #include "core/util/logging.h"
 #include "core/util/service.h"
 #include "core/util/version.h"
@@ -28,6 +29,7 @@ record::RecorderOptions RecorderOptionsOf(const AppOptions& o) {
   ro.segment_seconds = o.segment_seconds;
   ro.keep = o.record_keep;
   ro.max_bytes = o.record_max_bytes;
+  ro.buffer_bytes = o.record_buffer_bytes;
   ro.mcap.compression = o.compression;
   return ro;
 }
@@ -54,9 +56,9 @@ std::string DescribeAppOptions(const AppOptions& o) {
   const std::string site_endpoint = o.site.endpoint.empty() ? DefaultSiteEndpoint(o.listen) : o.site.endpoint;
   return fmt::format(
       "birdseye-aggregator: field={} listen={} publish={} clock={} record={} rate={} segment-seconds={} compression={} "
-      "keep={} max-bytes={} seconds={} scene-rate={} clock-warn={} metrics={} site={} site-endpoint={} {}",
+      "keep={} max-bytes={} record-buffer={} seconds={} scene-rate={} clock-warn={} metrics={} site={} site-endpoint={} {}",
       FieldPathOf(o), o.listen, o.publish, o.clock, o.record_dir.empty() ? "(off)" : o.record_dir, o.rate_hz, o.segment_seconds,
-      record::FlagName(o.compression), o.record_keep, o.record_max_bytes, o.run_seconds, o.router.scene_rate_hz,
+      record::FlagName(o.compression), o.record_keep, o.record_max_bytes, o.record_buffer_bytes, o.run_seconds, o.router.scene_rate_hz,
       o.router.clock_warn_ms, o.metrics.empty() ? "(off)" : o.metrics, o.site.dir.empty() ? "(off)" : o.site.dir,
       o.site.dir.empty() ? "(off)" : site_endpoint, DescribeAggregatorOptions(o.core));
 }
@@ -65,13 +67,13 @@ int RunAggregator(const AppOptions& o, std::atomic<bool>* stop, AppSummary* summ
   field::FieldLayout layout;
   std::string why;
   if (!o.Check(&why)) {
-    std::fprintf(stderr, "birdseye-aggregator: error: %s\n", why.c_str());
+    util::PrintError("birdseye-aggregator", why);
     return 2;
   }
   try {
     layout = field::LoadFieldLayout(FieldPathOf(o));
   } catch (const util::ConfigError& e) {
-    std::fprintf(stderr, "birdseye-aggregator: error: %s\n", e.what());
+    util::PrintError("birdseye-aggregator", e.what());
     return 2;
   }
   const std::string version = util::VersionLine("birdseye-aggregator");
@@ -88,7 +90,7 @@ int RunAggregator(const AppOptions& o, std::atomic<bool>* stop, AppSummary* summ
     try {
       socket->bind(endpoint);
     } catch (const zmq::error_t& e) {
-      std::fprintf(stderr, "birdseye-aggregator: error: %s: cannot bind: %s\n", endpoint.c_str(), e.what());
+      util::PrintError("birdseye-aggregator", endpoint + ": cannot bind: " + e.what());
       return 2;
     }
   }
@@ -109,7 +111,7 @@ int RunAggregator(const AppOptions& o, std::atomic<bool>* stop, AppSummary* summ
     ro.mcap.library = version;
     recorder = std::make_unique<record::Recorder>(ro);
     if (!recorder->Start(&why)) {
-      std::fprintf(stderr, "birdseye-aggregator: error: %s\n", why.c_str());
+      util::PrintError("birdseye-aggregator", why);
       return 2;
     }
     recorder_sink = std::make_unique<RecorderSink>(recorder.get());
@@ -137,8 +139,9 @@ int RunAggregator(const AppOptions& o, std::atomic<bool>* stop, AppSummary* summ
   RecordingTally recording_tally;
   std::unique_ptr<MetricsServer> metrics_server;
   auto publish_metrics = [&](messages::WorldState world, int64_t now_ns) {
-    const RecordingCounters recording =
+    RecordingCounters recording =
         recorder ? recording_tally.Update(recorder->segments(), recorder->messages()) : RecordingCounters{};
+    if (recorder) SetFaults(recorder->faults(), &recording);
     metrics_board.Publish(MetricsStateOf(router, std::move(world), layout, recording, start_ns, now_ns));
   };
   if (!o.metrics.empty()) {
@@ -146,7 +149,7 @@ int RunAggregator(const AppOptions& o, std::atomic<bool>* stop, AppSummary* summ
     mo.listen = o.metrics;
     metrics_server = MetricsServer::Start(mo, [&metrics_board] { return RenderMetrics(metrics_board.Latest()); }, &why);
     if (!metrics_server) {
-      std::fprintf(stderr, "birdseye-aggregator: error: %s\n", why.c_str());
+      util::PrintError("birdseye-aggregator", why);
       return 2;
     }
     publish_metrics({}, start_ns);
@@ -220,8 +223,9 @@ int RunAggregator(const AppOptions& o, std::atomic<bool>* stop, AppSummary* summ
     if (notifier.enabled() && now >= service_status_due) {
       service_status_due = now + 1'000'000'000;
       const auto s = router.summary();
-      notifier.Status(fmt::format("{} zones, {} robots, {} frames, {} messages ({} malformed), {} recorded", zones, tracks,
-                                  s.frames, s.messages, s.malformed, s.recorded));
+      notifier.Status(fmt::format("{} zones, {} robots, {} frames, {} messages ({} malformed), {} recorded{}", zones, tracks,
+                                  s.frames, s.messages, s.malformed, s.recorded,
+                                  recorder ? RecordingStatus(recorder->faults()) : ""));
     }
     if (now - last_log > 5'000'000'000) {
       last_log = now;
@@ -238,6 +242,7 @@ int RunAggregator(const AppOptions& o, std::atomic<bool>* stop, AppSummary* summ
   if (recorder) {
     recorder->Close();
     summary.segments = recorder->segments();
+    summary.recording_faults = recorder->faults();
   }
   BE_LOG_INFO("aggregator stopped: {} messages, {} malformed, {} world states, {} recorded", summary.ingest.messages,
               summary.ingest.malformed, summary.ingest.world_published, summary.ingest.recorded);

@@ -57,6 +57,10 @@ int Main(int argc, char** argv) {
                "adopt the live pose when the floor drift passes --moved-threshold and the pose is well determined (>= --drift-min-tags tags, "
                "live RMS < 0.5 px, a steady window); the zone file on disk is not rewritten");
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off")->capture_default_str();
+  app.footer(
+      "Exit status: 0 done (a file or sim: source read to its end, --max-frames, or a stop requested); 2 bad options, "
+      "configuration or start-up; 3 done, but some frames were unreadable; 4 a live source (camera:, gst:) ended "
+      "(\"source ended\"), so that systemd's Restart=on-failure starts the node again.");
   return util::RunTool(app, argc, argv, "birdseye-node", log_level, [&] {
     const auto mode = vision::ParseMappingMode(mapping);
     if (!mode) throw std::invalid_argument("--mapping: expected ray or homography, got '" + mapping + "'");
