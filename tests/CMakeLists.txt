@@ -42,7 +42,7 @@ if(BIRDSEYE_BUILD_DEMO)
   birdseye_add_test(tests/service_test SOURCES service_test.cc shell.cc
     DEPS birdseye_util birdseye_record birdseye_wire nlohmann_json::nlohmann_json LABELS e2e)
   foreach(program birdseye-node birdseye-source-sim birdseye-aggregator birdseye-belief birdseye-log birdseye-calib
-          birdseye-sim birdseye-demo birdseye-eval birdseye-plan birdseye-viewer)
+          birdseye-sim birdseye-demo birdseye-eval birdseye-plan birdseye-viewer birdseye-fleet)
     if(TARGET ${program})
       add_dependencies(tests_service_test ${program})
     endif()
