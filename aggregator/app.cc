@@ -99,7 +99,7 @@ int RunAggregator(const AppOptions& o, std::atomic<bool>* stop, AppSummary* summ
     try {
       site = std::make_unique<SiteServer>(&context, o.site, o.listen, util::WallNs());
     } catch (const util::ConfigError& e) {
-      std::fprintf(stderr, "birdseye-aggregator: error: %s\n", e.what());
+      util::PrintError("birdseye-aggregator", e.what());
       return 2;
     }
   }

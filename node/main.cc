@@ -26,7 +26,7 @@ int Main(int argc, char** argv) {
   app.add_option("--output-keep", o.output_keep, "keep the newest N rotated files, the open one included (0: all)")->capture_default_str();
   app.add_option("--aggregator", o.aggregator, "aggregator ingest endpoint, e.g. tcp://127.0.0.1:5555");
   app.add_option("--clock-endpoint", o.clock_endpoint, "aggregator clock endpoint (default: ingest port + 2)");
-  app.add_option("--node-id", o.node_id, "node name on the wire (default: the zone's name)");
+  app.add_option("--node-id", o.node_id, "node name on the wire (default: the zone's name; required without --zone, the site's zones/NODE_ID.yaml; camera-only: the host name)");
   app.add_option("--site-endpoint", o.site_endpoint, "the aggregator's site endpoint, without --zone/--field (default: --aggregator port + 3)");
   app.add_option("--cache-dir", o.cache_dir, "last good site configuration (default: $STATE_DIRECTORY/site-NODE_ID, else ~/.cache/birdseye/site-NODE_ID)");
   app.add_option("--site-poll", o.site_poll_s, "seconds between two site requests (0.05..3600)")->capture_default_str();

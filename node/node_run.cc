@@ -369,6 +369,7 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
   double interval_latency_ms = 0, interval_detect_ms = 0, interval_map_ms = 0;
   int64_t pace_wall0 = 0, pace_frame0 = 0;
   bool ended = false;
+  uint64_t zone_frames_sent = 0;  // zone frames handed to the link (none without a pipeline)
   bool live_source_ended = false;  // camera:/gst: ended: a failure, so that systemd restarts the node
   // Unreadable frames: the first logged, then at most one line per 10 s with the count since.
   util::RateLimiter bad_frame_log(10'000'000'000);
@@ -413,6 +414,8 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
     st.config_error = site ? site->error() : "";
     st.site_revision = site ? site->revision() : "";
     if (drift) FillDrift(drift->report(), reregistrations, &st);
+    st.reregistrations = reregistrations;  // also while no zone runs (a refused site revision)
+    st.bad_frames = summary.bad_frames;
     if (server) st.serve_endpoint = AdvertisedEndpoint(server->endpoint(), HostName());
     link->SendStatus(st);
     interval_start_ns = now;
@@ -475,6 +478,11 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
       ++interval_frames;
       const int64_t now_ns = util::WallNs();
       if (link) link->Poll(now_ns);
+      if (notifier.enabled() && now_ns >= service_status_due_ns) {
+        service_status_due_ns = now_ns + 1'000'000'000;
+        notifier.Status(fmt::format("no zone ({}): {} frames{}", site ? "waiting for the site's" : "camera-only", summary.frames,
+                                    server ? ", serving the camera" : ""));
+      }
       if (now_ns >= status_due_ns) {
         send_status(now_ns);
         status_due_ns = now_ns + 1'000'000'000;
@@ -489,6 +497,9 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
       pipe.reset();
       drift.reset();
       zone = vision::Zone{};
+      if (server) server->SetZone("", "");  // the refused zone is not the node's
+      site_zone_file.clear();
+      site_field_file.clear();
       continue;
     }
     if (error == pipeline::FeedError::kSizeMismatch) {
@@ -508,7 +519,7 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
       std::string refused;
       if (const auto adopted = drift->Reregistered(&refused)) {
         BE_LOG_WARN("camera moved: floor drift {:.2f} mm over {} tags; adopted the live pose (calibration {} -> {}); {} is not rewritten",
-                    drift->report().drift_floor_mm, drift->report().tags, zone.calibration_id, adopted->calibration_id, o.zone_path);
+                    drift->report().drift_floor_mm, drift->report().tags, zone.calibration_id, adopted->calibration_id, site ? site_zone_file : o.zone_path);
         zone = *adopted;
         pipe = std::make_unique<pipeline::ZonePipeline>(zone, layout, o.pipeline);
         drift->Reset(zone);
@@ -524,6 +535,7 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
       messages::ZoneFrame f = FrameMessage(result, node_id, zone.camera.width, zone.camera.height);
       f.t_sent_ns = now_ns;
       if (link) {
+        ++zone_frames_sent;
         link->SendFrame(f);
         link->Poll(now_ns);
       }
@@ -572,7 +584,7 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
     do {
       link->Poll(util::WallNs());
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    } while (util::WallNs() < until && link->sent() + link->dropped() < summary.frames + 1);
+    } while (util::WallNs() < until && link->sent() + link->dropped() < zone_frames_sent + 1);
     summary.link_dropped = link->dropped();
   }
   summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

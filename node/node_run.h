@@ -71,7 +71,8 @@ struct NodeSummary {
   uint64_t link_dropped = 0; // messages dropped because the aggregator was slow or absent
 };
 
-// Camera-only: with --serve and neither --zone nor --field, the node opens its source and serves
+// Camera-only: with --serve and none of --zone, --field, --aggregator (with --aggregator the node
+// waits for its zone from the site instead, serving meanwhile), the node opens its source and serves
 // frames and previews but runs no pipeline and sends no zone frames (a freshly mounted camera,
 // calibrated over the network with birdseye-calib zone --node).
 bool CameraOnly(const NodeOptions& options);

@@ -91,6 +91,12 @@ TEST(NodeRun, ASimulatedZoneToJsonLinesAndToTheAggregator) {
       ASSERT_TRUE(s) << why;
       EXPECT_EQ(s->node_id, "zone5");
       EXPECT_EQ(s->calibration_id, calibration_id);
+      EXPECT_EQ(s->config_source, "files");
+      EXPECT_EQ(s->site_revision, "");
+      EXPECT_GT(s->uptime_s, 0);
+      EXPECT_LT(s->uptime_s, 60);
+      EXPECT_EQ(s->bad_frames, 0u);
+      EXPECT_EQ(s->serve_endpoint, "");
       ++statuses;
       continue;
     }
