@@ -68,17 +68,6 @@ struct NodeView {
 
 double AgeSeconds(int64_t now_ns, int64_t then_ns) { return then_ns == 0 ? kNaN : (now_ns - then_ns) / 1e9; }
 
-std::string CameraStateName(messages::CameraState s) {
-  switch (s) {
-    case messages::CameraState::kUnknown: return "unknown";
-    case messages::CameraState::kOk: return "ok";
-    case messages::CameraState::kNoFrames: return "no_frames";
-    case messages::CameraState::kEnded: return "ended";
-    case messages::CameraState::kReopening: return "reopening";
-  }
-  return "unknown";
-}
-
 }  // namespace
 
 std::string EscapeLabelValue(std::string_view value) {
@@ -205,7 +194,7 @@ std::string RenderMetrics(const MetricsState& s) {
     const auto current = v.status ? v.status->status.camera_state : messages::CameraState::kUnknown;
     for (const auto c : {messages::CameraState::kEnded, messages::CameraState::kNoFrames, messages::CameraState::kOk,
                          messages::CameraState::kReopening, messages::CameraState::kUnknown}) {
-      e.Sample({{"node", id}, {"state", CameraStateName(c)}}, c == current ? 1 : 0);
+      e.Sample({{"node", id}, {"state", messages::ToString(c)}}, c == current ? 1 : 0);
     }
   }
 

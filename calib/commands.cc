@@ -472,16 +472,7 @@ int RunSurvey(const SurveyCommandOptions& o) {
         std::printf("warning: %s: not re-registered on the surveyed field: %s\n", cameras[i].name.c_str(), why.c_str());
         continue;
       }
-      vision::Zone z = zones[i];
-      z.polygon_from_camera = reg->polygon_from_camera;
-      z.polygon_from_image = reg->polygon_from_image;
-      z.tags_used.clear();
-      for (const auto& t : reg->tags) {
-        if (t.inlier) z.tags_used.push_back(t.id);
-      }
-      z.residual_px = reg->rms_px;
-      z.residual_mm = reg->rms_mm;
-      z.calibration_id = vision::CalibrationId(z);
+      const vision::Zone z = vision::WithRegistration(zones[i], *reg);
       const std::string path = (fs::path(o.zones_out) / fs::path(zone_files[i]).filename()).string();
       vision::SaveZone(path, z);
       std::printf("wrote %s (%zu tags, RMS %.4f px)\n", path.c_str(), z.tags_used.size(), z.residual_px);

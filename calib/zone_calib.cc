@@ -119,17 +119,11 @@ std::optional<ZoneCalibResult> CalibrateZoneFromFrames(const geometry::CameraMod
   const auto reg = vision::RegisterCamera(camera, layout, result.observed, options.registration, why);
   if (!reg) return std::nullopt;
   result.registration = *reg;
-  auto& z = result.zone;
-  z.name = options.name;
-  z.camera = camera;
-  z.polygon_from_camera = reg->polygon_from_camera;
-  z.polygon_from_image = reg->polygon_from_image;
-  for (const auto& t : reg->tags) {
-    if (t.inlier) z.tags_used.push_back(t.id);
-  }
-  z.residual_px = reg->rms_px;
-  z.residual_mm = reg->rms_mm;
-  z.calibration_id = vision::CalibrationId(z);
+  vision::Zone base;
+  base.name = options.name;
+  base.camera = camera;
+  result.zone = vision::WithRegistration(base, *reg);
+  const auto& z = result.zone;
   std::vector<int> seen;
   for (const auto& o : result.observed) seen.push_back(o.id);
   result.unseen = NeverSeen(z, layout, seen);

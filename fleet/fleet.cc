@@ -151,17 +151,6 @@ std::string ToString(const Version& v) { return v.git.empty() ? v.number : v.num
 
 bool SameBuild(const Version& a, const Version& b) { return a.number == b.number && a.git == b.git; }
 
-std::string ToString(messages::CameraState s) {
-  switch (s) {
-    case messages::CameraState::kUnknown: return "unknown";
-    case messages::CameraState::kOk: return "ok";
-    case messages::CameraState::kNoFrames: return "no_frames";
-    case messages::CameraState::kEnded: return "ended";
-    case messages::CameraState::kReopening: return "reopening";
-  }
-  return "unknown";
-}
-
 FleetReport Judge(const Heard& heard, int64_t now_ns, const std::string& endpoint, const VerdictOptions& o) {
   FleetReport r;
   r.endpoint = endpoint;

@@ -64,9 +64,6 @@ std::string ToString(const Version& v);
 // a node and the aggregator built from one tree are the same build).
 bool SameBuild(const Version& a, const Version& b);
 
-// The wire name of a camera state: "unknown", "ok", "no_frames", "ended", "reopening".
-std::string ToString(messages::CameraState s);
-
 // One node's line.
 struct NodeLine {
   std::string node_id;

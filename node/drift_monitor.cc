@@ -246,17 +246,7 @@ std::optional<vision::Zone> DriftMonitor::Reregistered(std::string* why) const {
     util::Reject(why, "the full registration and the live pose disagree by " + util::FormatNumber(disagree_mm) + " mm at the floor");
     return std::nullopt;
   }
-  vision::Zone z = zone_;
-  z.polygon_from_camera = reg->polygon_from_camera;
-  z.polygon_from_image = reg->polygon_from_image;
-  z.tags_used.clear();
-  for (const auto& t : reg->tags) {
-    if (t.inlier) z.tags_used.push_back(t.id);
-  }
-  z.residual_px = reg->rms_px;
-  z.residual_mm = reg->rms_mm;
-  z.calibration_id = vision::CalibrationId(z);
-  return z;
+  return vision::WithRegistration(zone_, *reg);
 }
 
 void DriftMonitor::Reset(const vision::Zone& zone) {

@@ -6,6 +6,17 @@ namespace birdseye::messages {
 
 static_assert(static_cast<size_t>(EventKind::kConfigApplied) + 1 == kAllEventKinds.size(), "kAllEventKinds must list every EventKind");
 
+std::string ToString(CameraState s) {
+  switch (s) {
+    case CameraState::kUnknown: return "unknown";
+    case CameraState::kOk: return "ok";
+    case CameraState::kNoFrames: return "no_frames";
+    case CameraState::kEnded: return "ended";
+    case CameraState::kReopening: return "reopening";
+  }
+  return "unknown";
+}
+
 std::string ToString(TrackState s) {
   switch (s) {
     case TrackState::kTentative: return "tentative";

@@ -82,6 +82,9 @@ struct NodeStatus {
   bool operator==(const NodeStatus&) const = default;
 };
 
+// The wire name of a camera state: "unknown", "ok", "no_frames", "ended", "reopening".
+std::string ToString(CameraState s);
+
 // A track's life cycle (see proto TrackState).
 enum class TrackState { kTentative, kConfirmed, kCoasting, kLost };
 // "tentative", "confirmed", "coasting", "lost".

@@ -145,6 +145,19 @@ Isometry3 RefinePose(const geometry::CameraModel& camera, const std::vector<Eige
   return t;
 }
 
+Zone WithRegistration(Zone zone, const Registration& registration) {
+  zone.polygon_from_camera = registration.polygon_from_camera;
+  zone.polygon_from_image = registration.polygon_from_image;
+  zone.tags_used.clear();
+  for (const auto& t : registration.tags) {
+    if (t.inlier) zone.tags_used.push_back(t.id);
+  }
+  zone.residual_px = registration.rms_px;
+  zone.residual_mm = registration.rms_mm;
+  zone.calibration_id = CalibrationId(zone);
+  return zone;
+}
+
 std::optional<Registration> RegisterCamera(const geometry::CameraModel& camera,
                                            const field::FieldLayout& layout,
                                            const std::vector<ObservedTag>& observed,

@@ -52,6 +52,10 @@ std::optional<Registration> RegisterCamera(const geometry::CameraModel& camera,
 std::vector<geometry::Isometry3> SingleTagPoses(const std::array<Eigen::Vector3d, 4>& corners_in_polygon,
                                                 const RefinedCorners& seen);
 
+// `zone` with its pose, floor homography, inlier tags and residuals from `registration`, and the
+// calibration id recomputed (name and camera unchanged).
+Zone WithRegistration(Zone zone, const Registration& registration);
+
 // Camera pose from 3D points and their raw pixels by Levenberg-Marquardt from `initial`
 // (camera_from_points). Exposed for tests and intrinsics work.
 geometry::Isometry3 RefinePose(const geometry::CameraModel& camera,
