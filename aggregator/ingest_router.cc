@@ -50,13 +50,22 @@ void IngestRouter::Malformed(const std::string& why, int64_t t_ns) {
   if (malformed_log_.Allow(t_ns)) BE_LOG_WARN("dropped a malformed message ({}); {} dropped so far", why, summary_.malformed);
 }
 
+void IngestRouter::Refuse(const std::string& reason, const std::string& detail, const Sender& sender, int64_t t_ns) {
+  const uint64_t n = ++summary_.refused[reason];
+  if (refused_log_.Allow(t_ns)) {
+    BE_LOG_WARN("refused a message from {} ({}: {}); {} refused for {} so far",
+                sender.identity.empty() ? std::string("an unkeyed sender") : sender.identity, reason, detail, n, reason);
+  }
+}
+
 void IngestRouter::HandleMalformed(const std::string& why, int64_t receipt_ns) {
   ++summary_.messages;
   ++summary_.bad_parts;
   Malformed(why, receipt_ns);
 }
 
-void IngestRouter::Handle(const std::string& topic, const std::string& bytes, int64_t t) {
+void IngestRouter::Handle(const std::string& topic, const std::string& bytes, int64_t t, const Sender& sender) {
+  (void)sender;  // checked by the access rules (issue 12)
   ++summary_.messages;
   std::string why;
   if (topic == wire::kTopicFrame) {

@@ -56,6 +56,14 @@ struct IngestRouterOptions {
   bool Check(std::string* why = nullptr) const;
 };
 
+// Who sent a message, as the transport authenticated it.
+struct Sender {
+  // The CURVE identity the aggregator's ZAP handler gave the sender's key: "nodes/<node_id>",
+  // "robots/<robot>" or "viewers/<name>" (the key file's place under --authorized). "" when keys
+  // are off: anyone, every message admitted as before.
+  std::string identity;
+};
+
 // Counters since construction.
 struct IngestSummary {
   uint64_t messages = 0;         // messages handled (Handle and HandleMalformed; pings apart)
@@ -69,6 +77,10 @@ struct IngestSummary {
   uint64_t world_published = 0;  // world states (ticks)
   uint64_t recorded = 0;         // messages handed to sinks.record
   uint64_t published = 0;        // messages handed to sinks.publish
+  // Well-formed messages refused (not fused, recorded or published), by reason: a short
+  // snake_case word such as "identity_mismatch" or "capture_time" (see Refuse). Exposed as
+  // birdseye_refused_messages_total{reason=...}.
+  std::map<std::string, uint64_t> refused;
   AggregatorStats core;          // the fusion's own counters
 };
 
@@ -91,7 +103,8 @@ class IngestRouter {
   // One received message (topic, serialized body) at receipt_ns (aggregator clock). Never
   // throws: malformed bodies and unknown topics are counted, logged at a limited rate, and
   // neither recorded nor published.
-  void Handle(const std::string& topic, const std::string& bytes, int64_t receipt_ns);
+  // sender is who sent it (default: keys off, anyone).
+  void Handle(const std::string& topic, const std::string& bytes, int64_t receipt_ns, const Sender& sender = {});
   // A received message that could not be taken apart (e.g. the wrong number of ZeroMQ parts):
   // counted and logged at a limited rate with why.
   void HandleMalformed(const std::string& why, int64_t receipt_ns);
@@ -115,6 +128,9 @@ class IngestRouter {
   void Record(const std::string& topic, wire::SchemaId schema, int64_t t_ns, const std::string& bytes);
   void Publish(const std::string& topic, const std::string& bytes);
   void Malformed(const std::string& why, int64_t t_ns);
+  // Counts a well-formed message refused for reason (summary().refused) and logs it at a limited
+  // rate with detail and the sender's identity.
+  void Refuse(const std::string& reason, const std::string& detail, const Sender& sender, int64_t t_ns);
 
   field::FieldLayout layout_;
   IngestRouterOptions options_;
@@ -124,7 +140,7 @@ class IngestRouter {
   std::map<std::string, NodeStatusReceived> node_statuses_;
   int64_t next_scene_ns_ = 0;
   bool scene_recorded_ = false;
-  util::RateLimiter malformed_log_, clock_log_{5'000'000'000};
+  util::RateLimiter malformed_log_, refused_log_, clock_log_{5'000'000'000};
 };
 
 // A record sink onto a Recorder: one channel per topic, declared on first use with the schema

@@ -109,6 +109,9 @@ std::string RenderMetrics(const MetricsState& s) {
   e.Count({{"reason", "bad_parts"}}, in.bad_parts);
   e.Count({{"reason", "undecodable"}}, in.malformed - in.unknown_topics - in.bad_parts);
   e.Count({{"reason", "unknown_topic"}}, in.unknown_topics);
+  e.Family("birdseye_refused_messages_total", "counter",
+           "Well-formed messages refused (not fused, recorded or published), by reason.");
+  for (const auto& [reason, n] : in.refused) e.Count({{"reason", reason}}, n);
   e.Counter("birdseye_messages_published_total", "Messages sent to subscribers.", in.published);
   e.Counter("birdseye_world_states_total", "World states published (ticks).", in.world_published);
   e.Counter("birdseye_detections_total", "Detections fed to the fusion.", in.core.detections);
