@@ -2,6 +2,8 @@
 
 #include <cmath>
 #include <fstream>
+#include <functional>
+#include <limits>
 #include <random>
 
 #include <Eigen/Geometry>
@@ -29,6 +31,66 @@ bool WorldOptions::Check(std::string* why) const {
   }
   return render.Check(why);
 }
+
+namespace {
+
+// The least distance, px, from the image border of a floor tag's outline (its black square and
+// the white quiet zone around it, one module of eight wide) seen by `cam`; negative when a corner
+// falls outside the image or behind the camera.
+double TagMarginPx(const WorldCamera& cam, const field::FloorTag& tag) {
+  const geometry::Isometry3 polygon_from_tag = tag.PolygonFromTag();
+  const geometry::Isometry3 camera_from_polygon = cam.polygon_from_camera.inverse();
+  const double h = tag.size / 2 + tag.size / 8;
+  double margin = std::numeric_limits<double>::infinity();
+  const double corners[4][2] = {{-h, -h}, {h, -h}, {h, h}, {-h, h}};
+  for (const auto& corner : corners) {
+    const auto px = cam.camera.Project(camera_from_polygon * (polygon_from_tag * Eigen::Vector3d(corner[0], corner[1], 0)));
+    if (!px) return -1;
+    margin = std::min({margin, px->x(), cam.camera.width - 1 - px->x(), px->y(), cam.camera.height - 1 - px->y()});
+  }
+  return margin;
+}
+
+// Two floor tags in the strip each pair of vertically neighbouring cameras shares, 0.15 zone
+// widths either side of the pair's mid-point in x, each at the y that leaves it farthest inside
+// both images (searched over the strip). They tie the rows of cameras together, as a person
+// setting up a room puts tags where zones overlap: without them the rows share no tag and the
+// survey holds each row on one anchor. A tag that cannot lie whole, with its quiet zone and
+// 4 px to spare, in both views is left out. Ids continue from *tag_id, skipping the layout's
+// robots' tag ids; yaws from `jitter`.
+void AddRowTies(World* w, int* tag_id, const std::function<double()>& jitter) {
+  const WorldOptions& o = w->options;
+  const double size = o.floor_tag_size;
+  for (int j = 0; j + 1 < o.zones_y; ++j) {
+    for (int i = 0; i < o.zones_x; ++i) {
+      const WorldCamera& below = w->cameras[j * o.zones_x + i];
+      const WorldCamera& above = w->cameras[(j + 1) * o.zones_x + i];
+      const Eigen::Vector3d mid = (below.polygon_from_camera.translation() + above.polygon_from_camera.translation()) / 2;
+      const double span = (above.polygon_from_camera.translation() - below.polygon_from_camera.translation()).y() / 2;
+      for (const double side : {-1.0, 1.0}) {
+        field::FloorTag t;
+        t.size = size;
+        t.yaw = 0.1 * jitter();
+        double best_margin = -1, best_y = mid.y();
+        for (double y = mid.y() - span; y <= mid.y() + span; y += 0.002) {
+          field::FloorTag c = t;
+          c.x = mid.x() + side * 0.15 * o.zone_width - size / 2;
+          c.y = y - size / 2;
+          const double m = std::min(TagMarginPx(below, c), TagMarginPx(above, c));
+          if (m > best_margin) best_margin = m, best_y = y;
+        }
+        if (best_margin < 4) continue;
+        t.x = mid.x() + side * 0.15 * o.zone_width - size / 2;
+        t.y = best_y - size / 2;
+        while (w->layout.FindRobot(*tag_id)) ++*tag_id;
+        t.id = (*tag_id)++;
+        w->layout.floor_tags.push_back(t);
+      }
+    }
+  }
+}
+
+}  // namespace
 
 World MakeWorld(const WorldOptions& o) {
   World w;
@@ -78,6 +140,7 @@ World MakeWorld(const WorldOptions& o) {
     }
   }
   w.layout.robots = StandardRobots(o.robots, o.robot_tag_size);
+  AddRowTies(&w, &tag_id, [&] { return jitter(rng); });
   // Something for field events: a finish line across the bottom straights, half way along x,
   // and a square region in the lower-left corner that every lane's corner passes through.
   w.layout.lines.push_back({"finish", {w.layout.width / 2, 0.0}, {w.layout.width / 2, w.layout.length / 2}});

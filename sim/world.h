@@ -39,7 +39,10 @@ struct World {
   std::vector<WorldCamera> cameras;
 };
 
-// The layout also holds a line "finish" (x = width / 2, from y = 0 to length / 2, crossed by the
+// Floor tags: six under each camera (ids 0..6N-1, row by row), then two in the strip each pair of
+// vertically neighbouring cameras shares (ids on from 6N, skipping the robots' 100.., where both
+// views hold them whole), so
+// every camera is tied to every other by shared tags. The layout also holds a line "finish" (x = width / 2, from y = 0 to length / 2, crossed by the
 // lanes' bottom straights) and a region "corner" (the 1.2 m square at the origin) for events.
 World MakeWorld(const WorldOptions& options);
 // Robots at time t, s: each drives a lane (a rounded rectangle) spanning several zones.

@@ -1,4 +1,5 @@
-// The floor survey on the simulated 6-zone room (sim::MakeWorld's defaults, 3 x 2 cameras):
+// The floor survey on the simulated 6-zone room (sim::MakeWorld's defaults, 3 x 2 cameras, the
+// demo's room):
 // each camera's floor rendered exactly, tags detected and refined as birdseye-calib does, and
 // the whole floor solved from two hand-surveyed corner tags. Truth: the world's layout and
 // mountings.
@@ -84,56 +85,34 @@ Figures SurveyWorld(const sim::World& world, int frames, const std::vector<int>&
   return f;
 }
 
-// Six more tags on the border between the two rows of cameras, two under each column, where the
-// cameras above and below both see them whole.
-void TieTheRows(sim::World* world) {
-  const double border_y = (world->cameras[0].polygon_from_camera.translation().y() +
-                           world->cameras[world->options.zones_x].polygon_from_camera.translation().y()) / 2;
-  const double size = world->options.floor_tag_size;
-  for (int i = 0; i < 2 * world->options.zones_x; ++i) {
-    const double x = world->cameras[i / 2].polygon_from_camera.translation().x() + (i % 2 ? 0.3 : -0.3);
-    world->layout.floor_tags.push_back({200 + i, size, x - size / 2, border_y - size / 2, 0.2});
-  }
-}
+// The ties MakeWorld adds: the floor tags after the six under each camera.
+bool IsRowTie(const sim::World& world, int id) { return id >= 6 * static_cast<int>(world.cameras.size()); }
 
-TEST(SurveyWorld, TheDefaultWorldsRowsHangOnOneAnchorEach) {
-  // MakeWorld's defaults: 36 floor tags, 6 under each camera; neighbours in a row share two, the
-  // two rows share none, so each row hangs on the anchor in its own corner and its rotation on
-  // that one tag's yaw. Measured: max 11.9 mm, mean 4.7 mm, sigma max 8.9 mm, error/sigma <= 1.4:
-  // not within 2 mm, but the survey says so (two groups, one anchor each) and its sigmas cover it.
+TEST(SurveyWorld, TwoCornerAnchorsPutEveryTagOfTheStockRoomWithin2mm) {
+  // MakeWorld's defaults as they are (the demo's room): 36 tags under the cameras, neighbours in
+  // a row sharing two, and 6 ties in the strip the two rows share, two under each column, so both
+  // corner anchors hold every zone.
   const sim::World world = sim::MakeWorld({});
-  const int last = world.layout.floor_tags.back().id;
-  calib::SurveyResult r;
-  const Figures f = SurveyWorld(world, 1, {0, last}, &r);
-  EXPECT_EQ(f.solved, static_cast<int>(world.layout.floor_tags.size()) - 2);
-  ASSERT_EQ(r.groups.size(), 2u);
-  EXPECT_EQ(r.groups[0].cameras, (std::vector<std::string>{"zone1", "zone2", "zone3"}));
-  EXPECT_EQ(r.groups[0].anchors, std::vector<int>{0});
-  EXPECT_EQ(r.groups[1].anchors, std::vector<int>{last});
-  EXPECT_LT(f.max_error_over_sigma, 3.0);
-  EXPECT_GT(f.max_sigma_mm, 2.0);  // it knows
-}
-
-TEST(SurveyWorld, TwoCornerAnchorsPutEveryTagWithin2mm) {
-  // The default world with the rows tied by six shared tags: both anchors hold every zone.
-  // Measured: max 0.60 mm, mean 0.22 mm, camera centres max 1.27 mm.
-  sim::World world = sim::MakeWorld({});
-  TieTheRows(&world);
+  const int last_under_a_camera = 6 * static_cast<int>(world.cameras.size()) - 1;
+  ASSERT_EQ(world.layout.floor_tags.size(), 42u);
   calib::SurveyResult r;
   std::vector<cv::Mat> images;
-  const Figures f = SurveyWorld(world, 1, {0, 35}, &r, &images);
+  const Figures f = SurveyWorld(world, 1, {0, last_under_a_camera}, &r, &images);
   EXPECT_EQ(f.solved, static_cast<int>(world.layout.floor_tags.size()) - 2);
   EXPECT_LT(f.max_tag_mm, 2.0);
   EXPECT_LT(f.max_camera_mm, 3.0);
   EXPECT_LT(f.max_error_over_sigma, 4.0);
   ASSERT_EQ(r.groups.size(), 1u);
-  EXPECT_EQ(r.groups[0].anchors, (std::vector<int>{0, 35}));
+  EXPECT_EQ(r.groups[0].anchors, (std::vector<int>{0, last_under_a_camera}));
+  for (const auto& t : r.tags) {
+    if (IsRowTie(world, t.id)) EXPECT_EQ(t.cameras.size(), 2u) << "tie " << t.id << " is seen by the cameras above and below";
+  }
   // The files a person would survey from, for birdseye-calib survey by hand: the field with only
   // the anchors surveyed, each zone file (true intrinsics, its pose 3 cm off) and its floor view.
   namespace fs = std::filesystem;
   const fs::path dir = fs::path(testing::TempDir()) / "survey_world";
   fs::create_directories(dir);
-  field::SaveFieldLayout((dir / "field.yaml").string(), HandSurveyed(world.layout, {0, 35}));
+  field::SaveFieldLayout((dir / "field.yaml").string(), HandSurveyed(world.layout, {0, last_under_a_camera}));
   for (size_t c = 0; c < world.cameras.size(); ++c) {
     vision::Zone z;
     z.name = world.cameras[c].name;
@@ -147,17 +126,35 @@ TEST(SurveyWorld, TwoCornerAnchorsPutEveryTagWithin2mm) {
   std::printf("wrote the world's survey files to %s\n", dir.c_str());
 }
 
+TEST(SurveyWorld, RowsWithoutTiesHangOnOneAnchorEach) {
+  // The stock room with its ties taken up: the two rows share no floor tag, so each hangs on the
+  // anchor in its own corner and its rotation on that one tag's yaw. Not within 2 mm, but the
+  // survey says so (two groups, one anchor each) and its sigmas cover the error.
+  sim::World world = sim::MakeWorld({});
+  auto& tags = world.layout.floor_tags;
+  tags.erase(std::remove_if(tags.begin(), tags.end(), [&](const field::FloorTag& t) { return IsRowTie(world, t.id); }), tags.end());
+  const int last = tags.back().id;
+  calib::SurveyResult r;
+  const Figures f = SurveyWorld(world, 1, {0, last}, &r);
+  EXPECT_EQ(f.solved, static_cast<int>(tags.size()) - 2);
+  ASSERT_EQ(r.groups.size(), 2u);
+  EXPECT_EQ(r.groups[0].cameras, (std::vector<std::string>{"zone1", "zone2", "zone3"}));
+  EXPECT_EQ(r.groups[0].anchors, std::vector<int>{0});
+  EXPECT_EQ(r.groups[1].anchors, std::vector<int>{last});
+  EXPECT_LT(f.max_error_over_sigma, 3.0);
+  EXPECT_GT(f.max_sigma_mm, 2.0);  // it knows
+}
+
 TEST(SurveyWorld, NoisyBlurredFramesStillWithin2mm) {
   // The demo's rendering (noise 1.5 grey levels, blur 0.6 px, 2 x 2 supersamples), 4 frames per
-  // camera, rows tied. A few blurred tags' corners are biased by ~0.3 px (zone6 registers 4.9 mm
+  // camera, the stock room. A few blurred tags' corners are biased by ~0.3 px (zone6 registers 4.9 mm
   // off even on the true layout); the Huber loss at 0.2 px keeps them from bending the floor.
   // Measured: max 0.99 mm, mean 0.42 mm, camera centres max 5.6 mm.
   sim::WorldOptions o;
   o.render.supersample = 2;
   o.render.noise_sigma = 1.5;
   o.render.blur_sigma_px = 0.6;
-  sim::World world = sim::MakeWorld(o);
-  TieTheRows(&world);
+  const sim::World world = sim::MakeWorld(o);
   calib::SurveyResult r;
   const Figures f = SurveyWorld(world, 4, {0, 35}, &r);
   EXPECT_EQ(f.solved, static_cast<int>(world.layout.floor_tags.size()) - 2);
