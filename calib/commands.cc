@@ -312,7 +312,15 @@ bool SurveyCommandOptions::Check(std::string* why) const {
   auto fail = [why](const std::string& reason) { return util::Reject(why, reason); };
   if (field.empty()) return fail("--field must name a field layout file");
   if (zones.empty()) return fail("--zones must name the zone files, comma-separated");
-  if (images.empty()) return fail("--images must name one image or folder of frames per zone, comma-separated");
+  if (images.empty() == node.empty()) {
+    return fail("--images or --node: give exactly one (per zone an image or folder of frames, or its node's --serve endpoint)");
+  }
+  if (!node.empty()) {
+    for (const auto& endpoint : util::SplitLine(node, util::Split::kComma)) {
+      if (!remote::CameraClientOptions{endpoint, timeout_s}.Check(why)) return false;  // --node, --timeout
+    }
+    if (frames < 1 || frames > 1000) return fail("--frames must be within [1, 1000], got " + std::to_string(frames));
+  }
   if (out.empty()) return fail("--out must name the surveyed field file to write");
   if (!(survey.huber_px > 0 && survey.huber_px <= 50)) return fail("--huber-px must be within (0, 50] px, got " + Num(survey.huber_px));
   if (!(survey.flag_min_mm >= 0 && survey.flag_min_mm <= 1000)) {
@@ -326,8 +334,13 @@ bool SurveyCommandOptions::Check(std::string* why) const {
 
 std::string ToString(const SurveyCommandOptions& o) {
   std::ostringstream s;
-  s << "field=" << o.field << " zones=" << o.zones << " images=" << o.images
-    << " anchors=" << (o.anchors.empty() ? "(every surveyed tag)" : o.anchors)
+  s << "field=" << o.field << " zones=" << o.zones;
+  if (o.node.empty()) {
+    s << " images=" << o.images;
+  } else {
+    s << " node=" << o.node << " frames=" << o.frames << " timeout=" << o.timeout_s;
+  }
+  s << " anchors=" << (o.anchors.empty() ? "(every surveyed tag)" : o.anchors)
     << " distances=" << (o.distances.empty() ? "(none)" : o.distances) << " out=" << o.out
     << " zones-out=" << (o.zones_out.empty() ? "(none)" : o.zones_out) << " huber-px=" << o.survey.huber_px
     << " flag-mm=" << o.survey.flag_min_mm << " decimate=" << o.detector.decimate;
@@ -420,10 +433,14 @@ int RunSurvey(const SurveyCommandOptions& o) {
   if (!o.Check(&why)) throw std::invalid_argument(why);
   BE_LOG_INFO("birdseye-calib survey: {}", ToString(o));
   const field::FieldLayout layout = field::LoadFieldLayout(o.field, field::Unsurveyed::kAllow);
-  const std::vector<std::string> zone_files = PathList("--zones", o.zones), image_items = PathList("--images", o.images);
-  if (zone_files.size() != image_items.size()) {
-    throw std::invalid_argument("--images must give one image or folder per --zones file: " + std::to_string(zone_files.size()) +
-                                " zones, " + std::to_string(image_items.size()) + " images");
+  const bool live = !o.node.empty();
+  const std::string source_flag = live ? "--node" : "--images";
+  const std::vector<std::string> zone_files = PathList("--zones", o.zones),
+                                  sources = PathList(source_flag, live ? o.node : o.images);
+  if (zone_files.size() != sources.size()) {
+    throw std::invalid_argument(source_flag + " must give one " + (live ? "node endpoint" : "image or folder") +
+                                " per --zones file: " + std::to_string(zone_files.size()) + " zones, " +
+                                std::to_string(sources.size()) + (live ? " nodes" : " images"));
   }
   SurveyOptions survey = o.survey;
   if (!o.anchors.empty()) survey.anchors = util::ParseIntList("--anchors", o.anchors);
@@ -438,20 +455,35 @@ int RunSurvey(const SurveyCommandOptions& o) {
     cam.name = zone.name;
     cam.camera = zone.camera;
     cam.polygon_from_camera_hint = zone.polygon_from_camera;
-    const std::vector<std::string> frames =
-        fs::is_directory(image_items[i]) ? ListImages(image_items[i]) : std::vector<std::string>{image_items[i]};
-    size_t tags = 0;
-    for (const auto& f : frames) {
-      const cv::Mat gray = ReadGray(f);
+    auto observe = [&](const cv::Mat& gray, const std::string& what) {
       if (gray.cols != zone.camera.width || gray.rows != zone.camera.height) {
         throw util::ConfigError(zone_files[i], "camera", "camera is calibrated for " + std::to_string(zone.camera.width) + "x" +
-                                                             std::to_string(zone.camera.height) + " but " + f + " is " +
+                                                             std::to_string(zone.camera.height) + " but " + what + " is " +
                                                              std::to_string(gray.cols) + "x" + std::to_string(gray.rows));
       }
       cam.frames.push_back(ObserveFloorTags(gray, zone.camera, layout, detector, refiner));
-      tags += cam.frames.back().size();
+      return cam.frames.back().size();
+    };
+    size_t tags = 0;
+    if (live) {
+      remote::CameraClient client({sources[i], o.timeout_s});
+      uint64_t after = 0;
+      for (int f = 0; f < o.frames; ++f) {
+        auto frame = client.Grab(after, &why);
+        if (!frame) throw util::ConfigError(sources[i], "", "--node: " + why);
+        after = frame->seq;
+        const size_t seen = observe(frame->gray, "frame " + std::to_string(frame->seq) + " from " + sources[i]);
+        tags += seen;
+        std::printf("[%d/%d] %s (%s) frame %llu: %zu floor tags\n", f + 1, o.frames, cam.name.c_str(), frame->node_id.c_str(),
+                    static_cast<unsigned long long>(frame->seq), seen);
+        std::fflush(stdout);
+      }
+    } else {
+      const std::vector<std::string> files =
+          fs::is_directory(sources[i]) ? ListImages(sources[i]) : std::vector<std::string>{sources[i]};
+      for (const auto& f : files) tags += observe(ReadGray(f), f);
     }
-    std::printf("%s: %zu frames, %zu floor tag views\n", cam.name.c_str(), frames.size(), tags);
+    std::printf("%s: %zu frames, %zu floor tag views\n", cam.name.c_str(), cam.frames.size(), tags);
     cameras.push_back(std::move(cam));
     zones.push_back(zone);
   }

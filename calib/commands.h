@@ -84,7 +84,10 @@ int RunZone(const ZoneOptions& options);
 struct SurveyCommandOptions {
   std::string field;      // --field: field layout; tags may be written surveyed: false
   std::string zones;      // --zones: zone files, comma-separated (intrinsics and a pose hint each)
-  std::string images;     // --images: per zone, in the same order, an image or a folder of frames
+  std::string images;     // --images: per zone, in the same order, an image or a folder of frames (or --node)
+  std::string node;       // --node: per zone, in the same order, its node's --serve endpoint tcp://HOST:PORT (or --images)
+  int frames = 10;        // --frames: live frames taken from each --node (1..1000)
+  double timeout_s = 5;   // --timeout: longest wait for one frame from a --node, s (0.1..600)
   std::string anchors;    // --anchors: tag ids held fixed, comma-separated ("": every surveyed tag)
   std::string distances;  // --distances: file of "ID ID METRES [SIGMA_M]" lines ("": none)
   std::string out;        // --out: surveyed field file to write
@@ -106,9 +109,11 @@ std::vector<TagDistance> LoadTagDistances(const std::string& path);
 // anchors, unconnected zones, never-seen and flagged tags. Pure.
 std::string SurveyReport(const SurveyResult& result);
 
-// Runs `survey`: 0 when the field (and the zone files) were written. Throws util::ConfigError
-// naming the option or file for bad options, unreadable files, images of another size than their
-// zone's camera, and a survey that cannot be solved.
+// Runs `survey`: 0 when the field (and the zone files) were written. With --node, takes --frames
+// successive live frames from each zone's node (remote::CameraClient, printing the floor tags of
+// each) instead of reading images. Throws util::ConfigError naming the option or file for bad
+// options, unreadable files, images of another size than their zone's camera, a node that does
+// not answer, and a survey that cannot be solved.
 int RunSurvey(const SurveyCommandOptions& options);
 
 }  // namespace birdseye::calib

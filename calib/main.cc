@@ -1,4 +1,5 @@
-// birdseye-calib: camera intrinsics from board views, and zone registration from a floor image.
+// birdseye-calib: camera intrinsics from board views (capture: picked live from a node), zone
+// registration from a floor image or live frames, and the floor survey.
 // Flags -> IntrinsicsOptions / ZoneOptions -> RunIntrinsics / RunZone (calib/commands.h).
 #include <cstdio>
 #include <exception>
@@ -58,7 +59,10 @@ int main(int argc, char** argv) {
   auto* survey = app.add_subcommand("survey", "solve every floor tag and camera pose from the zones' views and a few surveyed tags");
   survey->add_option("--field", so.field, "field layout YAML (tags may be surveyed: false)")->required();
   survey->add_option("--zones", so.zones, "zone files, comma-separated")->required();
-  survey->add_option("--images", so.images, "per zone, an image or a folder of frames, comma-separated")->required();
+  survey->add_option("--images", so.images, "per zone, an image or a folder of frames, comma-separated (or --node)");
+  survey->add_option("--node", so.node, "per zone, its node's --serve endpoint, comma-separated: take live frames instead of --images");
+  survey->add_option("--frames", so.frames, "live frames taken from each --node (1..1000)")->capture_default_str();
+  survey->add_option("--timeout", so.timeout_s, "longest wait for one frame from a --node, s")->capture_default_str();
   survey->add_option("--anchors", so.anchors, "tag ids held fixed, comma-separated (default: every surveyed tag)");
   survey->add_option("--distances", so.distances, "file of 'ID ID METRES [SIGMA_M]' lines between tag centres");
   survey->add_option("--out", so.out, "surveyed field file to write")->required();
@@ -68,7 +72,8 @@ int main(int argc, char** argv) {
   survey->add_option("--decimate", so.detector.decimate, "libapriltag quad_decimate")->capture_default_str();
 
   calib::CaptureOptions co;
-  auto* capture = app.add_subcommand("capture", "keep board views from a node's live camera for intrinsics");
+  auto* capture = app.add_subcommand("capture", "keep board views from a node's live camera for intrinsics "
+                                                 "(Ctrl-C stops, keeping the views so far; exit 0)");
   capture->add_option("--node", co.node, "the node's --serve endpoint, e.g. tcp://pi-zone3:5560")->required();
   AddBoardFlags(capture, &co.board, &co.dictionary, &co.board_geometry);
   capture->add_option("--out", co.out, "folder for view_NNN.png")->required();

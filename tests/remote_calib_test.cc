@@ -1,18 +1,24 @@
 // A zone calibrated over the network, as on the day a camera is mounted: a camera-only
 // birdseye-node (--serve, no --zone/--field) on a live simulated zone, and birdseye-calib zone
 // --node pooling its frames; the camera pose must come within 2 mm and 0.05 degrees of the
-// simulator's truth. Also the preview such a node streams (tags outlined by its own detector).
+// simulator's truth. Also the preview such a node streams (tags outlined by its own detector),
+// and the floor surveyed over the network: birdseye-calib survey --node from two camera-only
+// nodes on a simulated two-camera world.
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <thread>
+#include <vector>
 
 #include <gtest/gtest.h>
 
+#include "core/field/field_layout.h"
 #include "core/util/process.h"
 #include "core/vision/zone.h"
 #include "remote/camera_client.h"
+#include "sim/world.h"
 #include "tests/shell.h"
 
 namespace birdseye {
@@ -100,6 +106,87 @@ TEST_F(RemoteCalib, ACameraOnlyNodeStreamsAPreviewWithItsTagsAndHasNoZone) {
   EXPECT_NE(why.find("camera-only"), std::string::npos) << why;
 }
 
+constexpr int kSurveyPort = 28580;  // the survey nodes' --serve ports: 28580 and 28582 (previews + 1)
+
+// Two camera-only nodes on a world of two cameras, one above the other (zones_y = 2): six floor
+// tags under each, two more in the strip both see. The field a person starts from has only two
+// tags surveyed, one under each camera; the zone files hold the true intrinsics and a pose 3 cm
+// off (the survey only compares it).
+class RemoteSurvey : public testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = fs::path(testing::TempDir()) / "birdseye_remote_survey";
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    sim::WorldOptions wo;
+    wo.zones_x = 1;
+    wo.zones_y = 2;
+    wo.robots = 1;
+    wo.fps = 5;
+    world_ = sim::MakeWorld(wo);
+    sim::SaveWorldOptions(D("world.yaml"), wo);
+    field::FieldLayout by_hand = world_.layout;
+    for (auto& t : by_hand.floor_tags) {
+      if (t.id != 0 && t.id != 11) t = {t.id, t.size, 0, 0, 0, false};
+    }
+    field::SaveFieldLayout(D("field.yaml"), by_hand);
+    for (size_t c = 0; c < world_.cameras.size(); ++c) {
+      const auto& cam = world_.cameras[c];
+      vision::Zone z;
+      z.name = cam.name;
+      z.camera = cam.camera;
+      z.polygon_from_camera = cam.polygon_from_camera;
+      z.polygon_from_camera.translation() += Eigen::Vector3d(0.03, 0, 0);
+      z.calibration_id = vision::CalibrationId(z);
+      vision::SaveZone(D(cam.name + ".yaml"), z);
+      nodes_.push_back(util::Spawn({Bin("node", "birdseye-node"), "--source",
+                                    "sim:" + D("world.yaml") + "?zone=" + cam.name + "&frames=-1&live=1", "--serve",
+                                    Endpoint(c), "--node-id", cam.name, "--output", ""},
+                                   D(cam.name + ".log")));
+    }
+  }
+  static void TearDownTestSuite() {
+    for (size_t c = 0; c < nodes_.size(); ++c) {
+      const int status = util::Terminate(nodes_[c], std::chrono::milliseconds(5000));
+      EXPECT_EQ(status, 0) << "node " << c << " did not stop cleanly: " << ReadText(D(world_.cameras[c].name + ".log"));
+    }
+    nodes_.clear();
+  }
+  static std::string D(const std::string& p) { return (dir_ / p).string(); }
+  static std::string Endpoint(size_t c) { return "tcp://127.0.0.1:" + std::to_string(kSurveyPort + 2 * c); }
+  static fs::path dir_;
+  static sim::World world_;
+  static std::vector<pid_t> nodes_;
+};
+fs::path RemoteSurvey::dir_;
+sim::World RemoteSurvey::world_;
+std::vector<pid_t> RemoteSurvey::nodes_;
+
+TEST_F(RemoteSurvey, TwoAnchorsPutEveryFloorTagWithinTwoMillimetres) {
+  const Outcome survey = Shell(Bin("calib", "birdseye-calib") + " survey --field " + D("field.yaml") + " --zones " +
+                               D("zone1.yaml") + "," + D("zone2.yaml") + " --node " + Endpoint(0) + "," + Endpoint(1) +
+                               " --frames 3 --timeout 30 --anchors 0,11 --out " + D("surveyed.yaml"));
+  ASSERT_EQ(survey.status, 0) << survey.output << "\nnode log:\n" << ReadText(D("zone1.log"));
+  EXPECT_NE(survey.output.find("[3/3] zone1 (zone1) frame "), std::string::npos) << survey.output;
+  EXPECT_NE(survey.output.find("[3/3] zone2 (zone2) frame "), std::string::npos) << survey.output;
+  EXPECT_NE(survey.output.find("zone2: 3 frames"), std::string::npos) << survey.output;
+  const field::FieldLayout got = field::LoadFieldLayout(D("surveyed.yaml"));
+  ASSERT_EQ(got.floor_tags.size(), world_.layout.floor_tags.size());
+  EXPECT_EQ(got.floor_tags.size(), 14u) << "six under each camera and two both see";
+  double max_mm = 0;
+  for (size_t t = 0; t < got.floor_tags.size(); ++t) {
+    const auto& truth = world_.layout.floor_tags[t];
+    ASSERT_EQ(got.floor_tags[t].id, truth.id);
+    EXPECT_TRUE(got.floor_tags[t].surveyed) << "tag " << truth.id;
+    const double mm = 1e3 * (got.floor_tags[t].PolygonFromTag().translation() - truth.PolygonFromTag().translation()).norm();
+    EXPECT_LT(mm, 2.0) << "tag " << truth.id;
+    max_mm = std::max(max_mm, mm);
+  }
+  std::printf("surveyed over the network: every floor tag within %.3f mm of the truth\n", max_mm);
+  EXPECT_EQ(survey.output.find("FLAGGED"), std::string::npos) << survey.output;
+  EXPECT_EQ(survey.output.find("not connected"), std::string::npos) << survey.output;
+}
+
 TEST(RemoteCalibCli, ZoneWithoutFieldAndImageWithNodeAreErrorsNamingTheFlag) {
   const Outcome node = Shell(Bin("node", "birdseye-node") + " --zone z.yaml --source images:. --serve tcp://127.0.0.1:28570");
   EXPECT_EQ(node.status, 2) << node.output;
@@ -108,6 +195,10 @@ TEST(RemoteCalibCli, ZoneWithoutFieldAndImageWithNodeAreErrorsNamingTheFlag) {
                               " zone --node tcp://127.0.0.1:28570 --image floor.png --camera c.yaml --field f.yaml --out z.yaml");
   EXPECT_EQ(calib.status, 2) << calib.output;
   EXPECT_NE(calib.output.find("--image or --node: give exactly one"), std::string::npos) << calib.output;
+  const Outcome survey = Shell(Bin("calib", "birdseye-calib") +
+                               " survey --field f.yaml --zones z1.yaml,z2.yaml --node tcp://127.0.0.1:28570 --images a.png,b.png --out s.yaml");
+  EXPECT_EQ(survey.status, 2) << survey.output;
+  EXPECT_NE(survey.output.find("--images or --node: give exactly one"), std::string::npos) << survey.output;
 }
 
 }  // namespace
