@@ -3,7 +3,7 @@ find_package(OpenCV 4 REQUIRED COMPONENTS aruco)
 birdseye_add_library(birdseye_calib
   SOURCES intrinsics.cc zone_calib.cc commands.cc survey.cc view_selector.cc capture.cc
   DEPS birdseye_vision opencv_core
-  PRIVATE_DEPS birdseye_camera_client birdseye_util opencv_aruco opencv_calib3d opencv_imgproc opencv_imgcodecs)
+  PRIVATE_DEPS birdseye_camera_client birdseye_service birdseye_util opencv_aruco opencv_calib3d opencv_imgproc opencv_imgcodecs)
 add_executable(birdseye-calib main.cc)
 target_link_libraries(birdseye-calib PRIVATE birdseye_calib birdseye_util CLI11::CLI11)
 birdseye_add_test(calib/intrinsics_test SOURCES intrinsics_test.cc DEPS birdseye_calib birdseye_sim)

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <fstream>
 #include <memory>
 #include <sstream>
 #include <stdexcept>
@@ -13,6 +14,7 @@
 #include "calib/commands.h"
 #include "core/util/config_error.h"
 #include "core/util/logging.h"
+#include "core/util/service.h"
 #include "remote/camera_client.h"
 
 namespace birdseye::calib {
@@ -23,6 +25,22 @@ namespace fs = std::filesystem;
 bool IsViewFile(const fs::path& p) { return p.filename().string().rfind("view_", 0) == 0 && p.extension() == ".png"; }
 
 int Lines(const std::string& s) { return static_cast<int>(std::count(s.begin(), s.end(), '\n')); }
+
+// Writes the PNG to path + ".part" and renames it into place, so a view on disk is always whole
+// (a kill mid-write leaves only the .part file, which no one reads).
+void WriteWhole(const std::string& path, const cv::Mat& gray) {
+  std::vector<uchar> png;
+  if (!cv::imencode(".png", gray, png)) throw util::ConfigError(path, "", "--out: cannot encode the view");
+  const std::string part = path + ".part";
+  {
+    std::ofstream file(part, std::ios::binary | std::ios::trunc);
+    file.write(reinterpret_cast<const char*>(png.data()), static_cast<std::streamsize>(png.size()));
+    if (!file.flush()) throw util::ConfigError(path, "", "--out: cannot write the view");
+  }
+  std::error_code ec;
+  fs::rename(part, path, ec);
+  if (ec) throw util::ConfigError(path, "", "--out: cannot write the view: " + ec.message());
+}
 
 }  // namespace
 
@@ -84,6 +102,7 @@ CaptureResult CaptureViews(const CaptureOptions& o, const FrameGrabber& grab, st
   while (!(selector && selector->done()) && (!keep_going || keep_going())) {
     std::string why;
     auto frame = grab(seq, &why);
+    if (!frame && keep_going && !keep_going()) break;  // stopped while waiting (Ctrl-C)
     if (!frame) throw util::ConfigError("--node", "", why);  // why names the endpoint
     seq = frame->seq;
     ++result.frames;
@@ -109,7 +128,7 @@ CaptureResult CaptureViews(const CaptureOptions& o, const FrameGrabber& grab, st
       char name[32];
       std::snprintf(name, sizeof(name), "view_%03d.png", selector->kept());
       const std::string path = (fs::path(o.out) / name).string();
-      if (!cv::imwrite(path, frame->gray)) throw util::ConfigError(path, "", "--out: cannot write the view");
+      WriteWhole(path, frame->gray);
       result.files.push_back(path);
       result.seqs.push_back(seq);
       kept_line = std::string(name) + " (frame " + std::to_string(seq) + "): " + v.reason + "\n";
@@ -143,18 +162,38 @@ int RunCapture(const CaptureOptions& o) {
   co.timeout_s = o.timeout_s;
   if (!co.Check(&why)) throw std::invalid_argument(why);
   remote::CameraClient client(co);
+  // Ctrl-C (or SIGTERM) stops the capture between frames: the views written so far stay, the
+  // coverage is printed and the tool exits 0. A grab it cuts short (ZeroMQ's poll interrupted)
+  // is no error then.
+  util::InstallStopSignals();
   const FrameGrabber grab = [&client](uint64_t after_seq, std::string* reason) -> std::optional<GrabbedFrame> {
-    auto f = client.Grab(after_seq, reason);
-    if (!f) return std::nullopt;
-    return GrabbedFrame{f->gray, f->seq};
+    try {
+      auto f = client.Grab(after_seq, reason);
+      if (!f) return std::nullopt;
+      return GrabbedFrame{f->gray, f->seq};
+    } catch (const std::exception& e) {
+      if (!util::StopRequested()) throw;
+      *reason = std::string("interrupted: ") + e.what();
+      return std::nullopt;
+    }
   };
   const bool ansi = ::isatty(::fileno(stdout));
-  std::printf("capture: hold the board still in each place; '#' covered, '.' still needed, 'o' under the board now\n");
-  // Ctrl-C ends the tool; the views written so far stay for intrinsics.
-  const CaptureResult r = CaptureViews(o, grab, stdout, ansi);
-  std::printf("%s%zu views in %s from %d frames%s\nnext: %s\n", ansi ? "" : r.coverage.c_str(), r.files.size(), o.out.c_str(),
-              r.frames, r.done ? "" : " (stopped before --count or full coverage)", IntrinsicsCommand(o).c_str());
-  if (r.files.size() < 3) throw util::ConfigError(o.out, "", "only " + std::to_string(r.files.size()) + " views kept (intrinsics needs at least 3)");
+  std::printf("capture: hold the board still in each place; '#' covered, '.' still needed, 'o' under the board now; "
+              "Ctrl-C stops and keeps the views so far\n");
+  std::fflush(stdout);
+  const CaptureResult r = CaptureViews(o, grab, stdout, ansi, [] { return !util::StopRequested(); });
+  const bool interrupted = util::StopRequested() && !r.done;
+  std::printf("%s%s%zu views in %s from %d frames%s\nnext: %s\n", interrupted ? "\ninterrupted: stopped by Ctrl-C\n" : "",
+              ansi && !interrupted ? "" : r.coverage.c_str(), r.files.size(), o.out.c_str(), r.frames,
+              r.done ? "" : " (stopped before --count or full coverage)", IntrinsicsCommand(o).c_str());
+  std::fflush(stdout);
+  if (r.files.size() < 3) {
+    if (interrupted) {
+      std::printf("note: intrinsics needs at least 3 views; run capture again into another folder\n");
+      return 0;
+    }
+    throw util::ConfigError(o.out, "", "only " + std::to_string(r.files.size()) + " views kept (intrinsics needs at least 3)");
+  }
   return 0;
 }
 

@@ -56,7 +56,8 @@ struct CaptureResult {
 // Grabs frames until the selector is done, writing kept views into options.out. Progress goes to
 // `progress`: with ansi, a status line and the grid redrawn in place every frame; without, one
 // line per kept view and the grid after it. `keep_going` (checked per frame; may be empty) stops
-// early. Throws util::ConfigError naming --node and the endpoint when a grab fails (after the
+// early; a failed grab once it returns false ends the loop instead of throwing. Each view is
+// written whole (to a .part file, then renamed). Throws util::ConfigError naming --node and the endpoint when a grab fails (after the
 // grabber's timeout) and --out when a view cannot be written.
 CaptureResult CaptureViews(const CaptureOptions& options, const FrameGrabber& grab, std::FILE* progress, bool ansi,
                            const std::function<bool()>& keep_going = {});
@@ -64,8 +65,9 @@ CaptureResult CaptureViews(const CaptureOptions& options, const FrameGrabber& gr
 // The command to run next on the views: "birdseye-calib intrinsics --images DIR --board ...".
 std::string IntrinsicsCommand(const CaptureOptions& options);
 
-// Runs `capture` against options.node (remote::CameraClient): 0 when enough views were kept.
-// Throws util::ConfigError / std::invalid_argument naming the option or the endpoint.
+// Runs `capture` against options.node (remote::CameraClient): 0 when enough views were kept,
+// and 0 after Ctrl-C or SIGTERM (it stops between frames, keeps the views written so far and
+// prints the coverage and how many views there are). Throws util::ConfigError / std::invalid_argument naming the option or the endpoint.
 int RunCapture(const CaptureOptions& options);
 
 }  // namespace birdseye::calib

@@ -57,8 +57,12 @@ if(BIRDSEYE_BUILD_DEMO)
   add_dependencies(tests_site_test birdseye-node birdseye-source-sim birdseye-aggregator)
   set_tests_properties(tests/site_test PROPERTIES RUN_SERIAL TRUE)
   birdseye_add_test(tests/remote_calib_test SOURCES remote_calib_test.cc shell.cc
-    DEPS birdseye_camera_client birdseye_vision birdseye_util LABELS e2e)
+    DEPS birdseye_camera_client birdseye_sim birdseye_vision birdseye_field birdseye_util LABELS e2e)
   add_dependencies(tests_remote_calib_test birdseye-node birdseye-source-sim birdseye-calib birdseye-sim)
+  birdseye_add_test(tests/remote_capture_test SOURCES remote_capture_test.cc shell.cc
+    DEPS birdseye_sim birdseye_geometry birdseye_util opencv_imgcodecs LABELS e2e)
+  add_dependencies(tests_remote_capture_test birdseye-node birdseye-calib)
+  set_tests_properties(tests/remote_capture_test PROPERTIES RUN_SERIAL TRUE)
 endif()
 # Camera moved: a bumped simulated zone through birdseye-node into the aggregator's core.
 if(BIRDSEYE_BUILD_NODE AND BIRDSEYE_BUILD_AGGREGATOR AND BIRDSEYE_BUILD_TOOLS)
