@@ -91,7 +91,7 @@ bool IsRowTie(const sim::World& world, int id) { return id >= 6 * static_cast<in
 TEST(SurveyWorld, TwoCornerAnchorsPutEveryTagOfTheStockRoomWithin2mm) {
   // MakeWorld's defaults as they are (the demo's room): 36 tags under the cameras, neighbours in
   // a row sharing two, and 6 ties in the strip the two rows share, two under each column, so both
-  // corner anchors hold every zone.
+  // corner anchors hold every zone. Measured: max 0.67 mm, mean 0.22 mm, camera centres max 1.9 mm.
   const sim::World world = sim::MakeWorld({});
   const int last_under_a_camera = 6 * static_cast<int>(world.cameras.size()) - 1;
   ASSERT_EQ(world.layout.floor_tags.size(), 42u);
@@ -129,7 +129,8 @@ TEST(SurveyWorld, TwoCornerAnchorsPutEveryTagOfTheStockRoomWithin2mm) {
 TEST(SurveyWorld, RowsWithoutTiesHangOnOneAnchorEach) {
   // The stock room with its ties taken up: the two rows share no floor tag, so each hangs on the
   // anchor in its own corner and its rotation on that one tag's yaw. Not within 2 mm, but the
-  // survey says so (two groups, one anchor each) and its sigmas cover the error.
+  // survey says so (two groups, one anchor each) and its sigmas cover the error. Measured: max
+  // 11.9 mm, mean 4.7 mm, sigma max 8.9 mm, error/sigma <= 1.5.
   sim::World world = sim::MakeWorld({});
   auto& tags = world.layout.floor_tags;
   tags.erase(std::remove_if(tags.begin(), tags.end(), [&](const field::FloorTag& t) { return IsRowTie(world, t.id); }), tags.end());
@@ -149,7 +150,7 @@ TEST(SurveyWorld, NoisyBlurredFramesStillWithin2mm) {
   // The demo's rendering (noise 1.5 grey levels, blur 0.6 px, 2 x 2 supersamples), 4 frames per
   // camera, the stock room. A few blurred tags' corners are biased by ~0.3 px (zone6 registers 4.9 mm
   // off even on the true layout); the Huber loss at 0.2 px keeps them from bending the floor.
-  // Measured: max 0.99 mm, mean 0.42 mm, camera centres max 5.6 mm.
+  // Measured: max 1.01 mm, mean 0.44 mm, camera centres max 5.1 mm.
   sim::WorldOptions o;
   o.render.supersample = 2;
   o.render.noise_sigma = 1.5;
