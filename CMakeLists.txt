@@ -12,6 +12,24 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
+# Sanitizers on every target (a separate build dir; tests/sanitize/run.sh):
+#   -DBIRDSEYE_SANITIZE=address,undefined. Findings abort (no recovery), so a test that trips one fails.
+set(BIRDSEYE_SANITIZE "" CACHE STRING "Sanitizers for every target's compile and link, e.g. address,undefined")
+if(BIRDSEYE_SANITIZE)
+  add_compile_options(-fsanitize=${BIRDSEYE_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer -g1)
+  add_link_options(-fsanitize=${BIRDSEYE_SANITIZE})
+endif()
+# libFuzzer targets (tests/fuzz/, tests/fuzz/run.sh): clang only, a separate build dir configured
+# with CC=clang-14 CXX=clang++-14; every library is instrumented, the fuzz targets link libFuzzer.
+option(BIRDSEYE_BUILD_FUZZ "Build the libFuzzer targets of tests/fuzz (needs clang)" OFF)
+if(BIRDSEYE_BUILD_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "BIRDSEYE_BUILD_FUZZ needs clang: configure with CC=clang-14 CXX=clang++-14")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g1)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 # Build roles: a Raspberry Pi builds only what it runs.
 #   role (option)                 targets                                        needs beyond core
 #   (always)                      proto, core/* libraries                        apriltag, OpenCV core/imgproc/
@@ -98,6 +116,9 @@ if(BIRDSEYE_BUILD_DEMO)
 endif()
 if(BIRDSEYE_BUILD_TESTS)
   add_subdirectory(tests)
+endif()
+if(BIRDSEYE_BUILD_TESTS OR BIRDSEYE_BUILD_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 
 set(_birdseye_roles "")

@@ -9,6 +9,7 @@
 #   aggregator  birdseye-aggregator, -log, -eval, -belief: + civetweb, Node.js/npm (the MCAP reader tests)
 #   viewer      birdseye-viewer: + Dear ImGui, GLFW, OpenGL, Xvfb (its tests)
 #   tools       birdseye-calib, -sim, -plan: + OpenCV contrib (aruco); the demo also needs node,aggregator
+#   fuzz        the libFuzzer targets (tests/fuzz/run.sh): clang 14 and its libFuzzer
 #   all         every role, Google Benchmark and the packaging tools (the default; what CI and
 #               quickstart.sh use)
 # --list prints the packages of the roles, one a line, and installs nothing.
@@ -30,17 +31,18 @@ node=(libgstreamer1.0-dev libgstreamer-plugins-base1.0-dev gstreamer1.0-plugins-
 aggregator=(libcivetweb-dev nodejs)
 viewer=(libimgui-dev libglfw3-dev libgl-dev xvfb xauth libgl1-mesa-dri)
 tools=(libopencv-contrib-dev)
+fuzz=(clang-14 libfuzzer-14-dev)
 extras=(libbenchmark-dev dpkg-dev file systemd)
 
 roles="all"
 list=0
 while [ $# -gt 0 ]; do
   case "$1" in
-    --role) [ $# -ge 2 ] || { echo "install-deps: error: --role: expected node, aggregator, viewer, tools or all" >&2; exit 2; }
+    --role) [ $# -ge 2 ] || { echo "install-deps: error: --role: expected node, aggregator, viewer, tools, fuzz or all" >&2; exit 2; }
             roles="$2"; shift 2 ;;
     --role=*) roles="${1#--role=}"; shift ;;
     --list) list=1; shift ;;
-    -h|--help) sed -n '2,18p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,19p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "install-deps: error: unknown argument '$1' (expected --role ROLE[,ROLE...] or --list)" >&2; exit 2 ;;
   esac
 done
@@ -48,15 +50,16 @@ done
 packages=("${core[@]}")
 needs_npm=0
 IFS=',' read -r -a wanted <<< "$roles"
-[ ${#wanted[@]} -gt 0 ] || { echo "install-deps: error: --role: expected node, aggregator, viewer, tools or all, got ''" >&2; exit 2; }
+[ ${#wanted[@]} -gt 0 ] || { echo "install-deps: error: --role: expected node, aggregator, viewer, tools, fuzz or all, got ''" >&2; exit 2; }
 for role in "${wanted[@]}"; do
   case "$role" in
     node) packages+=("${node[@]}") ;;
     aggregator) packages+=("${aggregator[@]}"); needs_npm=1 ;;
     viewer) packages+=("${viewer[@]}") ;;
     tools) packages+=("${tools[@]}") ;;
-    all) packages+=("${node[@]}" "${aggregator[@]}" "${viewer[@]}" "${tools[@]}" "${extras[@]}"); needs_npm=1 ;;
-    *) echo "install-deps: error: --role: expected node, aggregator, viewer, tools or all, got '$role'" >&2; exit 2 ;;
+    fuzz) packages+=("${fuzz[@]}") ;;
+    all) packages+=("${node[@]}" "${aggregator[@]}" "${viewer[@]}" "${tools[@]}" "${fuzz[@]}" "${extras[@]}"); needs_npm=1 ;;
+    *) echo "install-deps: error: --role: expected node, aggregator, viewer, tools, fuzz or all, got '$role'" >&2; exit 2 ;;
   esac
 done
 # Each package once, in the order first named.

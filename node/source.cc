@@ -7,9 +7,11 @@
 #include <cstring>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <limits>
 #include <map>
 #include <optional>
+#include <sstream>
 #include <stdexcept>
 #include <thread>
 #include <type_traits>
@@ -108,12 +110,10 @@ class ImagesSource : public FrameSource {
     if (next_ >= files_.size()) return r;
     const fs::path& path = files_[next_];
     const uint64_t seq = next_++;
-    cv::Mat m;
-    try {
-      m = cv::imread(path.string(), cv::IMREAD_GRAYSCALE);
-    } catch (const cv::Exception& e) {
-      m.release();
-    }
+    std::ifstream in(path, std::ios::binary);
+    std::ostringstream bytes;
+    bytes << in.rdbuf();
+    const cv::Mat m = in ? DecodeFrameImage(bytes.str()) : cv::Mat();
     if (m.empty()) {
       r.status = SourceResult::Status::kBadFrame;
       r.error = path.string() + ": unreadable image (not a decodable image file)";
@@ -227,6 +227,16 @@ class LiveSource : public FrameSource {
 };
 
 }  // namespace
+
+cv::Mat DecodeFrameImage(const std::string& bytes) {
+  if (bytes.empty() || bytes.size() > static_cast<size_t>(std::numeric_limits<int>::max())) return {};
+  try {
+    const cv::Mat raw(1, static_cast<int>(bytes.size()), CV_8UC1, const_cast<char*>(bytes.data()));
+    return cv::imdecode(raw, cv::IMREAD_GRAYSCALE);
+  } catch (const cv::Exception&) {
+    return {};
+  }
+}
 
 bool SourceOptions::Check(std::string* why) const {
   if (file_fps >= 0.01 && file_fps <= 10000) return true;

@@ -48,6 +48,10 @@ struct SourceOptions {
 
 // The kinds of source, as typed before the colon.
 enum class SourceKind { kImages, kVideo, kCamera, kGst, kSim };
+
+// An image file's bytes (png jpg bmp pgm ppm tif: what images: reads) decoded to 8-bit gray;
+// an empty Mat when they do not decode. Never throws; thread-safe.
+cv::Mat DecodeFrameImage(const std::string& bytes);
 // "images", "video", "camera", "gst", "sim".
 std::string ToString(SourceKind kind);
 // The kind for its name; nullopt for any other name.

@@ -9,10 +9,16 @@
 
 namespace birdseye::geometry {
 
-std::vector<Pose2> LoadTrajectory(const std::string& path) {
+namespace {
+
+util::DelimitedOptions TrajectoryFormat() {
   util::DelimitedOptions options;
   options.header_column = 0;  // a first row whose t is not a number ("t,x,y,yaw") is a header
-  const auto file = util::ReadDelimited(path, options, "trajectory file");
+  return options;
+}
+
+std::vector<Pose2> FromRows(const util::DelimitedFile& file) {
+  const std::string& path = file.path;
   std::vector<Pose2> out;
   for (const auto& row : file.rows) {
     Pose2 p;
@@ -35,6 +41,16 @@ std::vector<Pose2> LoadTrajectory(const std::string& path) {
   }
   std::stable_sort(out.begin(), out.end(), [](const Pose2& a, const Pose2& b) { return a.t < b.t; });
   return out;
+}
+
+}  // namespace
+
+std::vector<Pose2> LoadTrajectory(const std::string& path) {
+  return FromRows(util::ReadDelimited(path, TrajectoryFormat(), "trajectory file"));
+}
+
+std::vector<Pose2> ParseTrajectory(const std::string& text, const std::string& source) {
+  return FromRows(util::ParseDelimited(text, TrajectoryFormat(), source));
 }
 
 std::optional<Pose2> Interpolate(const std::vector<Pose2>& tr, double t, double max_gap_s) {

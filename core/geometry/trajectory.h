@@ -22,6 +22,9 @@ struct Pose2 {
 // and line on malformed rows. Sorted by time.
 std::vector<Pose2> LoadTrajectory(const std::string& path);
 
+// As LoadTrajectory, from a file's text in memory; source names it in the errors.
+std::vector<Pose2> ParseTrajectory(const std::string& text, const std::string& source);
+
 // The pose at time t, interpolated linearly (yaw along the shorter arc), position by cubic
 // Hermite when both neighbours have rates; nullopt outside the trajectory or across a gap longer than
 // max_gap_s.

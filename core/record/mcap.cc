@@ -489,7 +489,7 @@ class Cursor {
 
 bool ReadRecords(Cursor* c, McapContents* out, bool keep, bool top_level, uint64_t base);
 
-bool HandleRecord(uint8_t op, Cursor body, McapContents* out, bool keep, uint64_t at) {
+bool HandleRecord(uint8_t op, Cursor body, McapContents* out, bool keep, bool top_level, uint64_t at) {
   auto fail = [&](const std::string& what) {
     out->error = "record at byte " + std::to_string(at) + ": " + what;
     return false;
@@ -519,6 +519,9 @@ bool HandleRecord(uint8_t op, Cursor body, McapContents* out, bool keep, uint64_
       return true;
     }
     case kChunk: {
+      // The specification puts chunks at the top level only; one inside a chunk would otherwise
+      // nest (a recursion as deep, and a copy as large, as the file lets it be).
+      if (!top_level) return fail("chunk inside a chunk");
       uint64_t start, end, size, len;
       uint32_t crc;
       std::string compression;
@@ -570,7 +573,7 @@ bool ReadRecords(Cursor* c, McapContents* out, bool keep, bool top_level, uint64
       out->error = "footer without trailing magic";
       return false;
     }
-    if (!HandleRecord(op, body, out, keep, at)) return false;
+    if (!HandleRecord(op, body, out, keep, top_level, at)) return false;
   }
   if (top_level) out->error = "file ends without a footer (the writer did not close it)";
   return top_level ? false : true;
@@ -587,14 +590,19 @@ McapContents ReadMcap(const std::string& path, bool keep_messages) {
   }
   std::stringstream ss;
   ss << in.rdbuf();
-  const std::string bytes = ss.str();
+  out = ParseMcap(ss.str(), keep_messages);
+  if (!out.error.empty()) out.error = path + ": " + out.error;
+  return out;
+}
+
+McapContents ParseMcap(const std::string& bytes, bool keep_messages) {
+  McapContents out;
   if (bytes.size() < 8 || std::memcmp(bytes.data(), kMagic, 8) != 0) {
-    out.error = path + ": not an MCAP file (bad magic)";
+    out.error = "not an MCAP file (bad magic)";
     return out;
   }
   Cursor c(bytes.data() + 8, bytes.size() - 8);
   ReadRecords(&c, &out, keep_messages, true, 8);
-  if (!out.error.empty()) out.error = path + ": " + out.error;
   return out;
 }
 

@@ -169,4 +169,7 @@ struct McapContents {
 // when keep_messages is false.
 McapContents ReadMcap(const std::string& path, bool keep_messages = true);
 
+// As ReadMcap, from a whole file's bytes in memory (error without a path in front).
+McapContents ParseMcap(const std::string& bytes, bool keep_messages = true);
+
 }  // namespace birdseye::record

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <sstream>
 
 #include "core/util/config_error.h"
 
@@ -56,9 +57,8 @@ bool ParseNumber(const std::string& text, double* value) {
   return true;
 }
 
-DelimitedFile ReadDelimited(const std::string& path, const DelimitedOptions& o, const std::string& what) {
-  std::ifstream in(path);
-  if (!in) throw ConfigError(path, "", what + " not found or unreadable");
+namespace {
+DelimitedFile ParseLines(std::istream& in, const DelimitedOptions& o, const std::string& path) {
   DelimitedFile f;
   f.path = path;
   std::string line;
@@ -82,6 +82,18 @@ DelimitedFile ReadDelimited(const std::string& path, const DelimitedOptions& o, 
     f.rows.push_back(std::move(row));
   }
   return f;
+}
+}  // namespace
+
+DelimitedFile ReadDelimited(const std::string& path, const DelimitedOptions& o, const std::string& what) {
+  std::ifstream in(path);
+  if (!in) throw ConfigError(path, "", what + " not found or unreadable");
+  return ParseLines(in, o, path);
+}
+
+DelimitedFile ParseDelimited(const std::string& text, const DelimitedOptions& o, const std::string& path) {
+  std::istringstream in(text);
+  return ParseLines(in, o, path);
 }
 
 double NumberCell(const DelimitedFile& file, const DelimitedRow& row, size_t index, const std::string& column) {

@@ -42,6 +42,10 @@ struct DelimitedFile {
 // opened (what names the kind of file, e.g. "trajectory file").
 DelimitedFile ReadDelimited(const std::string& path, const DelimitedOptions& options, const std::string& what = "file");
 
+// As ReadDelimited, from a file's text already in memory; path only names it (DelimitedFile::path).
+// Never throws.
+DelimitedFile ParseDelimited(const std::string& text, const DelimitedOptions& options, const std::string& path);
+
 // Splits one line as ReadDelimited does.
 std::vector<std::string> SplitLine(const std::string& line, Split split);
 
