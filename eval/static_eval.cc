@@ -26,7 +26,12 @@ std::vector<SurveyedPosition> LoadPositions(const std::string& path) {
     SurveyedPosition p;
     p.name = c[0];
     auto number = [&](size_t i, const char* column) { return util::NumberCell(file, row, i, column); };
-    p.tag = static_cast<int>(number(1, "tag"));
+    const double tag = number(1, "tag");
+    // Out of int's range the cast is undefined (found by tests/fuzz: fuzz_positions).
+    if (!(tag >= 0 && tag <= 1e9) || tag != std::floor(tag)) {
+      throw util::ConfigError(path, row.Where() + " column tag", "expected a whole tag id 0..1000000000, got '" + c[1] + "'");
+    }
+    p.tag = static_cast<int>(tag);
     p.x = number(2, "x");
     p.y = number(3, "y");
     if (c.size() >= 5) {

@@ -5,7 +5,9 @@
 #include <thread>
 
 #include <gtest/gtest.h>
+#include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "core/util/config_error.h"
 #include "node/latest_frame.h"
@@ -57,6 +59,31 @@ TEST(ImagesSource, UnreadableImageIsReportedByNameAndSkipped) {
   EXPECT_EQ(c.status, SourceResult::Status::kFrame);
   EXPECT_EQ(c.frame.source, "c.png");
   EXPECT_EQ(source->Next().status, SourceResult::Status::kEnd);
+}
+
+TEST(DecodeFrameImage, EveryFormatToEightBitGrayAndGarbageToEmpty) {
+  cv::Mat gray(6, 10, CV_8UC1);
+  for (int i = 0; i < gray.rows * gray.cols; ++i) gray.data[i] = static_cast<uint8_t>(i * 4);
+  for (const char* ext : {".png", ".bmp", ".pgm", ".tiff"}) {
+    std::vector<uint8_t> bytes;
+    ASSERT_TRUE(cv::imencode(ext, gray, bytes)) << ext;
+    const cv::Mat back = DecodeFrameImage(std::string(bytes.begin(), bytes.end()));
+    ASSERT_EQ(back.type(), CV_8UC1) << ext;
+    EXPECT_EQ(cv::norm(back, gray, cv::NORM_INF), 0) << ext;  // lossless formats
+  }
+  cv::Mat deep, color;
+  gray.convertTo(deep, CV_16UC1, 256);
+  cv::cvtColor(gray, color, cv::COLOR_GRAY2BGR);
+  for (const cv::Mat& m : {deep, color}) {
+    std::vector<uint8_t> bytes;
+    ASSERT_TRUE(cv::imencode(".png", m, bytes));
+    const cv::Mat back = DecodeFrameImage(std::string(bytes.begin(), bytes.end()));
+    ASSERT_EQ(back.type(), CV_8UC1);
+    EXPECT_LE(cv::norm(back, gray, cv::NORM_INF), 1);
+  }
+  EXPECT_TRUE(DecodeFrameImage("").empty());
+  EXPECT_TRUE(DecodeFrameImage("garbage, not an image").empty());
+  EXPECT_TRUE(DecodeFrameImage(std::string("\x89PNG\r\n\x1a\n", 8) + "truncated").empty());
 }
 
 TEST(OpenSource, BadSpecsNameTheSource) {

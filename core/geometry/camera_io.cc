@@ -20,6 +20,29 @@ CameraModel Checked(const std::string& path, const CameraModel& camera) {
   return camera;
 }
 
+// fs[key] as a matrix; an empty Mat when the key is absent. OpenCV allocates the rows x cols an
+// !!opencv-matrix header states before it reads the data, so a header asking for gigabytes is
+// refused here first (found by tests/fuzz: fuzz_camera).
+cv::Mat ReadSmallMatrix(const cv::FileStorage& fs, const std::string& key, const std::string& path) {
+  constexpr int kMaxSide = 16;
+  const cv::FileNode node = fs[key];
+  cv::Mat m;
+  if (node.empty()) return m;
+  if (node.isMap()) {
+    const cv::FileNode rows = node["rows"], cols = node["cols"];
+    if (!rows.isInt() || !cols.isInt() || static_cast<int>(rows) < 0 || static_cast<int>(rows) > kMaxSide ||
+        static_cast<int>(cols) < 0 || static_cast<int>(cols) > kMaxSide) {
+      throw ConfigError(path, key, "expected an !!opencv-matrix with rows and cols 0.." + std::to_string(kMaxSide));
+    }
+  }
+  try {
+    node >> m;
+  } catch (const cv::Exception& e) {
+    throw ConfigError(path, key, std::string("malformed matrix: ") + e.err);
+  }
+  return m;
+}
+
 CameraModel LoadOpenCv(const std::string& path) {
   cv::FileStorage fs;
   try {
@@ -29,9 +52,9 @@ CameraModel LoadOpenCv(const std::string& path) {
   }
   if (!fs.isOpened()) throw ConfigError(path, "", "cannot open as OpenCV FileStorage");
   cv::Mat k, d;
-  fs["camera_matrix"] >> k;
+  k = ReadSmallMatrix(fs, "camera_matrix", path);
   if (k.rows != 3 || k.cols != 3) throw ConfigError(path, "camera_matrix", "expected a 3x3 matrix");
-  fs["distortion_coefficients"] >> d;
+  d = ReadSmallMatrix(fs, "distortion_coefficients", path);
   LensModel model = LensModel::kPinhole;
   if (!fs["distortion_model"].empty()) {
     const std::string name = static_cast<std::string>(fs["distortion_model"]);

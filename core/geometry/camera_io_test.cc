@@ -88,5 +88,19 @@ TEST(LoadCamera, ClearErrors) {
               "focal");
 }
 
+// Found by tests/fuzz (fuzz_camera): OpenCV allocates the rows x cols an !!opencv-matrix header
+// states before reading its data; these asked for 48 GB and 80 GB and ran out of memory.
+TEST(LoadCamera, AMatrixHeaderAskingForGigabytesIsRefusedBeforeReading) {
+  const std::string head = "%YAML:1.0\n---\nimage_width: 1280\nimage_height: 720\n";
+  const std::string k = "   dt: d\n   data: [ 900., 0., 640., 0., 900., 360., 0., 0., 1. ]\n";
+  ExpectError(Write("fuzz_cols.yaml", head + "camera_matrix: !!opencv-matrix\n   rows: 3\n   cols:CCCCCCCC 3\n" + k),
+              "camera_matrix: expected an !!opencv-matrix with rows and cols 0..16");
+  ExpectError(Write("huge_k.yaml", head + "camera_matrix: !!opencv-matrix\n   rows: 100000\n   cols: 100000\n" + k),
+              "camera_matrix: expected an !!opencv-matrix");
+  ExpectError(Write("huge_d.yaml", head + "camera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n" + k +
+                                       "distortion_coefficients: !!opencv-matrix\n   rows: 1\n   cols: 2000000000\n   dt: d\n   data: [ 0. ]\n"),
+              "distortion_coefficients: expected an !!opencv-matrix");
+}
+
 }  // namespace
 }  // namespace birdseye::geometry

@@ -52,5 +52,22 @@ TEST(Trajectory, LinearWithoutRatesAndGapsAreNotBridged) {
   EXPECT_FALSE(Interpolate(a, 0.5, 2.0));
 }
 
+TEST(Trajectory, ParseTrajectoryReadsTumAndCsvTextAndNamesTheSource) {
+  const auto tum = ParseTrajectory("# t x y z qx qy qz qw\n1.0 2 3 0 0 0 0.7071067811865476 0.7071067811865476\n0.5 1 1 0 0 0 0 1\n", "a.tum");
+  ASSERT_EQ(tum.size(), 2u);
+  EXPECT_EQ(tum[0].t, 0.5);  // sorted by time
+  EXPECT_NEAR(tum[1].yaw, M_PI / 2, 1e-12);
+  const auto csv = ParseTrajectory("t,x,y,yaw\n0,1,2,0.5\n", "b.csv");
+  ASSERT_EQ(csv.size(), 1u);
+  EXPECT_EQ(csv[0].yaw, 0.5);
+  try {
+    ParseTrajectory("0 1 2\n", "c.tum");
+    FAIL() << "a short TUM row was accepted";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("c.tum"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("line 1"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace birdseye::geometry

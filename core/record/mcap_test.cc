@@ -293,6 +293,53 @@ TEST(Mcap, AnUnknownCompressionIsADamagedChunkNotAStop) {
   EXPECT_EQ(read.messages.size(), 289u);
 }
 
+// Raw MCAP records for inputs no writer makes.
+std::string LeBytes(uint64_t v, int n) {
+  std::string b;
+  for (int k = 0; k < n; ++k) b.push_back(static_cast<char>((v >> (8 * k)) & 0xff));
+  return b;
+}
+std::string RawRecord(uint8_t op, const std::string& body) { return std::string(1, static_cast<char>(op)) + LeBytes(body.size(), 8) + body; }
+// The head of an uncompressed chunk (op 0x06, CRC 0: not checked) whose records, records_size
+// bytes, follow it.
+constexpr size_t kRawChunkHead = 49;
+std::string RawChunkHead(size_t records_size) {
+  return std::string(1, '\x06') + LeBytes(40 + records_size, 8) + LeBytes(0, 8) + LeBytes(0, 8) + LeBytes(records_size, 8) +
+         LeBytes(0, 4) + LeBytes(0, 4) + LeBytes(records_size, 8);
+}
+const std::string kRawMagic("\x89MCAP0\r\n", 8);
+
+// Found by tests/fuzz (fuzz_mcap): chunks nested in chunks were read recursively, a stack frame
+// and a copy of the rest per level, so a 1 MB file of 20 000 nested chunks overflowed the stack.
+// A chunk inside a chunk is malformed: the outer chunk is skipped as damaged, the rest read.
+TEST(Mcap, AChunkInsideAChunkIsADamagedChunkNotARecursion) {
+  const std::string message = RawRecord(0x05, LeBytes(1, 2) + LeBytes(0, 4) + LeBytes(5, 8) + LeBytes(5, 8) + "payload");
+  const size_t levels = 20000;
+  std::string file = kRawMagic;
+  for (size_t level = levels; level > 0; --level) file += RawChunkHead(message.size() + (level - 1) * kRawChunkHead);
+  file += message + RawChunkHead(message.size()) + message + RawRecord(0x02, std::string(20, '\0')) + kRawMagic;
+  const auto read = ParseMcap(file);
+  EXPECT_TRUE(read.complete) << read.error;
+  EXPECT_EQ(read.damaged_chunks, 1u);
+  EXPECT_NE(read.damage.find("chunk inside a chunk"), std::string::npos) << read.damage;
+  ASSERT_EQ(read.messages.size(), 1u);  // the second, top-level chunk's
+  EXPECT_EQ(read.messages[0].data, "payload");
+}
+
+TEST(Mcap, ParseMcapReadsBytesAsReadMcapReadsTheFile) {
+  const std::string path = Temp("parse_bytes.mcap");
+  {
+    McapWriter w(TenthSecondChunks(Compression::kLz4));
+    WriteLetters(&w, path);
+    w.Close();
+  }
+  const auto from_file = ReadMcap(path), from_bytes = ParseMcap(ReadBytes(path));
+  EXPECT_TRUE(from_bytes.complete) << from_bytes.error;
+  ASSERT_EQ(from_bytes.messages.size(), from_file.messages.size());
+  EXPECT_EQ(from_bytes.messages.back().data, from_file.messages.back().data);
+  EXPECT_EQ(ParseMcap("not mcap").error, "not an MCAP file (bad magic)");
+}
+
 TEST(Compression, NamesAreTheSpecificationsAndTheFlags) {
   EXPECT_EQ(ToString(Compression::kZstd), "zstd");
   EXPECT_EQ(ToString(Compression::kLz4), "lz4");

@@ -67,6 +67,23 @@ TEST(ReadDelimited, ANumericFirstRowIsDataAndOnlyTheFirstRowCanBeAHeader) {
   EXPECT_THROW(NumberCell(g, g.rows[0], 5, "z"), ConfigError);
 }
 
+TEST(ParseDelimited, TextInMemoryReadsAsTheSameFile) {
+  const std::string text = "# c\r\nname,tag\r\n\n p1, 7\np2,8,\n";
+  DelimitedOptions o;
+  o.header_column = 1;
+  const auto from_file = ReadDelimited(Write("same.csv", text), o);
+  const auto from_text = ParseDelimited(text, o, "in memory");
+  EXPECT_EQ(from_text.path, "in memory");
+  EXPECT_EQ(from_text.header, from_file.header);
+  EXPECT_EQ(from_text.header_line, 2);
+  ASSERT_EQ(from_text.rows.size(), from_file.rows.size());
+  for (size_t i = 0; i < from_text.rows.size(); ++i) {
+    EXPECT_EQ(from_text.rows[i].line, from_file.rows[i].line);
+    EXPECT_EQ(from_text.rows[i].cells, from_file.rows[i].cells);
+  }
+  EXPECT_TRUE(ParseDelimited("", o, "empty").rows.empty());
+}
+
 TEST(ReadDelimited, AnAbsentFileIsNamed) {
   try {
     ReadDelimited("/nonexistent/x.csv", {}, "positions file");

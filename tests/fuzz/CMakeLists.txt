@@ -3,7 +3,7 @@
 #   - with -DBIRDSEYE_BUILD_FUZZ=ON (clang, a separate build dir: tests/fuzz/run.sh): fuzz_NAME,
 #     linked with libFuzzer, ASan and UBSan;
 #   - with the tests (any compiler): fuzz_NAME_replay, the target on replay_main.cc, registered as
-#     the unit test fuzz/NAME_replay that runs the corpus and 100 deterministic mutations of each
+#     the unit test fuzz/NAME_replay that runs the corpus and 500 deterministic mutations of each
 #     file (the CI smoke; under tests/sanitize/run.sh it runs with the sanitizers too).
 # birdseye_add_fuzz(NAME DEPS lib ...)
 function(birdseye_add_fuzz name)

@@ -6,6 +6,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <exception>
 #include <string>
 
 namespace birdseye::fuzz {
@@ -35,6 +36,20 @@ class MemoryFile {
  private:
   int fd_;
 };
+
+// Runs each of loads on the path of the bytes as a MemoryFile; a refusal (any std::exception)
+// is the loader's answer, not a finding.
+template <typename... Load>
+void LoadEach(const uint8_t* data, size_t size, Load... loads) {
+  const MemoryFile file(data, size);
+  auto run = [&](auto load) {
+    try {
+      load(file.path());
+    } catch (const std::exception&) {
+    }
+  };
+  (run(loads), ...);
+}
 
 // The bytes as a string (for the parsers that take text or bytes).
 inline std::string Bytes(const uint8_t* data, size_t size) { return std::string(reinterpret_cast<const char*>(data), size); }

@@ -173,6 +173,13 @@ int main(int argc, char** argv) {
   fs::create_directories(out / "world");
   sim::SaveSceneOptions((out / "scene" / "scene.yaml").string(), sim::ZoneSceneOptions{});
   sim::SaveWorldOptions((out / "world" / "world.yaml").string(), sim::WorldOptions{});
+  // With a camera knocked mid-run (the bumps lists).
+  sim::ZoneSceneOptions bumped_scene;
+  bumped_scene.bumps = {{2.0, "", 0.01, 0, 0, 0, 0.5, 1.0}};
+  sim::SaveSceneOptions((out / "scene" / "bumped.yaml").string(), bumped_scene);
+  sim::WorldOptions bumped_world;
+  bumped_world.bumps = {{1.5, "zone2", 0, 0.02, 0, 1.0, 0, 0}};
+  sim::SaveWorldOptions((out / "world" / "bumped.yaml").string(), bumped_world);
   std::printf("make_corpus: wrote %s\n", out.string().c_str());
   return 0;
 }

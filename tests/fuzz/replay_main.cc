@@ -2,7 +2,7 @@
 // the targets also build with gcc and run as ctest tests (the CI smoke of tests/fuzz):
 //   fuzz_NAME_replay [--mutations N] [--seed S] PATH...
 // PATH is a corpus file or a folder of them (not recursive). Each file runs as it is, then N
-// (default 100) deterministic mutations of it (seeded; bit flips, byte values 0/255/0x7f/0x80,
+// (default 500) deterministic mutations of it (seeded; bit flips, byte values 0/255/0x7f/0x80,
 // inserted, deleted and duplicated runs, truncation, splices with another corpus file). A crash
 // or sanitizer finding aborts the process (so the test fails); the last input is written to
 // replay-crash-NAME first so that it can be replayed. Prints the inputs, executions and time.
@@ -102,7 +102,7 @@ std::string Mutate(const std::string& seed, const std::string& other, std::mt199
 
 int main(int argc, char** argv) {
   if (LLVMFuzzerInitialize) LLVMFuzzerInitialize(&argc, &argv);
-  int mutations = 100;
+  int mutations = 500;
   uint64_t seed = 12;
   std::vector<fs::path> files;
   for (int i = 1; i < argc; ++i) {

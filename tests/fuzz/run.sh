@@ -2,9 +2,10 @@
 # Runs every libFuzzer target of tests/fuzz for SECONDS each (outside CI; CI runs the replay
 # tests fuzz/NAME_replay instead):
 #   tests/fuzz/run.sh SECONDS [TARGET...]      (default: every target; names as in corpus/)
-# Builds build-fuzz (clang-14, -DBIRDSEYE_BUILD_FUZZ=ON: libFuzzer + ASan + UBSan on every
-# library the targets use) through the machine-wide build lock at -j2, then runs the targets two
-# at a time, each pair under the same lock (the machine has two cores). Each target starts from
+# Takes the machine-wide build lock once (/tmp/birdseye-build.lock) and, holding it, builds
+# build-fuzz (clang-14, -DBIRDSEYE_BUILD_FUZZ=ON: libFuzzer + ASan + UBSan on every library the
+# targets use) at -j2, then runs the targets two at a time (the machine has two cores): about
+# 5 x SECONDS of wall time for the 10 targets, plus the build (~5 min from scratch). Each target starts from
 # the committed seeds (corpus/NAME, read only) and its own growing corpus in
 # build-fuzz/fuzz-corpus/NAME; crashes, leaks, timeouts (10 s) and out-of-memory (2 GB) inputs
 # go to build-fuzz/fuzz-artifacts/NAME/. Prints executions and crashes per target; exits 1
@@ -22,17 +23,20 @@ if [ ${#targets[@]} -eq 0 ]; then
   for d in tests/fuzz/corpus/*/; do targets+=("$(basename "$d")"); done
 fi
 command -v clang++-14 >/dev/null || { echo "run.sh: clang++-14 not found (deploy/install-deps.sh --role fuzz)" >&2; exit 1; }
+if [ -z "${BIRDSEYE_FUZZ_LOCKED:-}" ]; then
+  BIRDSEYE_FUZZ_LOCKED=1 exec flock "$lock" "$0" "$seconds" "${targets[@]}"
+fi
 
 launcher=()
 command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
 t0=$(date +%s)
 mkdir -p "$build"
-flock "$lock" env CC=clang-14 CXX=clang++-14 cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release \
+env CC=clang-14 CXX=clang++-14 cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release \
   -DBIRDSEYE_BUILD_FUZZ=ON -DBIRDSEYE_BUILD_TESTS=OFF -DBIRDSEYE_BUILD_BENCHMARKS=OFF -DBIRDSEYE_BUILD_VIEWER=OFF \
   "${launcher[@]}" > "$build/fuzz_configure.log" 2>&1 || { cat "$build/fuzz_configure.log"; exit 1; }
 build_args=()
 for t in "${targets[@]}"; do build_args+=(--target "fuzz_$t"); done
-flock "$lock" cmake --build "$build" -j2 "${build_args[@]}" > "$build/fuzz_build.log" 2>&1 ||
+cmake --build "$build" -j2 "${build_args[@]}" > "$build/fuzz_build.log" 2>&1 ||
   { tail -40 "$build/fuzz_build.log"; exit 1; }
 echo "run.sh: built ${#targets[@]} targets in $(( $(date +%s) - t0 )) s"
 
@@ -40,6 +44,7 @@ echo "run.sh: built ${#targets[@]} targets in $(( $(date +%s) - t0 )) s"
 run_one() {
   local name=$1 bin="$build/tests/fuzz/fuzz_$1" work="$build/fuzz-corpus/$1" art="$build/fuzz-artifacts/$1/"
   local log="$build/fuzz-logs/$1.log"
+  rm -rf "$art"  # what an earlier run found is in its log
   mkdir -p "$work" "$art" "$build/fuzz-logs"
   local rc=0
   "$bin" "$work" "tests/fuzz/corpus/$name" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
@@ -52,12 +57,11 @@ run_one() {
     "$(( ${execs:-0} / (seconds > 0 ? seconds : 1) ))" "$crashes" "$units" "$rc" > "$build/fuzz-logs/$name.summary"
 }
 
-export -f run_one
-export build seconds
 i=0
 while [ $i -lt ${#targets[@]} ]; do
   batch=("${targets[@]:$i:$parallel}")
-  flock "$lock" bash -c 'for n in "$@"; do run_one "$n" & done; wait' run "${batch[@]}"
+  for n in "${batch[@]}"; do run_one "$n" & done
+  wait
   for n in "${batch[@]}"; do cat "$build/fuzz-logs/$n.summary"; done
   i=$((i + parallel))
 done

@@ -1,0 +1,16 @@
+%YAML:1.0
+---
+image_width: 1280
+image_height: 720
+distortion_model: fisheye
+camera_matrix: !!opencv-matrix
+   rows: 3
+   cols:CCCCCCCCCCCCCCCCCCCCCCCCCCC 3
+   dt: d
+   data: [ 900., 0., 640., 0., 900., 360., 0., 0., 1. ]
+distor-tion_coefficients: !!opencv-matrix
+   rows: 1
+   cols: 4
+   dt: d
+   data: [ 1.0000000000000000e-02, -2.0000000000000000e-03,
+       1.0000000000000000e-03, 0. ]
