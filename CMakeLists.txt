@@ -72,6 +72,8 @@ endif()
 # record; report. The apps on top; sim (renderer) on core, its plugin on the node's source ABI.
 add_subdirectory(proto)
 add_subdirectory(core)
+# Sockets' security (CURVE keys, ZMQ_MAXMSGSIZE, the ZAP handler): every program that talks ZeroMQ.
+add_subdirectory(net)
 # The camera service's client (birdseye-node --serve): the node, the calib tools and the viewer.
 if(BIRDSEYE_BUILD_NODE OR BIRDSEYE_BUILD_TOOLS OR BIRDSEYE_BUILD_VIEWER)
   add_subdirectory(remote)

@@ -2,7 +2,7 @@
 #
 # One install COMPONENT per Debian package:
 #   node       -> birdseye-node        (birdseye-node, its unit, the node env template)
-#   aggregator -> birdseye-aggregator  (birdseye-aggregator, -log, -eval, -belief, -fleet, its unit and env;
+#   aggregator -> birdseye-aggregator  (birdseye-aggregator, -log, -eval, -belief, -fleet, -keys, its unit and env;
 #                                       -fleet talks only to the aggregator and is run where it runs, by cron)
 #   viewer     -> birdseye-viewer      (birdseye-viewer)
 #   tools      -> birdseye-tools       (birdseye-calib, -sim, -plan, -demo, the sim: source plugin)
@@ -27,7 +27,7 @@ function(birdseye_install_programs component)
 endfunction()
 
 birdseye_install_programs(node birdseye-node)
-birdseye_install_programs(aggregator birdseye-aggregator birdseye-log birdseye-eval birdseye-belief birdseye-fleet)
+birdseye_install_programs(aggregator birdseye-aggregator birdseye-log birdseye-eval birdseye-belief birdseye-fleet birdseye-keys)
 birdseye_install_programs(viewer birdseye-viewer)
 birdseye_install_programs(tools birdseye-calib birdseye-sim birdseye-plan birdseye-demo)
 

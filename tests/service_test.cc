@@ -363,7 +363,7 @@ TEST(Programs, VersionExitsZeroAndUsageErrorsExitTwo) {
       {"node", "birdseye-node"},   {"aggregator", "birdseye-aggregator"}, {"aggregator", "birdseye-belief"},
       {"logtool", "birdseye-log"}, {"calib", "birdseye-calib"},           {"sim", "birdseye-sim"},
       {"demo", "birdseye-demo"},   {"eval", "birdseye-eval"},             {"plan", "birdseye-plan"},
-      {"viewer", "birdseye-viewer"}, {"fleet", "birdseye-fleet"}};
+      {"viewer", "birdseye-viewer"}, {"fleet", "birdseye-fleet"},      {"net", "birdseye-keys"}};
   int found = 0;
   for (const auto& [sub, name] : programs) {
     const std::string bin = Bin(sub, name);

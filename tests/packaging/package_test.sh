@@ -22,7 +22,7 @@ arch=$(dpkg --print-architecture)
 declare -A package_of=(
   [birdseye-node]=node
   [birdseye-aggregator]=aggregator [birdseye-log]=aggregator [birdseye-eval]=aggregator
-  [birdseye-belief]=aggregator [birdseye-fleet]=aggregator
+  [birdseye-belief]=aggregator [birdseye-fleet]=aggregator [birdseye-keys]=aggregator
   [birdseye-viewer]=viewer
   [birdseye-calib]=tools [birdseye-sim]=tools [birdseye-plan]=tools [birdseye-demo]=tools
 )
