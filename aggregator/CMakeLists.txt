@@ -8,10 +8,11 @@ birdseye_add_test(aggregator/camera_moved_test SOURCES camera_moved_test.cc DEPS
 birdseye_add_test(aggregator/field_events_test SOURCES field_events_test.cc DEPS birdseye_aggregator)
 # The ingest router and the fusion flags: no sockets, so birdseye-log refuse links them too.
 birdseye_add_library(birdseye_ingest
-  SOURCES ingest_router.cc aggregator_flags.cc
+  SOURCES ingest_router.cc access.cc aggregator_flags.cc
   DEPS birdseye_aggregator birdseye_wire birdseye_util
   PRIVATE_DEPS birdseye_record CLI11::CLI11)
 birdseye_add_test(aggregator/ingest_router_test SOURCES ingest_router_test.cc DEPS birdseye_ingest)
+birdseye_add_test(aggregator/access_test SOURCES access_test.cc DEPS birdseye_ingest)
 birdseye_add_test(aggregator/aggregator_flags_test SOURCES aggregator_flags_test.cc DEPS birdseye_aggregator_app)
 # Metrics: the exposition text (pure) and its HTTP server (civetweb, linked into the app only).
 # Debian's civetweb CMake config also imports /usr/bin/civetweb (another package), so the header
@@ -27,7 +28,7 @@ endif()
 birdseye_add_test(aggregator/metrics_test SOURCES metrics_test.cc DEPS birdseye_aggregator_metrics birdseye_metrics_testing)
 birdseye_add_library(birdseye_aggregator_app
   SOURCES app.cc metrics_server.cc site_server.cc
-  DEPS birdseye_ingest
+  DEPS birdseye_ingest birdseye_net
   PRIVATE_DEPS birdseye_service birdseye_aggregator_metrics birdseye_record birdseye_wire birdseye_util birdseye_vision cppzmq)
 target_include_directories(birdseye_aggregator_app PRIVATE ${CIVETWEB_INCLUDE_DIR})
 target_link_libraries(birdseye_aggregator_app PRIVATE ${CIVETWEB_LIBRARY})
@@ -45,7 +46,7 @@ if(BIRDSEYE_BUILD_BENCHMARKS)
 endif()
 birdseye_add_library(birdseye_belief_client
   SOURCES belief_client.cc
-  DEPS birdseye_messages
+  DEPS birdseye_messages birdseye_net
   PRIVATE_DEPS birdseye_wire birdseye_util cppzmq)
 birdseye_add_test(aggregator/belief_client_test SOURCES belief_client_test.cc DEPS birdseye_belief_client)
 add_executable(birdseye-belief belief_main.cc)

@@ -4,10 +4,12 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <stdexcept>
 
 #include <spdlog/fmt/fmt.h>
 #include <zmq.hpp>
 
+#include "aggregator/access.h"
 #include "aggregator/aggregator_flags.h"
 #include "aggregator/metrics_server.h"
 #include "core/record/recorder.h"
@@ -18,6 +20,8 @@
 #include "core/util/service.h"
 #include "core/util/version.h"
 #include "core/wire/wire.h"
+#include "net/authorizer.h"
+#include "net/security.h"
 
 namespace birdseye::aggregator {
 
@@ -49,6 +53,10 @@ bool AppOptions::Check(std::string* why) const {
   if (!(segment_seconds > 0)) return fail("--segment-seconds must be > 0 s");
   if (!metrics.empty() && !ParseMetricsEndpoint(metrics, why)) return false;
   if (!record_dir.empty() && !RecorderOptionsOf(*this).Check(why)) return false;
+  if (secret_key.empty() != authorized.empty()) {
+    return fail(secret_key.empty() ? "--authorized: given without --secret-key (give both or neither)"
+                                   : "--secret-key: given without --authorized (the folder of the keys admitted)");
+  }
   return router.Check(why) && core.Check(why);
 }
 
@@ -56,11 +64,12 @@ std::string DescribeAppOptions(const AppOptions& o) {
   const std::string site_endpoint = o.site.endpoint.empty() ? DefaultSiteEndpoint(o.listen) : o.site.endpoint;
   return fmt::format(
       "birdseye-aggregator: field={} listen={} publish={} clock={} record={} rate={} segment-seconds={} compression={} "
-      "keep={} max-bytes={} record-buffer={} seconds={} scene-rate={} clock-warn={} metrics={} site={} site-endpoint={} {}",
+      "keep={} max-bytes={} record-buffer={} seconds={} scene-rate={} clock-warn={} metrics={} site={} site-endpoint={} keys={} {}",
       FieldPathOf(o), o.listen, o.publish, o.clock, o.record_dir.empty() ? "(off)" : o.record_dir, o.rate_hz, o.segment_seconds,
       record::FlagName(o.compression), o.record_keep, o.record_max_bytes, o.record_buffer_bytes, o.run_seconds, o.router.scene_rate_hz,
       o.router.clock_warn_ms, o.metrics.empty() ? "(off)" : o.metrics, o.site.dir.empty() ? "(off)" : o.site.dir,
-      o.site.dir.empty() ? "(off)" : site_endpoint, DescribeAggregatorOptions(o.core));
+      o.site.dir.empty() ? "(off)" : site_endpoint, o.secret_key.empty() ? "(off: anyone may send)" : o.authorized,
+      DescribeAggregatorOptions(o.core));
 }
 
 int RunAggregator(const AppOptions& o, std::atomic<bool>* stop, AppSummary* summary_out) {
@@ -84,6 +93,32 @@ int RunAggregator(const AppOptions& o, std::atomic<bool>* stop, AppSummary* summ
   zmq::socket_t clock(context, zmq::socket_type::router);
   zmq::socket_t pub(context, zmq::socket_type::pub);
   for (auto* s : {&ingest, &clock, &pub}) s->set(zmq::sockopt::linger, 0);
+  // CURVE on every bound socket with --secret-key; the ZAP handler starts before they bind.
+  net::Curve curve;
+  std::unique_ptr<net::Authorizer> authorizer;
+  try {
+    curve = net::LoadServerKey(o.secret_key);
+    if (curve.on()) authorizer = std::make_unique<net::Authorizer>(&context, net::AuthorizerOptions{o.authorized});
+  } catch (const util::ConfigError& e) {  // the key file
+    util::PrintError("birdseye-aggregator", std::string("--secret-key: ") + e.what());
+    return 2;
+  } catch (const std::invalid_argument& e) {  // the --authorized folder
+    util::PrintError("birdseye-aggregator", e.what());
+    return 2;
+  }
+  if (!curve.on()) {
+    BE_LOG_WARN("no --secret-key: CURVE is off; anyone who can reach {} and {} may send frames, statuses and beliefs, "
+                "and anyone may subscribe to {} (docs/security.md)", o.listen, o.clock, o.publish);
+  }
+  net::Secure(&ingest, net::SocketKind::kIngest, curve);
+  net::Secure(&clock, net::SocketKind::kClock, curve);
+  net::Secure(&pub, net::SocketKind::kRequest, curve);  // PUB receives only subscriptions
+  // Who sent a message: the ZAP User-Id, marked revoked when its key left --authorized since.
+  auto sender_of = [&authorizer](const zmq::message_t& m) {
+    Sender sender{net::UserIdOf(m)};
+    if (authorizer && !sender.identity.empty() && !authorizer->Current(sender.identity)) sender = RevokedSender(sender.identity);
+    return sender;
+  };
   ingest.set(zmq::sockopt::rcvhwm, 10000);
   pub.set(zmq::sockopt::sndhwm, 1000);
   for (const auto& [socket, endpoint] : std::vector<std::pair<zmq::socket_t*, std::string>>{{&ingest, o.listen}, {&clock, o.clock}, {&pub, o.publish}}) {
@@ -97,7 +132,9 @@ int RunAggregator(const AppOptions& o, std::atomic<bool>* stop, AppSummary* summ
   std::unique_ptr<SiteServer> site;
   if (!o.site.dir.empty()) {
     try {
-      site = std::make_unique<SiteServer>(&context, o.site, o.listen, util::WallNs());
+      SiteServerOptions site_options = o.site;
+      site_options.curve = curve;
+      site = std::make_unique<SiteServer>(&context, site_options, o.listen, util::WallNs());
     } catch (const util::ConfigError& e) {
       util::PrintError("birdseye-aggregator", e.what());
       return 2;
@@ -142,7 +179,9 @@ int RunAggregator(const AppOptions& o, std::atomic<bool>* stop, AppSummary* summ
     RecordingCounters recording =
         recorder ? recording_tally.Update(recorder->segments(), recorder->messages()) : RecordingCounters{};
     if (recorder) SetFaults(recorder->faults(), &recording);
-    metrics_board.Publish(MetricsStateOf(router, std::move(world), layout, recording, start_ns, now_ns));
+    MetricsState state = MetricsStateOf(router, std::move(world), layout, recording, start_ns, now_ns);
+    if (authorizer) state.auth_denied = authorizer->stats().denied;
+    metrics_board.Publish(std::move(state));
   };
   if (!o.metrics.empty()) {
     MetricsServerOptions mo;
@@ -188,7 +227,7 @@ int RunAggregator(const AppOptions& o, std::atomic<bool>* stop, AppSummary* summ
         if (parts.empty()) break;
         const int64_t t = util::WallNs();
         if (parts.size() == 2) {
-          router.Handle(parts[0].to_string(), parts[1].to_string(), t);
+          router.Handle(parts[0].to_string(), parts[1].to_string(), t, sender_of(parts[0]));
         } else {
           router.HandleMalformed("expected 2 message parts, got " + std::to_string(parts.size()), t);
         }
@@ -201,7 +240,7 @@ int RunAggregator(const AppOptions& o, std::atomic<bool>* stop, AppSummary* summ
         if (!id.more() || !clock.recv(body, zmq::recv_flags::dontwait)) continue;
         const int64_t t2 = util::WallNs();
         const std::string bytes = body.to_string();
-        const auto reply = router.HandlePing(bytes, t2, util::WallNs());
+        const auto reply = router.HandlePing(bytes, t2, util::WallNs(), sender_of(body));
         if (!reply) continue;
         clock.send(id, zmq::send_flags::sndmore | zmq::send_flags::dontwait);
         clock.send(zmq::buffer(*reply), zmq::send_flags::dontwait);
@@ -239,6 +278,7 @@ int RunAggregator(const AppOptions& o, std::atomic<bool>* stop, AppSummary* summ
   metrics_server.reset();  // stops serving before the state it reads goes away
   AppSummary summary;
   summary.ingest = router.summary();
+  if (authorizer) summary.auth_denied = authorizer->stats().denied;
   if (recorder) {
     recorder->Close();
     summary.segments = recorder->segments();
@@ -246,6 +286,11 @@ int RunAggregator(const AppOptions& o, std::atomic<bool>* stop, AppSummary* summ
   }
   BE_LOG_INFO("aggregator stopped: {} messages, {} malformed, {} world states, {} recorded", summary.ingest.messages,
               summary.ingest.malformed, summary.ingest.world_published, summary.ingest.recorded);
+  if (authorizer) {
+    std::string refused;
+    for (const auto& [reason, n] : summary.ingest.refused) refused += fmt::format(" {}={}", reason, n);
+    BE_LOG_INFO("authentication: {} handshakes denied; refused:{}", summary.auth_denied, refused.empty() ? " none" : refused);
+  }
   if (summary_out) *summary_out = summary;
   return 0;
 }

@@ -30,6 +30,8 @@ struct AppOptions {
   uint64_t record_buffer_bytes = uint64_t{64} << 20;  // --record-buffer: messages held while writes fail, B (64 MiB)
   double run_seconds = -1;               // stop after this long, s (<= 0: until SIGINT/SIGTERM)
   std::string metrics;                   // Prometheus GET /metrics address, e.g. tcp://*:9109 ("": off)
+  std::string secret_key;                // --secret-key: CURVE secret key file; with --authorized, every bound socket is CURVE ("": off)
+  std::string authorized;                // --authorized: folder of nodes/, robots/, viewers/ *.public (net/authorizer.h)
   SiteServerOptions site;                // --site, --site-endpoint: the site folder served to nodes (dir "": none)
   IngestRouterOptions router;            // /map scene rate, clock warning
   AggregatorOptions core;                // fusion settings
@@ -42,6 +44,7 @@ struct AppSummary {
   IngestSummary ingest;               // the router's counters at the end
   std::vector<std::string> segments;  // MCAP segments written
   record::RecorderFaults recording_faults;  // write errors, drops and outages of the recording
+  uint64_t auth_denied = 0;           // CURVE handshakes denied (keys on): unknown keys
 };
 
 // The effective options as one "birdseye-aggregator: option=value ..." line, for the start-up

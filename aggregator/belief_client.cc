@@ -16,7 +16,7 @@ bool BeliefSendOptions::Check(std::string* why) const {
   if (trajectory.empty() && observations.empty()) return fail("--trajectory, --objects or both are required");
   if (!(speed > 0)) return fail("--speed must be > 0");
   if (queue_limit < 1) return fail("--queue-limit must be >= 1");
-  return true;
+  return keys.Check(why);
 }
 
 struct BeliefSender::Impl {
@@ -24,9 +24,10 @@ struct BeliefSender::Impl {
   zmq::socket_t socket{context, zmq::socket_type::push};
 };
 
-BeliefSender::BeliefSender(const std::string& endpoint, int queue_limit) : impl_(std::make_unique<Impl>()) {
+BeliefSender::BeliefSender(const std::string& endpoint, int queue_limit, const net::Curve& curve) : impl_(std::make_unique<Impl>()) {
   impl_->socket.set(zmq::sockopt::sndhwm, queue_limit);
   impl_->socket.set(zmq::sockopt::linger, 2000);
+  net::Secure(&impl_->socket, net::SocketKind::kIngest, curve);
   try {
     impl_->socket.connect(endpoint);
   } catch (const zmq::error_t& e) {

@@ -11,6 +11,7 @@
 #include <string>
 
 #include "core/messages/messages.h"
+#include "net/security.h"
 
 namespace birdseye::aggregator {
 
@@ -24,16 +25,22 @@ struct BeliefSendOptions {
   std::string observations;     // believed objects, CSV t,label,x,y ("": none)
   bool restamp = false;         // shift times so the first belief is now, send in real time
   double speed = 1.0;           // with restamp: replay speed factor
+  net::ClientKeyFiles keys;     // --secret-key (the robot's), --aggregator-key: CURVE ("": off)
   // True when usable; otherwise false with *why naming the option (--aggregator, --robot,
-  // --trajectory/--objects, --speed, --queue-limit) and what it accepts.
+  // --trajectory/--objects, --speed, --queue-limit, --secret-key, --aggregator-key) and what it
+  // accepts.
   bool Check(std::string* why) const;
 };
 
 class BeliefSender {
  public:
   // Connects a PUSH socket to endpoint (the aggregator may start later; ZeroMQ reconnects).
-  // Throws util::ConfigError naming the endpoint when it is malformed.
-  explicit BeliefSender(const std::string& endpoint, int queue_limit = 1000);
+  // curve: off, or the robot's keys as a CURVE client: key texts (Z85) in a net::Curve{kClient,
+  // secret, aggregator public}, or from files with net::ClientKeyFiles{secret, public}.Load().
+  // A keyed aggregator takes beliefs only of the robot whose key this is (docs/security.md).
+  // Throws util::ConfigError naming the endpoint when it is malformed, std::invalid_argument
+  // when a key is not Z85.
+  explicit BeliefSender(const std::string& endpoint, int queue_limit = 1000, const net::Curve& curve = {});
   ~BeliefSender();
   BeliefSender(const BeliefSender&) = delete;
   BeliefSender& operator=(const BeliefSender&) = delete;

@@ -22,7 +22,7 @@ int Run(const birdseye::aggregator::BeliefSendOptions& o) {
   const auto objects = o.observations.empty() ? std::vector<messages::TimedObservation>{} : messages::LoadObservations(o.observations);
   auto beliefs = messages::BeliefsFromFiles(o.robot, poses, objects);
   if (beliefs.empty()) throw util::ConfigError(o.trajectory.empty() ? o.observations : o.trajectory, "", "no beliefs in the file");
-  aggregator::BeliefSender sender(o.endpoint, o.queue_limit);
+  aggregator::BeliefSender sender(o.endpoint, o.queue_limit, o.keys.Load());
   const auto start = std::chrono::system_clock::now();
   const int64_t now_ns = util::WallNs();
   const int64_t t0 = beliefs.front().t_ns;
@@ -59,6 +59,7 @@ int main(int argc, char** argv) {
                "aggregator-clock seconds, sent at once)");
   app.add_option("--speed", o.speed, "with --restamp: replay speed factor")->capture_default_str();
   app.add_option("--queue-limit", o.queue_limit, "beliefs queued before sending blocks")->capture_default_str();
+  net::AddClientKeyFlags(&app, &o.keys);
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off")->capture_default_str();
   return util::RunTool(app, argc, argv, "birdseye-belief", log_level, [&] {
     std::string why;

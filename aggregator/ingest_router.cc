@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdlib>
 
+#include "aggregator/access.h"
 #include "core/record/recorder.h"
 #include "core/util/logging.h"
 #include "core/wire/foxglove.h"
@@ -65,12 +66,12 @@ void IngestRouter::HandleMalformed(const std::string& why, int64_t receipt_ns) {
 }
 
 void IngestRouter::Handle(const std::string& topic, const std::string& bytes, int64_t t, const Sender& sender) {
-  (void)sender;  // checked by the access rules (issue 12)
   ++summary_.messages;
   std::string why;
   if (topic == wire::kTopicFrame) {
     const auto f = wire::DecodeZoneFrame(bytes, &why);
     if (!f) return Malformed(why, t);
+    if (const auto r = CheckAccess(sender, "frame", f->node_id)) return Refuse(r->reason, r->detail, sender, t);
     ++summary_.frames;
     Record(wire::kTopicFrame, wire::SchemaId::kZoneFrame, t, bytes);
     EmitEvents(aggregator_.Feed(*f, t));
@@ -91,6 +92,7 @@ void IngestRouter::Handle(const std::string& topic, const std::string& bytes, in
   } else if (topic == wire::kTopicBelief) {
     auto b = wire::DecodeBelief(bytes, &why);
     if (!b) return Malformed(why, t);
+    if (const auto r = CheckAccess(sender, "belief", b->robot)) return Refuse(r->reason, r->detail, sender, t);
     ++summary_.beliefs;
     b->t_received_ns = t;
     const std::string stamped = wire::Encode(*b);
@@ -99,6 +101,7 @@ void IngestRouter::Handle(const std::string& topic, const std::string& bytes, in
   } else if (topic == wire::kTopicStatus) {
     const auto s = wire::DecodeNodeStatus(bytes, &why);
     if (!s) return Malformed(why, t);
+    if (const auto r = CheckAccess(sender, "status", s->node_id)) return Refuse(r->reason, r->detail, sender, t);
     ++summary_.statuses;
     node_statuses_[s->node_id] = {*s, t};
     Record(wire::kTopicStatus, wire::SchemaId::kNodeStatus, t, bytes);
@@ -117,11 +120,16 @@ void IngestRouter::Handle(const std::string& topic, const std::string& bytes, in
   }
 }
 
-std::optional<std::string> IngestRouter::HandlePing(const std::string& bytes, int64_t t2_ns, int64_t t3_ns) {
+std::optional<std::string> IngestRouter::HandlePing(const std::string& bytes, int64_t t2_ns, int64_t t3_ns,
+                                                    const Sender& sender) {
   std::string why;
   auto ping = wire::DecodePing(bytes, &why);
   if (!ping) {
     Malformed("clock ping: " + why, t2_ns);
+    return std::nullopt;
+  }
+  if (const auto r = CheckAccess(sender, "ping", ping->node_id)) {
+    Refuse(r->reason, r->detail, sender, t2_ns);
     return std::nullopt;
   }
   ++summary_.pings;

@@ -109,8 +109,9 @@ class IngestRouter {
   // counted and logged at a limited rate with why.
   void HandleMalformed(const std::string& why, int64_t receipt_ns);
   // A clock ping received at t2_ns and answered at t3_ns (aggregator clock): the reply's bytes,
-  // or nullopt (counted as malformed) when the ping does not decode.
-  std::optional<std::string> HandlePing(const std::string& bytes, int64_t t2_ns, int64_t t3_ns);
+  // or nullopt (counted as malformed) when the ping does not decode, or (refused) when sender
+  // may not ping for its node id (aggregator/access.h).
+  std::optional<std::string> HandlePing(const std::string& bytes, int64_t t2_ns, int64_t t3_ns, const Sender& sender = {});
   // The fixed-rate tick at now_ns: publishes and records the world state, records each track's
   // /robots/NAME/pose and /tf, the /map scene when due, and the tick's events. Returns the world
   // state.
@@ -129,7 +130,10 @@ class IngestRouter {
   void Publish(const std::string& topic, const std::string& bytes);
   void Malformed(const std::string& why, int64_t t_ns);
   // Counts a well-formed message refused for reason (summary().refused) and logs it at a limited
-  // rate with detail and the sender's identity.
+  // rate with detail and the sender's identity. Reasons:
+  //   role               (keys on) the sender's role may not send this (aggregator/access.h)
+  //   identity_mismatch  (keys on) a node or robot key sending for another node id or robot
+  //   revoked            (keys on) the sender's key left --authorized after it connected
   void Refuse(const std::string& reason, const std::string& detail, const Sender& sender, int64_t t_ns);
 
   field::FieldLayout layout_;

@@ -30,6 +30,8 @@ int main(int argc, char** argv) {
   app.add_option("--seconds", o.run_seconds, "stop after this long, s (-1: until a signal)")->capture_default_str();
   app.add_option("--metrics", o.metrics, "serve Prometheus metrics (HTTP GET /metrics) on tcp://*:9109, tcp://HOST:PORT or PORT (\"\": off)")
       ->capture_default_str();
+  app.add_option("--secret-key", o.secret_key, "CURVE secret key file (mode 0600): every bound socket admits only --authorized keys (docs/security.md)");
+  app.add_option("--authorized", o.authorized, "folder of nodes/NODE_ID.public, robots/ROBOT.public, viewers/NAME.public (rescanned on change)");
   app.add_option("--scene-rate", o.router.scene_rate_hz, "/map scene rate in the log, Hz")->capture_default_str();
   app.add_option("--clock-warn", o.router.clock_warn_ms, "warn when a node's clock is further off, ms")->capture_default_str();
   const aggregator::AggregatorFlags fusion_flags(&app, &o.core);

@@ -49,6 +49,7 @@ struct MetricsState {
   std::map<std::string, NodeStatusReceived> node_statuses;  // node -> its latest status
   std::vector<std::string> robots;  // the layout's robots (shown before their first track)
   RecordingCounters recording;
+  uint64_t auth_denied = 0;  // CURVE handshakes denied by the ZAP handler (keys on; 0 with keys off)
 };
 
 // The version birdseye_build_info shows: the project version and git describe baked in at build

@@ -1,5 +1,7 @@
 #include "aggregator/site_server.h"
 
+#include "aggregator/access.h"
+
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
@@ -200,6 +202,7 @@ SiteServer::SiteServer(zmq::context_t* context, const SiteServerOptions& options
   socket_ = std::make_unique<zmq::socket_t>(*context, zmq::socket_type::router);
   socket_->set(zmq::sockopt::linger, 0);
   try {
+    net::Secure(socket_.get(), net::SocketKind::kSite, options.curve);
     socket_->bind(endpoint_);
     endpoint_ = socket_->get(zmq::sockopt::last_endpoint);  // the port chosen for "tcp://HOST:*"
   } catch (const zmq::error_t& e) {
@@ -240,6 +243,15 @@ void SiteServer::HandleRequests() {
       ++stats_.malformed;
       reply.error = "malformed SiteRequest: " + why;
       BE_LOG_DEBUG("site: {} ({} so far)", reply.error, stats_.malformed);
+    } else if (const Sender sender{net::UserIdOf(parts.back())};
+               const auto refusal = CheckAccess(sender, "site", request->node_id)) {
+      // A node is served only its own zone (keys on): the reply says why, nothing else.
+      ++stats_.denied;
+      reply.error = "refused: " + refusal->detail;
+      if ((stats_.denied & (stats_.denied - 1)) == 0) {  // 1st, 2nd, 4th, 8th...: a limited rate without a clock
+        BE_LOG_WARN("site: refused a request from {} ({}: {}); {} refused so far", sender.identity, refusal->reason,
+                    refusal->detail, stats_.denied);
+      }
     } else {
       reply = folder_.Answer(*request);
       if (reply.unchanged) ++stats_.unchanged;

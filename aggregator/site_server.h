@@ -15,6 +15,7 @@
 
 #include "core/messages/messages.h"
 #include "core/messages/services.h"
+#include "net/security.h"
 
 namespace zmq {
 class context_t;
@@ -27,6 +28,7 @@ struct SiteServerOptions {
   std::string dir;             // --site: the site folder (field.yaml, zones/<node_id>.yaml); "" serves none
   std::string endpoint;        // --site-endpoint: SiteRequest socket (ROUTER, bound); "" = the --listen port + 3
   double scan_period_s = 1.0;  // seconds between two checks of the folder (0.05..60)
+  net::Curve curve;            // the aggregator's --secret-key (server; off: anyone may ask for any zone)
   // False with the option as typed (--site, --site-endpoint) and what was expected in *why.
   bool Check(std::string* why = nullptr) const;
 };
@@ -86,6 +88,7 @@ struct SiteServerStats {
   uint64_t served = 0;     // replies carrying files
   uint64_t unchanged = 0;  // replies saying unchanged
   uint64_t refused = 0;    // file contents refused (config_refused events)
+  uint64_t denied = 0;     // requests refused (keys on): a node key asking for another node's zone, or not a node key
 };
 
 // SiteFolder behind a bound ROUTER socket; answers REQ and DEALER clients alike (the reply
