@@ -25,6 +25,7 @@
 #include "core/vision/zone.h"
 #include "core/wire/wire.h"
 #include "demo/scoring.h"
+#include "net/security.h"
 #include "sim/world.h"
 #include "core/util/config_error.h"
 
@@ -297,6 +298,7 @@ int RunDemo(const DemoOptions& o) {
   zmq::socket_t sub(ctx, zmq::socket_type::sub);
   sub.set(zmq::sockopt::linger, 0);
   sub.set(zmq::sockopt::subscribe, "");
+  net::Secure(&sub, net::SocketKind::kWorld);
   sub.connect(pub);
   RunScorer scorer([&world](double tau_s) { return sim::WorldRobotsAt(world, tau_s); }, start_ns, o.seconds, o.robots);
   StudentRobot student(world, start_ns, o.seconds, ingest);

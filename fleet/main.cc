@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   status->add_option("--moved-threshold", o.verdict.moved_threshold_mm, "a floor drift past this is a moved camera, mm")
       ->capture_default_str();
+  net::AddClientKeyFlags(status, &o.keys);
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off")->capture_default_str();
   return util::RunTool(app, argc, argv, "birdseye-fleet", log_level, [&] { return fleet::RunStatus(o); });
 }

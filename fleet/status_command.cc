@@ -89,7 +89,7 @@ bool StatusOptions::Check(std::string* why) const {
   if (!(interval_s > 0 && interval_s <= 3600)) {
     return util::Reject(why, "--interval must be within (0, 3600] s, got " + util::FormatNumber(interval_s));
   }
-  return verdict.Check(why);
+  return verdict.Check(why) && keys.Check(why);
 }
 
 int RunStatus(const StatusOptions& o) {
@@ -103,6 +103,7 @@ int RunStatus(const StatusOptions& o) {
   sub.set(zmq::sockopt::linger, 0);
   sub.set(zmq::sockopt::subscribe, wire::kTopicStatus);
   sub.set(zmq::sockopt::subscribe, wire::kTopicWorld);
+  net::Secure(&sub, net::SocketKind::kWorld, o.keys.Load());
   try {
     sub.connect(o.aggregator);
   } catch (const zmq::error_t& e) {

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "fleet/fleet.h"
+#include "net/security.h"
 
 namespace birdseye::fleet {
 
@@ -15,6 +16,7 @@ struct StatusOptions {
   bool watch = false;       // --watch: redraw every --interval s until Ctrl-C; never exits 1
   double interval_s = 2.0;  // --interval: seconds between redraws with --watch
   VerdictOptions verdict;   // --stale-after, --moved-threshold
+  net::ClientKeyFiles keys; // --secret-key (a viewer's key), --aggregator-key: CURVE to a keyed aggregator ("": off)
   // False with the first bad option (as typed) and its accepted range in *why.
   bool Check(std::string* why) const;
 };

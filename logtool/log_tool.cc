@@ -1,5 +1,7 @@
 #include "logtool/log_tool.h"
 
+#include <memory>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -20,6 +22,8 @@
 #include "core/util/tool_main.h"
 #include "core/wire/wire.h"
 #include "logtool/refuse.h"
+#include "net/authorizer.h"
+#include "net/security.h"
 #include "core/util/config_error.h"
 
 namespace birdseye::logtool {
@@ -32,6 +36,7 @@ bool ReplayOptions::Check(std::string* why) const {
   auto fail = [why](const std::string& reason) { return util::Reject(why, reason); };
   if (!(speed > 0 && std::isfinite(speed))) return fail("--speed must be a positive factor");
   if (endpoint.empty()) return fail("--publish: give an endpoint, e.g. tcp://*:5556");
+  if (secret_key.empty() && !authorized.empty()) return fail("--authorized: given without --secret-key");
   return true;
 }
 
@@ -182,6 +187,19 @@ int Replay(const std::string& path, const ReplayOptions& o) {
   zmq::context_t ctx;
   zmq::socket_t pub(ctx, zmq::socket_type::pub);
   pub.set(zmq::sockopt::linger, 1000);
+  // Keyed like an aggregator: subscribers keep their --secret-key and --aggregator-key.
+  std::unique_ptr<net::Authorizer> authorizer;
+  try {
+    const net::Curve curve = net::LoadServerKey(o.secret_key);
+    if (!o.authorized.empty()) authorizer = std::make_unique<net::Authorizer>(&ctx, net::AuthorizerOptions{o.authorized});
+    net::Secure(&pub, net::SocketKind::kRequest, curve);
+  } catch (const util::ConfigError& e) {  // the key file
+    std::fprintf(stderr, "birdseye-log: error: --secret-key: %s\n", e.what());
+    return 2;
+  } catch (const std::invalid_argument& e) {  // the --authorized folder
+    std::fprintf(stderr, "birdseye-log: error: %s\n", e.what());
+    return 2;
+  }
   try {
     pub.bind(endpoint);
   } catch (const zmq::error_t& e) {
@@ -267,6 +285,8 @@ int RunLogTool(int argc, char** argv) {
   replay->add_option("file", file, "MCAP file or folder of segments")->required();
   replay->add_option("--speed", ro.speed, "playback speed factor")->capture_default_str();
   replay->add_option("--publish", ro.endpoint, "PUB endpoint (bound)")->capture_default_str();
+  replay->add_option("--secret-key", ro.secret_key, "serve CURVE with this secret key (an aggregator's: viewers keep their --aggregator-key)");
+  replay->add_option("--authorized", ro.authorized, "with --secret-key: admit only the keys of this folder (else any CURVE client)");
   std::vector<std::string> kinds;
   std::string csv_out;
   auto* events = app.add_subcommand("events", "the recorded events (hand-overs, zones, regions, line crossings, contacts)");

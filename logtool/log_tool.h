@@ -44,6 +44,8 @@ std::vector<PoseSample> ReadPoses(const std::vector<std::string>& segments, uint
 struct ReplayOptions {
   double speed = 1.0;                     // playback speed factor (2: twice as fast as recorded)
   std::string endpoint = "tcp://*:5556";  // PUB endpoint to bind
+  std::string secret_key;                 // --secret-key: serve CURVE like a keyed aggregator (its key: viewers keep their --aggregator-key); "": off
+  std::string authorized;                 // --authorized: with --secret-key, admit only these keys (net/authorizer.h); "": any CURVE client
   // False with *why naming the option (--speed > 0, --publish not empty).
   bool Check(std::string* why) const;
 };

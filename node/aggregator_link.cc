@@ -41,6 +41,7 @@ AggregatorLink::AggregatorLink(const LinkOptions& options) : options_(options), 
     impl_->push.set(zmq::sockopt::sndhwm, 16);
     impl_->push.set(zmq::sockopt::linger, 0);
     impl_->push.set(zmq::sockopt::immediate, 1);  // no queueing on pipes that are not connected
+    net::Secure(&impl_->push, net::SocketKind::kIngest, options.curve);
     impl_->push.connect(options.endpoint);
     if (!options.clock_endpoint.empty()) {
       current = options.clock_endpoint;
@@ -48,6 +49,7 @@ AggregatorLink::AggregatorLink(const LinkOptions& options) : options_(options), 
       impl_->clock.set(zmq::sockopt::linger, 0);
       impl_->clock.set(zmq::sockopt::sndhwm, 4);
       impl_->clock.set(zmq::sockopt::immediate, 1);
+      net::Secure(&impl_->clock, net::SocketKind::kClock, options.curve);
       impl_->clock.connect(options.clock_endpoint);
       impl_->has_clock = true;
     }

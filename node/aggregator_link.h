@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "core/messages/messages.h"
+#include "net/security.h"
 #include "node/clock_estimator.h"
 
 namespace birdseye::node {
@@ -22,6 +23,7 @@ struct LinkOptions {
   size_t queue_limit = 64;     // --queue-limit: messages waiting before the oldest is dropped (1..100000)
   double ping_period_s = 1.0;  // --ping-period: seconds between clock pings (0.01..60)
   ClockEstimatorOptions clock; // the clock estimate over the pings
+  net::Curve curve;            // --secret-key, --aggregator-key: CURVE client on both sockets (off: plain)
 
   // False with the option (as typed on the command line) and its accepted range in *why.
   bool Check(std::string* why = nullptr) const;

@@ -21,6 +21,7 @@
 #include "core/util/logging.h"
 #include "core/util/rate_limiter.h"
 #include "core/wire/wire.h"
+#include "net/security.h"
 #include "remote/camera_client.h"
 
 namespace birdseye::node {
@@ -116,6 +117,7 @@ CameraServer::CameraServer(const CameraServerOptions& options)
   auto bind = [](zmq::socket_t& socket, const std::string& endpoint, const std::string& what) {
     socket.set(zmq::sockopt::linger, 0);
     socket.set(zmq::sockopt::sndhwm, 4);
+    net::Secure(&socket, net::SocketKind::kRequest);  // requests and subscriptions only
     try {
       socket.bind(endpoint);
     } catch (const zmq::error_t& e) {

@@ -29,6 +29,7 @@ int Main(int argc, char** argv) {
   app.add_option("--node-id", o.node_id, "node name on the wire (default: the zone's name; required without --zone, the site's zones/NODE_ID.yaml; camera-only: the host name)");
   app.add_option("--site-endpoint", o.site_endpoint, "the aggregator's site endpoint, without --zone/--field (default: --aggregator port + 3)");
   app.add_option("--cache-dir", o.cache_dir, "last good site configuration (default: $STATE_DIRECTORY/site-NODE_ID, else ~/.cache/birdseye/site-NODE_ID)");
+  net::AddClientKeyFlags(&app, &o.keys);
   app.add_option("--site-poll", o.site_poll_s, "seconds between two site requests (0.05..3600)")->capture_default_str();
   app.add_option("--publish", o.publish, "also publish zone frames here for viewers (PUB, bound), e.g. tcp://*:5560");
   app.add_option("--serve", o.serve.endpoint, "serve raw frames (PNG) and the zone files here (REP), and a preview at the port + 1 (PUB), e.g. tcp://*:5560");

@@ -172,6 +172,7 @@ bool NodeOptions::Check(std::string* why) const {
     return fail(zone_path.empty() ? "--zone: expected a zone file with --field (or neither, to fetch both from the aggregator's site), got none"
                                   : "--field: expected a field layout file with --zone (or neither, to fetch both from the aggregator's site), got none");
   }
+  if (!keys.Check(why)) return false;  // --secret-key, --aggregator-key (before the link options load them)
   if (UsesSite(*this)) {
     if (node_id.empty()) return fail("--node-id: expected this node's name (the site's zones/<node-id>.yaml) without --zone, got none");
     if (!MakeSiteClientOptions(*this).Check(why)) return false;  // --site-endpoint, --cache-dir, --site-poll
@@ -222,6 +223,7 @@ LinkOptions MakeLinkOptions(const NodeOptions& o, const std::string& zone_name) 
   lo.queue_limit = o.queue_limit;
   lo.ping_period_s = o.ping_period_s;
   lo.clock.window = o.clock_window;
+  lo.curve = o.keys.Load();  // Check() has loaded the files once already
   return lo;
 }
 
@@ -233,6 +235,7 @@ SiteClientOptions MakeSiteClientOptions(const NodeOptions& o) {
   so.node_id = o.node_id;
   so.cache_dir = o.cache_dir.empty() ? DefaultCacheDir(o.node_id) : o.cache_dir;
   so.poll_s = o.site_poll_s;
+  so.curve = o.keys.Load();
   return so;
 }
 
@@ -329,6 +332,7 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
       pub = std::make_unique<zmq::socket_t>(pub_context, zmq::socket_type::pub);
       pub->set(zmq::sockopt::linger, 0);
       pub->set(zmq::sockopt::sndhwm, 10);
+      net::Secure(pub.get(), net::SocketKind::kRequest);  // receives only subscriptions
       try {
         pub->bind(o.publish);
       } catch (const zmq::error_t& e) {

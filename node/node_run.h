@@ -6,6 +6,7 @@
 
 #include "core/pipeline/zone_pipeline.h"
 #include "core/util/service.h"
+#include "net/security.h"
 #include "node/aggregator_link.h"
 #include "node/camera_server.h"
 #include "node/drift_monitor.h"
@@ -33,6 +34,7 @@ struct NodeOptions {
   std::string site_endpoint;       // --site-endpoint: the aggregator's site socket without --zone/--field ("": the --aggregator port + 3)
   std::string cache_dir;           // --cache-dir: the last good site configuration ("": site_client.h's DefaultCacheDir)
   double site_poll_s = 1.0;        // --site-poll: seconds between two site requests (0.05..3600)
+  net::ClientKeyFiles keys;        // --secret-key, --aggregator-key: CURVE to the aggregator (ingest, clock, site; "": off)
   pipeline::ZonePipelineOptions pipeline;  // --decimate, --threads, --blur, --max-hamming, --min-margin, --refine, --corner-sigma, --mapping
   SourceOptions source_options;            // --file-fps
   util::StallWatchOptions stall;           // --stall-timeout: no frame for this long stops the systemd watchdog pings

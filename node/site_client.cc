@@ -220,6 +220,7 @@ SiteClient::SiteClient(const SiteClientOptions& options)
   // Requests are queued only to a connected aggregator: none piles up while it is down.
   socket_->set(zmq::sockopt::immediate, 1);
   socket_->set(zmq::sockopt::sndhwm, 4);
+  net::Secure(socket_.get(), net::SocketKind::kSite, options.curve);
   socket_->connect(options.endpoint);
 }
 

@@ -19,6 +19,7 @@
 #include "core/field/field_layout.h"
 #include "core/messages/services.h"
 #include "core/vision/zone.h"
+#include "net/security.h"
 
 namespace zmq {
 class context_t;
@@ -33,6 +34,7 @@ struct SiteClientOptions {
   std::string cache_dir;         // --cache-dir: the last good copy is kept here
   double poll_s = 1.0;           // --site-poll: seconds between two requests (0.05..3600)
   double reply_timeout_s = 2.0;  // a request unanswered this long counts as the aggregator being down, s
+  net::Curve curve;              // --secret-key, --aggregator-key: CURVE client (off: plain)
   // False with the option as typed (--site-endpoint, --node-id, --cache-dir, --site-poll) and its
   // range in *why.
   bool Check(std::string* why = nullptr) const;

@@ -3,4 +3,4 @@
 birdseye_add_library(birdseye_camera_client
   SOURCES camera_client.cc
   DEPS birdseye_messages opencv_core
-  PRIVATE_DEPS birdseye_wire birdseye_util cppzmq opencv_imgcodecs)
+  PRIVATE_DEPS birdseye_wire birdseye_util birdseye_net cppzmq opencv_imgcodecs)

@@ -12,6 +12,7 @@
 #include "core/util/config_error.h"
 #include "core/util/clock.h"
 #include "core/wire/wire.h"
+#include "net/security.h"
 
 namespace birdseye::remote {
 namespace {
@@ -60,6 +61,7 @@ CameraClient::CameraClient(const CameraClientOptions& options) : options_(option
   if (!options.Check(&why)) throw util::ConfigError(options.endpoint, "", why);
   impl_->socket = std::make_unique<zmq::socket_t>(impl_->context, zmq::socket_type::req);
   impl_->socket->set(zmq::sockopt::linger, 0);
+  net::Secure(impl_->socket.get(), net::SocketKind::kCamera);
   try {
     impl_->socket->connect(options.endpoint);
   } catch (const zmq::error_t& e) {
@@ -80,6 +82,7 @@ std::optional<messages::CameraReply> CameraClient::Request(const messages::Camer
     // Lazy pirate: a REQ socket whose reply was lost is stuck waiting for it; a new one is not.
     socket = std::make_unique<zmq::socket_t>(impl_->context, zmq::socket_type::req);
     socket->set(zmq::sockopt::linger, 0);
+    net::Secure(socket.get(), net::SocketKind::kCamera);
     socket->connect(ep);
   }
   const std::string bytes = wire::Encode(request);
@@ -169,6 +172,7 @@ PreviewSubscriber::PreviewSubscriber(const std::string& serve_endpoint)
   }
   impl_->socket.set(zmq::sockopt::linger, 0);
   impl_->socket.set(zmq::sockopt::rcvhwm, 4);
+  net::Secure(&impl_->socket, net::SocketKind::kCamera);
   impl_->socket.set(zmq::sockopt::subscribe, wire::kTopicPreview);
   try {
     impl_->socket.connect(endpoint_);

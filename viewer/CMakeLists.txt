@@ -6,7 +6,7 @@ birdseye_add_test(viewer/model_test SOURCES model_test.cc DEPS birdseye_viewer_m
 
 birdseye_add_library(birdseye_viewer_feed
   SOURCES options.cc subscription.cc feed.cc aggregator_feed.cc node_feed.cc replay_feed.cc synthetic_feed.cc
-  DEPS birdseye_viewer_model birdseye_util cppzmq
+  DEPS birdseye_viewer_model birdseye_util birdseye_net cppzmq
   PRIVATE_DEPS birdseye_record birdseye_wire)
 birdseye_add_test(viewer/options_test SOURCES options_test.cc DEPS birdseye_viewer_feed)
 birdseye_add_test(viewer/feed_test SOURCES feed_test.cc DEPS birdseye_viewer_feed)

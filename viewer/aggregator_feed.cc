@@ -4,9 +4,9 @@
 
 namespace birdseye::viewer {
 
-AggregatorFeed::AggregatorFeed(zmq::context_t* context, const std::string& endpoint)
+AggregatorFeed::AggregatorFeed(zmq::context_t* context, const std::string& endpoint, const net::Curve& curve)
     : subscription_(context, endpoint, {wire::kTopicWorld, wire::kTopicEvent, wire::kTopicStatus, wire::kTopicBelief},
-                    "--subscribe") {}
+                    "--subscribe", curve) {}
 
 void AggregatorFeed::Advance(double, Model* model) {
   subscription_.Drain(200, [model](const std::string& topic, const std::string& body, std::string* why) {

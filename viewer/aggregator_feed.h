@@ -12,8 +12,9 @@ namespace birdseye::viewer {
 class AggregatorFeed : public Feed {
  public:
   // Subscribes to birdseye/world, event, status and belief at endpoint (the aggregator's
-  // --publish), in *context. Throws util::ConfigError naming --subscribe when it cannot connect.
-  AggregatorFeed(zmq::context_t* context, const std::string& endpoint);
+  // --publish), in *context, with curve (keys off, or --secret-key and --aggregator-key). Throws
+  // util::ConfigError naming --subscribe when it cannot connect.
+  AggregatorFeed(zmq::context_t* context, const std::string& endpoint, const net::Curve& curve = {});
   // Feeds the model every message waiting (up to 200 a frame, so a flood cannot stall drawing).
   void Advance(double dt_s, Model* model) override;
   std::string Describe() const override { return subscription_.endpoint(); }

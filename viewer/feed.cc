@@ -33,7 +33,7 @@ std::unique_ptr<Feed> MakeFeed(const ViewerOptions& o, zmq::context_t* context) 
     return std::make_unique<ReplayFeed>(LoadRecording(o.replay), o.replay, r);
   }
   if (!o.node.empty()) return std::make_unique<NodeFeed>(context, o.node);
-  return std::make_unique<AggregatorFeed>(context, o.subscribe);
+  return std::make_unique<AggregatorFeed>(context, o.subscribe, o.keys.Load());
 }
 
 }  // namespace birdseye::viewer

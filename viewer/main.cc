@@ -6,6 +6,7 @@
 #include <CLI/CLI.hpp>
 
 #include "core/util/tool_main.h"
+#include "net/security.h"
 #include "viewer/app.h"
 
 namespace {
@@ -17,6 +18,7 @@ int Main(int argc, char** argv) {
   app.add_option("--field", o.field_path, "field layout YAML")->required();
   app.add_option("--zone", o.zone_paths, "zone file (repeat) to draw its footprint");
   app.add_option("--subscribe", o.subscribe, "aggregator PUB endpoint (live)")->capture_default_str();
+  birdseye::net::AddClientKeyFlags(&app, &o.keys);
   app.add_option("--node", o.node, "a node's PUB endpoint (birdseye-node --publish): its detections, no aggregator");
   app.add_option("--replay", o.replay, "MCAP recording (file or folder) to replay");
   app.add_option("--time", o.replay_start_s, "replay position, s from the start")->capture_default_str();

@@ -26,6 +26,7 @@ bool ViewerOptions::Check(std::string* why) const {
     return ", got " + s.str();
   };
   if (field_path.empty()) return fail("--field: required (the field layout YAML)");
+  if (!keys.Check(why)) return false;  // --secret-key, --aggregator-key
   if (width < 200 || width > 16384) return fail("--width: expected 200..16384 px" + got(width));
   if (height < 150 || height > 16384) return fail("--height: expected 150..16384 px" + got(height));
   if (!in(speed, 0.01, 100)) return fail("--speed: expected 0.01..100 (1 = real time)" + got(speed));

@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include "net/security.h"
+
 namespace birdseye::viewer {
 
 struct ViewerOptions {
@@ -28,6 +30,7 @@ struct ViewerOptions {
   int synthetic_zones = 6;                          // --synthetic-zones: with synthetic robots, zones in a grid
   double bench_seconds = 0;                         // --bench: > 0: run this long after the trails fill, print the frame rate, exit
   std::vector<std::string> cameras;                 // --camera: nodes' camera services (birdseye-node --serve), tcp://HOST:PORT, for the camera panel
+  net::ClientKeyFiles keys;                         // --secret-key (a viewer's), --aggregator-key: CURVE to a keyed aggregator ("": off)
 
   // Accepted ranges: --width 200..16384 and --height 150..16384 px, --speed 0.01..100, --time
   // >= 0 s, --trail 0..3600 s, --frames 1..100000, --synthetic 0..10000, --synthetic-zones

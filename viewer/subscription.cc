@@ -7,9 +7,10 @@
 namespace birdseye::viewer {
 
 Subscription::Subscription(zmq::context_t* context, const std::string& endpoint, const std::vector<std::string>& topics,
-                           const std::string& option)
+                           const std::string& option, const net::Curve& curve)
     : socket_(*context, zmq::socket_type::sub), endpoint_(endpoint) {
   socket_.set(zmq::sockopt::linger, 0);
+  net::Secure(&socket_, net::SocketKind::kWorld, curve);
   for (const auto& t : topics) socket_.set(zmq::sockopt::subscribe, t);
   try {
     socket_.connect(endpoint);

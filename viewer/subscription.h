@@ -8,6 +8,7 @@
 #include <zmq.hpp>
 
 #include "core/util/rate_limiter.h"
+#include "net/security.h"
 
 namespace birdseye::viewer {
 
@@ -19,8 +20,9 @@ class Subscription {
 
   // Connects a SUB socket made in *context (which must outlive it) to endpoint for the topics.
   // Throws util::ConfigError naming `option` (as the user typed it) when it cannot connect.
+  // curve: a CURVE client to a keyed aggregator (the viewer's key under viewers/), or off.
   Subscription(zmq::context_t* context, const std::string& endpoint, const std::vector<std::string>& topics,
-               const std::string& option);
+               const std::string& option, const net::Curve& curve = {});
   // Hands up to max_messages waiting (topic, body) messages to handle; never blocks.
   void Drain(int max_messages, const Handler& handle);
   const std::string& endpoint() const { return endpoint_; }
