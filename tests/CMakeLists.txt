@@ -42,7 +42,7 @@ if(BIRDSEYE_BUILD_DEMO)
   birdseye_add_test(tests/service_test SOURCES service_test.cc shell.cc
     DEPS birdseye_util birdseye_record birdseye_wire nlohmann_json::nlohmann_json LABELS e2e)
   foreach(program birdseye-node birdseye-source-sim birdseye-aggregator birdseye-belief birdseye-log birdseye-calib
-          birdseye-sim birdseye-demo birdseye-eval birdseye-plan birdseye-viewer birdseye-fleet)
+          birdseye-sim birdseye-demo birdseye-eval birdseye-plan birdseye-viewer birdseye-fleet birdseye-keys)
     if(TARGET ${program})
       add_dependencies(tests_service_test ${program})
     endif()
@@ -56,6 +56,10 @@ if(BIRDSEYE_BUILD_DEMO)
     DEPS birdseye_sim birdseye_vision birdseye_wire birdseye_util cppzmq LABELS e2e)
   add_dependencies(tests_site_test birdseye-node birdseye-source-sim birdseye-aggregator)
   set_tests_properties(tests/site_test PROPERTIES RUN_SERIAL TRUE)
+  birdseye_add_test(tests/security_test SOURCES security_test.cc shell.cc
+    DEPS birdseye_net birdseye_sim birdseye_vision birdseye_field birdseye_wire birdseye_util cppzmq LABELS e2e)
+  add_dependencies(tests_security_test birdseye-keys birdseye-node birdseye-source-sim birdseye-aggregator)
+  set_tests_properties(tests/security_test PROPERTIES RUN_SERIAL TRUE)
   birdseye_add_test(tests/remote_calib_test SOURCES remote_calib_test.cc shell.cc
     DEPS birdseye_camera_client birdseye_vision birdseye_util LABELS e2e)
   add_dependencies(tests_remote_calib_test birdseye-node birdseye-source-sim birdseye-calib birdseye-sim)
