@@ -29,7 +29,7 @@ TEST(Access, EachRoleSendsOnlyItsOwnMessages) {
   for (const std::string kind : {"frame", "status", "belief", "ping", "site"}) {
     EXPECT_EQ(ReasonOf("viewers/v", kind, "v"), "role") << kind;
   }
-  EXPECT_EQ(ReasonOf("nodes", "frame", ""), "identity_mismatch") << "no name: matches nothing but ''";
+  EXPECT_EQ(ReasonOf("nodes", "frame", ""), "role") << "not ROLE/NAME";
   EXPECT_EQ(CheckAccess(RevokedSender("nodes/zone1"), "frame", "zone1")->reason, "revoked");
 }
 

@@ -150,10 +150,15 @@ TEST(Secure, MaxMessageSizeDropsLargerMessages) {
   push.connect(pull.get(zmq::sockopt::last_endpoint));
   push.send(zmq::buffer(std::string(MaxMessageBytes(SocketKind::kIngest) + 1, 'x')), zmq::send_flags::none);
   push.send(zmq::buffer(std::string("after")), zmq::send_flags::none);
-  zmq::pollitem_t item{pull.handle(), 0, ZMQ_POLLIN, 0};
-  zmq::poll(&item, 1, std::chrono::milliseconds(500));
-  zmq::message_t m;
-  EXPECT_FALSE((item.revents & ZMQ_POLLIN) && pull.recv(m, zmq::recv_flags::dontwait)) << "the oversized message (and its connection) are dropped";
+  // The oversized message closes its connection; PUSH reconnects, so "after" may still arrive.
+  std::vector<size_t> sizes;
+  for (int i = 0; i < 5; ++i) {
+    zmq::pollitem_t item{pull.handle(), 0, ZMQ_POLLIN, 0};
+    zmq::poll(&item, 1, std::chrono::milliseconds(100));
+    zmq::message_t m;
+    while (pull.recv(m, zmq::recv_flags::dontwait)) sizes.push_back(m.size());
+  }
+  for (const size_t n : sizes) EXPECT_EQ(n, 5u) << "only \"after\" may arrive, never the oversized message";
   EXPECT_GE(MaxMessageBytes(SocketKind::kCamera), int64_t{4056} * 3040 * 3 + (1 << 20)) << "a full-resolution colour PNG fits";
 }
 
