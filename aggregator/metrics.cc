@@ -109,9 +109,11 @@ std::string RenderMetrics(const MetricsState& s) {
   e.Count({{"reason", "bad_parts"}}, in.bad_parts);
   e.Count({{"reason", "undecodable"}}, in.malformed - in.unknown_topics - in.bad_parts);
   e.Count({{"reason", "unknown_topic"}}, in.unknown_topics);
-  e.Family("birdseye_refused_messages_total", "counter",
-           "Well-formed messages refused (not fused, recorded or published), by reason.");
-  for (const auto& [reason, n] : in.refused) e.Count({{"reason", reason}}, n);
+  if (!in.refused.empty()) {  // a family needs samples; it appears with the first refusal
+    e.Family("birdseye_refused_messages_total", "counter",
+             "Well-formed messages refused (not fused, recorded or published), by reason.");
+    for (const auto& [reason, n] : in.refused) e.Count({{"reason", reason}}, n);
+  }
   e.Counter("birdseye_auth_denied_total", "CURVE handshakes denied: keys not under --authorized (0 with keys off).", s.auth_denied);
   e.Counter("birdseye_messages_published_total", "Messages sent to subscribers.", in.published);
   e.Counter("birdseye_world_states_total", "World states published (ticks).", in.world_published);
