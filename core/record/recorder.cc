@@ -245,13 +245,14 @@ int Recorder::AddChannel(const std::string& topic, const std::string& schema_nam
 
 bool Recorder::WriteNow(int channel, int64_t log_time_ns, int64_t publish_time_ns, const std::string& data) {
   if (!writer_) return false;
+  const int64_t now_ns = options_.segment_clock == SegmentClock::kMonotonic ? mono_ns_() : log_time_ns;
   if (!segment_has_time_) {
-    segment_start_ns_ = log_time_ns;
+    segment_start_ns_ = now_ns;
     segment_has_time_ = true;
-  } else if (static_cast<double>(log_time_ns - segment_start_ns_) >= options_.segment_seconds * 1e9) {
+  } else if (static_cast<double>(now_ns - segment_start_ns_) >= options_.segment_seconds * 1e9) {
     if (!writer_->Flush()) return false;
     std::string why;
-    if (!OpenSegment(log_time_ns, &why)) {
+    if (!OpenSegment(now_ns, &why)) {
       outage_reason_ = why;
       return false;
     }

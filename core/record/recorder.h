@@ -2,8 +2,9 @@
 // Rolling MCAP segments: everything goes to DIR/PREFIX_<start>_<NNNN>.mcap (<start> the UTC wall
 // time the segment was opened, YYYYMMDD-hhmmss.mmm; NNNN its index in this process; "_1", "_2" ...
 // appended when that name is taken, so an existing file is never overwritten); a new segment starts
-// every `segment_seconds` of log time, each a complete MCAP file with every schema and channel,
-// so a segment stands on its own. Only the segment being written can lack its summary after a
+// every `segment_seconds` of segment_clock time (log time, or the recorder's monotonic clock for a
+// live recorder, so that messages stamped far apart never open segments), each a complete MCAP
+// file with every schema and channel, so a segment stands on its own. Only the segment being written can lack its summary after a
 // crash, and it is still readable chunk by chunk.
 //
 // Retention (keep, max_bytes): the oldest closed segments of DIR whose names match this prefix's
@@ -34,10 +35,17 @@
 
 namespace birdseye::record {
 
+// What segment_seconds counts.
+enum class SegmentClock {
+  kLogTime,    // the messages' log times: a replay writing recorded times gets the segments of the original
+  kMonotonic,  // the recorder's injected monotonic clock: a live recorder, whatever the messages' stamps
+};
+
 struct RecorderOptions {
   std::string dir;                 // created when missing
   std::string prefix = "birdseye";
-  double segment_seconds = 60;     // log time per segment, s
+  double segment_seconds = 60;     // time per segment (segment_clock), s
+  SegmentClock segment_clock = SegmentClock::kLogTime;  // the aggregator's live recorder: kMonotonic
   int keep = 0;                    // --keep: at most this many segments, the open one included (0: all)
   uint64_t max_bytes = 0;          // --max-bytes: closed segments + the open one, bytes (0: no limit)
   McapWriterOptions mcap;          // chunking and --compression (and the tests' write hook)
@@ -68,7 +76,8 @@ struct RecorderFaults {
 class Recorder {
  public:
   // wall_ns (ns since the epoch) names the segments; tests inject a fixed one. mono_ns (any
-  // monotonic clock, ns) times the reopening back-off and the outages.
+  // monotonic clock, ns) times the reopening back-off and the outages, and the segments with
+  // SegmentClock::kMonotonic.
   explicit Recorder(const RecorderOptions& options, std::function<int64_t()> wall_ns = util::WallNs,
                     std::function<int64_t()> mono_ns = util::MonotonicNs);
   ~Recorder();

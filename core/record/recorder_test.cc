@@ -251,6 +251,41 @@ struct ManualClock {
   void Advance(double seconds) { *now += static_cast<int64_t>(seconds * 1e9); }
 };
 
+TEST(Recorder, ALiveRecorderRollsByItsClockNeverByMessageStamps) {
+  // 200 messages stamped a minute apart (a forged or confused sender) within 2 s of the
+  // recorder's clock: one segment; then the clock passes segment_seconds: a second one.
+  RecorderOptions o;
+  o.dir = FreshDir("recorder_segment_clock");
+  o.segment_seconds = 10;
+  o.segment_clock = SegmentClock::kMonotonic;
+  ManualClock mono;
+  Recorder r(o, SteppingClock(1'000'000), mono.Fn());
+  std::string why;
+  ASSERT_TRUE(r.Start(&why)) << why;
+  const int a = r.AddChannel("/a", "s.A", "protobuf", "A");
+  for (int i = 0; i < 200; ++i) {
+    r.Write(a, 5'000'000'000 + int64_t{i} * 60'000'000'000, 0, "m");
+    mono.Advance(0.01);
+  }
+  EXPECT_EQ(r.segments().size(), 1u);
+  mono.Advance(10.0);
+  r.Write(a, 5'000'000'000, 0, "m");  // a stamp back in time changes nothing either
+  r.Close();
+  ASSERT_EQ(r.segments().size(), 2u);
+  EXPECT_EQ(ReadMcap(r.segments()[0]).messages.size(), 200u);
+  EXPECT_EQ(ReadMcap(r.segments()[1]).messages.size(), 1u);
+  // The same messages by log time (a replay): a segment per 10 s of stamps.
+  RecorderOptions by_log = o;
+  by_log.dir = FreshDir("recorder_segment_log_time");
+  by_log.segment_clock = SegmentClock::kLogTime;
+  Recorder replay(by_log, SteppingClock(1'000'000), mono.Fn());
+  ASSERT_TRUE(replay.Start(&why)) << why;
+  const int b = replay.AddChannel("/a", "s.A", "protobuf", "A");
+  for (int i = 0; i < 20; ++i) replay.Write(b, 5'000'000'000 + int64_t{i} * 60'000'000'000, 0, "m");
+  replay.Close();
+  EXPECT_EQ(replay.segments().size(), 20u);
+}
+
 // Message i: its index as 8 digits, padded to 200 bytes; log time 5 s + i * 10 ms.
 std::string Payload(int i) {
   char head[16];
