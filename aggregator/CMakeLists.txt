@@ -1,11 +1,12 @@
 birdseye_add_library(birdseye_aggregator
-  SOURCES tracker.cc aggregator.cc field_events.cc
+  SOURCES tracker.cc aggregator.cc field_events.cc limits.cc
   DEPS birdseye_messages birdseye_field
   PRIVATE_DEPS birdseye_geometry birdseye_util)
 birdseye_add_test(aggregator/tracker_test SOURCES tracker_test.cc DEPS birdseye_aggregator)
 birdseye_add_test(aggregator/aggregator_test SOURCES aggregator_test.cc DEPS birdseye_aggregator)
 birdseye_add_test(aggregator/camera_moved_test SOURCES camera_moved_test.cc DEPS birdseye_aggregator)
 birdseye_add_test(aggregator/field_events_test SOURCES field_events_test.cc DEPS birdseye_aggregator)
+birdseye_add_test(aggregator/limits_test SOURCES limits_test.cc DEPS birdseye_aggregator)
 # The ingest router and the fusion flags: no sockets, so birdseye-log refuse links them too.
 birdseye_add_library(birdseye_ingest
   SOURCES ingest_router.cc aggregator_flags.cc

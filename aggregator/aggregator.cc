@@ -1,6 +1,8 @@
 #include "aggregator/aggregator.h"
+#include "core/geometry/polyline.h"
 #include "core/util/config_error.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 
@@ -18,12 +20,74 @@ bool AggregatorOptions::Check(std::string* why) const {
   if (!(zone_memory_s >= 0)) return fail("--zone-memory must be >= 0 s");
   if (!(moved_threshold_mm > 0)) return fail("--moved-threshold must be > 0 mm");
   if (!(degraded_weight >= 1 && degraded_weight <= 1e6)) return fail("--degraded-weight must be within 1..1e6 (variance factor)");
+  if (!(zone_forget_s > stale_after_s && zone_forget_s <= 1e6)) return fail("--zone-forget must be within (--stale-after, 1e6] s");
+  if (!(view_margin_m >= 0 && view_margin_m <= 1000)) return fail("--view-margin must be within 0..1000 m");
+  if (!(zone_conflict_m >= 0 && zone_conflict_m <= 1000)) return fail("--zone-conflict must be within 0..1000 m (0: off)");
   return true;
 }
 
 Aggregator::Aggregator(const field::FieldLayout& layout, const AggregatorOptions& options)
     : layout_(layout), options_(options), field_events_(layout, options.field_events) {
   if (!options.Check()) std::abort();
+  for (const auto& t : layout_.floor_tags) views_ = views_ || t.surveyed;
+  views_ = views_ || !layout_.landmarks.empty();
+}
+
+void Aggregator::LearnView(ZoneInfo* zone, const std::vector<int>& known_tags) const {
+  if (!views_) return;
+  bool grew = false;
+  for (const int id : known_tags) {
+    if (zone->view_tags.count(id) || !layout_.KnownTagCorners(id)) continue;  // ids of no layout tag never grow the set
+    zone->view_tags.insert(id);
+    grew = true;
+  }
+  if (!grew) return;
+  // Convex hull of every corner (monotone chain), counter-clockwise.
+  std::vector<Eigen::Vector2d> points;
+  for (const int id : zone->view_tags) {
+    const auto corners = layout_.KnownTagCorners(id);
+    for (const auto& c : *corners) points.emplace_back(c.x(), c.y());
+  }
+  std::sort(points.begin(), points.end(), [](const auto& a, const auto& b) { return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y()); });
+  const auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
+  };
+  std::vector<Eigen::Vector2d> hull(2 * points.size());
+  size_t k = 0;
+  for (size_t i = 0; i < points.size(); ++i) {
+    while (k >= 2 && cross(hull[k - 2], hull[k - 1], points[i]) <= 0) --k;
+    hull[k++] = points[i];
+  }
+  for (size_t i = points.size() - 1, lower = k + 1; i-- > 0;) {
+    while (k >= lower && cross(hull[k - 2], hull[k - 1], points[i]) <= 0) --k;
+    hull[k++] = points[i];
+  }
+  hull.resize(k > 1 ? k - 1 : k);
+  zone->view = std::move(hull);
+}
+
+bool Aggregator::InView(const ZoneInfo& zone, const Eigen::Vector2d& p) const {
+  if (!views_) return true;
+  if (zone.view.empty()) return false;
+  if (zone.view.size() >= 3 && geometry::InsidePolygon(p, zone.view)) return true;
+  std::vector<Eigen::Vector2d> outline = zone.view;
+  outline.push_back(zone.view.front());
+  return geometry::ProjectOntoPolyline(p, outline).distance <= options_.view_margin_m;
+}
+
+void Aggregator::ForgetZones(int64_t now_ns) {
+  for (auto it = zones_.begin(); it != zones_.end();) {
+    if ((now_ns - it->second.last_heard_ns) * 1e-9 <= options_.zone_forget_s) {
+      ++it;
+      continue;
+    }
+    for (auto& entry : tracks_) {
+      entry.second.zone_last_seen.erase(it->first);
+      entry.second.zone_last_xy.erase(it->first);
+    }
+    ++stats_.zones_forgotten;
+    it = zones_.erase(it);
+  }
 }
 
 void Aggregator::SetClockOffset(const std::string& node_id, int64_t offset_ns) {
@@ -36,6 +100,8 @@ std::vector<messages::Event> Aggregator::Feed(const messages::ZoneFrame& frame, 
   ZoneInfo& zone = zones_[frame.node_id];
   if (zone.frames == 0) zone.fps_window_start = receive_ns;
   zone.last_frame_ns = receive_ns;
+  zone.last_heard_ns = receive_ns;
+  LearnView(&zone, frame.known_tags);
   ++zone.frames;
   ++zone.fps_window_frames;
   const double window = (receive_ns - zone.fps_window_start) * 1e-9;
@@ -57,6 +123,28 @@ std::vector<messages::Event> Aggregator::Feed(const messages::ZoneFrame& frame, 
     if (!robot) {
       ++stats_.unknown_robot;
       continue;
+    }
+    if (!InView(zone, Eigen::Vector2d(d.x, d.y))) {
+      // Not where this zone can see: a name alone never makes or moves a track.
+      ++stats_.outside_view;
+      continue;
+    }
+    if (const auto existing = tracks_.find(robot->name); existing != tracks_.end() && options_.zone_conflict_m > 0) {
+      const RobotTrack& known = existing->second;
+      const auto primary_seen = known.zone_last_seen.find(known.primary_zone);
+      if (known.primary_zone != frame.node_id && primary_seen != known.zone_last_seen.end() &&
+          std::abs(t - primary_seen->second) * 1e-9 <= options_.zone_memory_s) {
+        // The primary zone sees the robot now: where it saw it, moved on at the track's velocity.
+        Tracker::Vec x;
+        Tracker::Mat cov;
+        known.filter.PredictTo(known.filter.last_time_ns(), &x, &cov);
+        const double dt = (t - primary_seen->second) * 1e-9;
+        const Eigen::Vector2d expected = known.zone_last_xy.at(known.primary_zone) + Eigen::Vector2d(x[3], x[4]) * dt;
+        if ((Eigen::Vector2d(d.x, d.y) - expected).norm() > options_.zone_conflict_m) {
+          ++stats_.zone_conflict;
+          continue;
+        }
+      }
     }
     auto [it, fresh] = tracks_.try_emplace(robot->name);
     RobotTrack& track = it->second;
@@ -87,7 +175,10 @@ std::vector<messages::Event> Aggregator::Feed(const messages::ZoneFrame& frame, 
       case UpdateResult::kTooLate: ++stats_.too_late; continue;
     }
     updated.push_back(robot->name);
-    track.zone_last_seen[frame.node_id] = std::max(track.zone_last_seen[frame.node_id], t);
+    if (t >= track.zone_last_seen[frame.node_id]) {
+      track.zone_last_seen[frame.node_id] = t;
+      track.zone_last_xy[frame.node_id] = Eigen::Vector2d(d.x, d.y);
+    }
     track.last_seen_ns = std::max(track.last_seen_ns, t);
     track.lost_reported = false;
     // Hand-over: the primary zone changes once it has not seen the robot for zone_memory_s.
@@ -119,6 +210,7 @@ std::vector<messages::Event> Aggregator::Feed(const messages::ZoneFrame& frame, 
 std::vector<messages::Event> Aggregator::FeedStatus(const messages::NodeStatus& status, int64_t receive_ns) {
   std::vector<messages::Event> events;
   ZoneInfo& zone = zones_[status.node_id];
+  zone.last_heard_ns = receive_ns;
   zone.calibration_id = status.calibration_id;
   if (!status.config_error.empty() && status.config_error != zone.config_error) {
     events.push_back({receive_ns, messages::EventKind::kConfigRefused, status.node_id, status.config_error});
@@ -213,6 +305,7 @@ bool Aggregator::TrackAt(const std::string& robot, int64_t now_ns, messages::Tra
 }
 
 messages::WorldState Aggregator::Tick(int64_t now_ns, std::vector<messages::Event>* events) {
+  ForgetZones(now_ns);
   messages::WorldState w;
   w.t_ns = now_ns;
   w.seq = seq_++;

@@ -5,6 +5,7 @@
 // injected: every call takes the aggregator time it happens at.
 #include <cstdint>
 #include <map>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -25,6 +26,9 @@ struct AggregatorOptions {
   FieldEventOptions field_events;  // regions, lines, footprint contact
   double moved_threshold_mm = 3;   // a zone whose floor drift (NodeStatus.drift_floor_mm) passes this on 2 statuses in a row is moved, mm
   double degraded_weight = 25;     // a moved zone's measurement variances are multiplied by this until it settles (25: sigma x 5)
+  double zone_forget_s = 60;       // --zone-forget: a zone neither framing nor reporting this long is dropped from world states, s
+  double view_margin_m = 1.0;      // --view-margin: a zone's view is the hull of the floor/landmark tags it reported, grown by this, m
+  double zone_conflict_m = 0.1;    // --zone-conflict: another zone's measurement this far from the primary zone's is refused, m (0: off)
   // True when every field (and tracker's, field_events') is in range; otherwise false with *why
   // naming the option as the command line spells it (--stale-after, ...) and its range.
   bool Check(std::string* why = nullptr) const;
@@ -40,6 +44,9 @@ struct AggregatorStats {
   uint64_t unknown_robot = 0;   // tag not a robot of the layout
   uint64_t handovers = 0;       // a robot's primary zone changed
   uint64_t field_events = 0;    // region, line and contact events
+  uint64_t outside_view = 0;    // detections outside their zone's view (or from a zone whose view is unknown)
+  uint64_t zone_conflict = 0;   // detections of a robot its primary zone sees elsewhere (--zone-conflict)
+  uint64_t zones_forgotten = 0; // zones dropped after --zone-forget without a frame or status
 };
 
 // Value semantics: it owns copies of the layout and options and refers to robots by name and
@@ -54,6 +61,14 @@ class Aggregator {
   void SetClockOffset(const std::string& node_id, int64_t offset_ns);
   // Returns events (track_new, handover, and the field events of aggregator/field_events.h:
   // region_enter/leave, line_cross, contact/contact_end) caused by the frame.
+  // Views (when the layout has surveyed floor or landmark tags; with none every zone sees
+  // everywhere): each zone's view is the convex hull of the tags it has reported in known_tags
+  // (every frame's, united), grown by --view-margin. A detection outside its zone's view, or from
+  // a zone that has reported no tag yet, neither creates nor moves a track (stats().outside_view).
+  // Conflicts: while a robot's primary zone sees it (within --zone-memory), another zone's
+  // detection further than --zone-conflict from the primary's latest (moved on at the track's
+  // velocity) is not used (stats().zone_conflict): a second zone cannot drag a track away from
+  // where its primary zone sees the robot.
   std::vector<messages::Event> Feed(const messages::ZoneFrame& frame, int64_t receive_ns);
   // A node's status: its calibration id, drift figures and config error for ZoneHealth; returns
   // the events it raises, at its receive time: config_refused (subject the node, detail its new
@@ -67,7 +82,8 @@ class Aggregator {
   // either run.
   std::vector<messages::Event> FeedStatus(const messages::NodeStatus& status, int64_t receive_ns);
   // The world at now_ns: tracks predicted to now, zone health. Appends events (zone_stale,
-  // zone_back, track_lost) to *events when given.
+  // zone_back, track_lost) to *events when given. Zones not heard from (no frame, no status) for
+  // --zone-forget are forgotten first: gone from the world state, their views and offsets.
   messages::WorldState Tick(int64_t now_ns, std::vector<messages::Event>* events);
 
   // A node's capture time on the aggregator clock (its known clock offset applied).
@@ -76,6 +92,9 @@ class Aggregator {
   bool TrackAt(const std::string& robot, int64_t now_ns, messages::Track* out) const;
 
   const AggregatorStats& stats() const { return stats_; }
+  // Whether a zone is known (framed or reported, not forgotten), and how many are.
+  bool HasZone(const std::string& node_id) const { return zones_.count(node_id) > 0; }
+  size_t zone_count() const { return zones_.size(); }
 
  private:
   struct RobotTrack {
@@ -84,11 +103,15 @@ class Aggregator {
     Tracker filter;
     std::string primary_zone;
     std::map<std::string, int64_t> zone_last_seen;  // zone -> capture time of its latest measurement
+    std::map<std::string, Eigen::Vector2d> zone_last_xy;  // zone -> that measurement's position, m
     int64_t last_seen_ns = 0;
     bool lost_reported = false;
   };
   struct ZoneInfo {
     int64_t last_frame_ns = 0;  // receive time
+    int64_t last_heard_ns = 0;  // receive time of its latest frame or status
+    std::set<int> view_tags;    // layout tags it has reported (known_tags)
+    std::vector<Eigen::Vector2d> view;  // their corners' convex hull, counter-clockwise, m
     int64_t clock_offset_ns = 0;
     bool stale = false;
     std::string calibration_id;
@@ -108,6 +131,12 @@ class Aggregator {
   // The camera-moved check of one status (FeedStatus).
   void CheckMoved(ZoneInfo* zone, const messages::NodeStatus& status, int64_t receive_ns, std::vector<messages::Event>* events);
   messages::Track MakeTrack(const RobotTrack& t, int64_t now_ns) const;
+  // Adds a frame's known tags to its zone's view.
+  void LearnView(ZoneInfo* zone, const std::vector<int>& known_tags) const;
+  // Whether p is in the zone's view grown by the margin (always with views_ off).
+  bool InView(const ZoneInfo& zone, const Eigen::Vector2d& p) const;
+  // Drops zones not heard from for zone_forget_s, and what tracks keep of them.
+  void ForgetZones(int64_t now_ns);
 
   field::FieldLayout layout_;
   AggregatorOptions options_;
@@ -116,6 +145,7 @@ class Aggregator {
   AggregatorStats stats_;
   FieldEvents field_events_;
   uint64_t seq_ = 0;
+  bool views_ = false;  // the layout has surveyed tags: zones' views are learnt and enforced
 };
 
 }  // namespace birdseye::aggregator

@@ -14,11 +14,13 @@ namespace {
 
 using Field = std::variant<double*, int*>;
 
-struct Setting {
+template <class Options>
+struct SettingOf {
   const char* name;  // flag without "--"
   const char* help;
-  Field (*field)(AggregatorOptions&);
+  Field (*field)(Options&);
 };
+using Setting = SettingOf<AggregatorOptions>;
 
 // One row per AggregatorOptions field a user may tune.
 const std::vector<Setting>& Table() {
@@ -53,8 +55,47 @@ const std::vector<Setting>& Table() {
        [](AggregatorOptions& o) -> Field { return &o.moved_threshold_mm; }},
       {"degraded-weight", "a moved (degraded) zone's measurement variances times this until it settles",
        [](AggregatorOptions& o) -> Field { return &o.degraded_weight; }},
+      {"zone-forget", "a zone without frames or statuses this long is dropped from world states, s",
+       [](AggregatorOptions& o) -> Field { return &o.zone_forget_s; }},
+      {"view-margin", "a zone's view: the hull of the floor/landmark tags it reported, grown by this, m",
+       [](AggregatorOptions& o) -> Field { return &o.view_margin_m; }},
+      {"zone-conflict", "another zone's detection this far from the primary zone's is not used, m (0: off)",
+       [](AggregatorOptions& o) -> Field { return &o.zone_conflict_m; }},
   };
   return table;
+}
+
+// One row per IngestLimits field.
+const std::vector<SettingOf<IngestLimits>>& LimitTable() {
+  using L = IngestLimits;
+  static const std::vector<SettingOf<L>> table = {
+      {"max-name-length", "longest node id or robot name, characters of [A-Za-z0-9_.-]",
+       [](L& o) -> Field { return &o.max_name_length; }},
+      {"max-text-length", "longest other text field of a message, bytes", [](L& o) -> Field { return &o.max_text_length; }},
+      {"max-detections", "most robot detections in a zone frame", [](L& o) -> Field { return &o.max_detections; }},
+      {"max-known-tags", "most known tag ids in a zone frame", [](L& o) -> Field { return &o.max_known_tags; }},
+      {"max-objects", "most objects in a robot's belief", [](L& o) -> Field { return &o.max_objects; }},
+      {"max-zones", "most node ids known at once; frames and statuses of more are refused",
+       [](L& o) -> Field { return &o.max_zones; }},
+      {"capture-window", "a frame's capture time (aggregator clock) within receipt +- this, else refused, s",
+       [](L& o) -> Field { return &o.capture_window_s; }},
+      {"max-clock-offset", "a node status's clock offset beyond +- this is refused, s",
+       [](L& o) -> Field { return &o.max_clock_offset_s; }},
+      {"max-clock-jump", "a clock offset this far from the accepted one is a jump, refused until it settles, s",
+       [](L& o) -> Field { return &o.max_clock_jump_s; }},
+      {"clock-jump-settle", "a jumped clock offset is taken once every status agreed on it this long, s",
+       [](L& o) -> Field { return &o.clock_jump_settle_s; }},
+  };
+  return table;
+}
+
+template <class Options>
+std::string Describe(const std::vector<SettingOf<Options>>& table, Options copy) {
+  std::string out;
+  for (const auto& s : table) {
+    std::visit([&](auto* p) { out += fmt::format("{}{}={}", out.empty() ? "" : " ", s.name, *p); }, s.field(copy));
+  }
+  return out;
 }
 
 std::string YamlKey(const char* name) {
@@ -91,13 +132,15 @@ void AggregatorFlags::ApplyFile() const {
   }
 }
 
-std::string DescribeAggregatorOptions(const AggregatorOptions& options) {
-  AggregatorOptions copy = options;
-  std::string out;
-  for (const auto& s : Table()) {
-    std::visit([&](auto* p) { out += fmt::format("{}{}={}", out.empty() ? "" : " ", s.name, *p); }, s.field(copy));
+std::string DescribeAggregatorOptions(const AggregatorOptions& options) { return Describe(Table(), options); }
+
+void AddLimitFlags(CLI::App* app, IngestLimits* limits) {
+  for (const auto& s : LimitTable()) {
+    const std::string flag = std::string("--") + s.name;
+    std::visit([&](auto* p) { app->add_option(flag, *p, s.help)->capture_default_str(); }, s.field(*limits));
   }
-  return out;
 }
+
+std::string DescribeLimits(const IngestLimits& limits) { return Describe(LimitTable(), limits); }
 
 }  // namespace birdseye::aggregator

@@ -5,13 +5,14 @@
 //   --accel-sigma, --yaw-accel-sigma, --gate-chi2, --reject-chi2, --min-position-sigma,
 //   --min-yaw-sigma, --reorder-window, --stale-after, --coast-after, --lost-after,
 //   --confirm-updates, --zone-memory, --contact-hysteresis, --max-pose-age, --max-step,
-//   --moved-threshold, --degraded-weight
+//   --moved-threshold, --degraded-weight, --zone-forget, --view-margin, --zone-conflict
 //   --tracker-options FILE.yaml: any of these keys with '_' for '-' (accel_sigma: 3.0, ...);
 //                                flags given on the command line win over the file.
 #include <string>
 #include <vector>
 
 #include "aggregator/aggregator.h"
+#include "aggregator/limits.h"
 
 namespace CLI {
 class App;
@@ -38,5 +39,12 @@ class AggregatorFlags {
 // The effective settings as "name=value" pairs in flag order ("accel-sigma=2 ..."), for the
 // start-up echo and refuse's report.
 std::string DescribeAggregatorOptions(const AggregatorOptions& options);
+
+// Registers the message limits as flags on app, writing into *limits (which must outlive app):
+// --max-name-length, --max-text-length, --max-detections, --max-known-tags, --max-objects,
+// --max-zones, --capture-window, --max-clock-offset, --max-clock-jump, --clock-jump-settle.
+void AddLimitFlags(CLI::App* app, IngestLimits* limits);
+// The limits as "name=value" pairs in flag order, for the start-up echo.
+std::string DescribeLimits(const IngestLimits& limits);
 
 }  // namespace birdseye::aggregator

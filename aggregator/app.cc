@@ -27,6 +27,7 @@ record::RecorderOptions RecorderOptionsOf(const AppOptions& o) {
   record::RecorderOptions ro;
   ro.dir = o.record_dir;
   ro.segment_seconds = o.segment_seconds;
+  ro.segment_clock = record::SegmentClock::kMonotonic;  // segments by wall time, never by message stamps
   ro.keep = o.record_keep;
   ro.max_bytes = o.record_max_bytes;
   ro.buffer_bytes = o.record_buffer_bytes;
@@ -56,11 +57,11 @@ std::string DescribeAppOptions(const AppOptions& o) {
   const std::string site_endpoint = o.site.endpoint.empty() ? DefaultSiteEndpoint(o.listen) : o.site.endpoint;
   return fmt::format(
       "birdseye-aggregator: field={} listen={} publish={} clock={} record={} rate={} segment-seconds={} compression={} "
-      "keep={} max-bytes={} record-buffer={} seconds={} scene-rate={} clock-warn={} metrics={} site={} site-endpoint={} {}",
+      "keep={} max-bytes={} record-buffer={} seconds={} scene-rate={} clock-warn={} metrics={} site={} site-endpoint={} {} {}",
       FieldPathOf(o), o.listen, o.publish, o.clock, o.record_dir.empty() ? "(off)" : o.record_dir, o.rate_hz, o.segment_seconds,
       record::FlagName(o.compression), o.record_keep, o.record_max_bytes, o.record_buffer_bytes, o.run_seconds, o.router.scene_rate_hz,
       o.router.clock_warn_ms, o.metrics.empty() ? "(off)" : o.metrics, o.site.dir.empty() ? "(off)" : o.site.dir,
-      o.site.dir.empty() ? "(off)" : site_endpoint, DescribeAggregatorOptions(o.core));
+      o.site.dir.empty() ? "(off)" : site_endpoint, DescribeAggregatorOptions(o.core), DescribeLimits(o.router.limits));
 }
 
 int RunAggregator(const AppOptions& o, std::atomic<bool>* stop, AppSummary* summary_out) {
@@ -230,9 +231,9 @@ int RunAggregator(const AppOptions& o, std::atomic<bool>* stop, AppSummary* summ
     if (now - last_log > 5'000'000'000) {
       last_log = now;
       const auto s = router.summary();
-      BE_LOG_INFO("{} messages ({} malformed), {} detections ({} rejected, {} late), {} hand-overs, {} beliefs, {} recorded",
-                  s.messages, s.malformed, s.core.detections, s.core.rejected, s.core.too_late, s.core.handovers, s.beliefs,
-                  s.recorded);
+      BE_LOG_INFO("{} messages ({} malformed, {} refused), {} detections ({} rejected, {} late), {} hand-overs, {} beliefs, {} recorded",
+                  s.messages, s.malformed, RefusedTotal(s), s.core.detections, s.core.rejected, s.core.too_late, s.core.handovers,
+                  s.beliefs, s.recorded);
     }
   }
   notifier.Stopping();

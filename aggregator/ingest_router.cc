@@ -2,6 +2,9 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <set>
+
+#include <spdlog/fmt/fmt.h>
 
 #include "core/record/recorder.h"
 #include "core/util/logging.h"
@@ -15,12 +18,22 @@ bool IngestRouterOptions::Check(std::string* why) const {
   auto fail = [why](const std::string& reason) { return util::Reject(why, reason); };
   if (!(scene_rate_hz > 0 && scene_rate_hz <= 1000)) return fail("--scene-rate must be within (0, 1000] Hz");
   if (!(clock_warn_ms >= 0)) return fail("--clock-warn must be >= 0 ms");
-  return true;
+  return limits.Check(why);
+}
+
+uint64_t RefusedTotal(const IngestSummary& s) {
+  uint64_t n = 0;
+  for (const auto& entry : s.refused) n += entry.second;
+  return n;
 }
 
 IngestRouter::IngestRouter(const field::FieldLayout& layout, const AggregatorOptions& options,
                            const IngestRouterOptions& router_options, IngestSinks sinks)
-    : layout_(layout), options_(router_options), sinks_(std::move(sinks)), aggregator_(layout, options) {
+    : layout_(layout),
+      options_(router_options),
+      sinks_(std::move(sinks)),
+      aggregator_(layout, options),
+      zone_forget_s_(options.zone_forget_s) {
   if (!router_options.Check()) std::abort();
 }
 
@@ -64,23 +77,47 @@ void IngestRouter::HandleMalformed(const std::string& why, int64_t receipt_ns) {
   Malformed(why, receipt_ns);
 }
 
+std::optional<Refusal> IngestRouter::AdmitZone(const std::string& node_id) const {
+  const size_t max = static_cast<size_t>(options_.limits.max_zones);
+  if (aggregator_.HasZone(node_id) || node_statuses_.count(node_id) || aggregator_.zone_count() < max) return std::nullopt;
+  return Refusal{"too_many_zones", "node " + node_id + ": " + std::to_string(max) + " zones known already (--max-zones)"};
+}
+
 void IngestRouter::Handle(const std::string& topic, const std::string& bytes, int64_t t, const Sender& sender) {
-  (void)sender;  // checked by the access rules (issue 12)
   ++summary_.messages;
   std::string why;
   if (topic == wire::kTopicFrame) {
     const auto f = wire::DecodeZoneFrame(bytes, &why);
     if (!f) return Malformed(why, t);
+    auto refusal = CheckFrame(*f, options_.limits);
+    if (!refusal) refusal = AdmitZone(f->node_id);
+    const int64_t t_capture = aggregator_.ToAggregatorTime(f->node_id, f->t_capture_ns);
+    if (!refusal) refusal = CheckCaptureTime(t_capture, t, options_.limits);
+    if (refusal) return Refuse(refusal->reason, refusal->detail, sender, t);
     ++summary_.frames;
     Record(wire::kTopicFrame, wire::SchemaId::kZoneFrame, t, bytes);
+    const AggregatorStats before = aggregator_.stats();
     EmitEvents(aggregator_.Feed(*f, t));
+    if (aggregator_.stats().outside_view > before.outside_view) {
+      Refuse("outside_view", fmt::format("node {}: {} detection(s) outside the zone's view", f->node_id,
+                                         aggregator_.stats().outside_view - before.outside_view), sender, t);
+    }
+    if (aggregator_.stats().zone_conflict > before.zone_conflict) {
+      Refuse("zone_conflict", fmt::format("node {}: {} detection(s) away from where the robot's primary zone sees it", f->node_id,
+                                          aggregator_.stats().zone_conflict - before.zone_conflict), sender, t);
+    }
     // Low latency: the tracks this frame touched, right away, at the frame's capture time
-    // (aggregator clock), so a robot gets its pose for a stated instant.
+    // (aggregator clock), so a robot gets its pose for a stated instant. Robots by the layout's
+    // name of the tag, never the sender's label.
     messages::WorldState touched;
-    touched.t_ns = aggregator_.ToAggregatorTime(f->node_id, f->t_capture_ns);
+    touched.t_ns = t_capture;
+    std::set<std::string> robots;
     for (const auto& d : f->detections) {
+      const field::Robot* robot = layout_.FindRobot(d.tag);
       messages::Track track;
-      if (!d.robot.empty() && aggregator_.TrackAt(d.robot, touched.t_ns, &track)) touched.tracks.push_back(track);
+      if (robot && robots.insert(robot->name).second && aggregator_.TrackAt(robot->name, touched.t_ns, &track)) {
+        touched.tracks.push_back(track);
+      }
     }
     if (!touched.tracks.empty()) {
       const std::string track_bytes = wire::Encode(touched);
@@ -91,6 +128,7 @@ void IngestRouter::Handle(const std::string& topic, const std::string& bytes, in
   } else if (topic == wire::kTopicBelief) {
     auto b = wire::DecodeBelief(bytes, &why);
     if (!b) return Malformed(why, t);
+    if (const auto refusal = CheckBelief(*b, options_.limits)) return Refuse(refusal->reason, refusal->detail, sender, t);
     ++summary_.beliefs;
     b->t_received_ns = t;
     const std::string stamped = wire::Encode(*b);
@@ -99,6 +137,17 @@ void IngestRouter::Handle(const std::string& topic, const std::string& bytes, in
   } else if (topic == wire::kTopicStatus) {
     const auto s = wire::DecodeNodeStatus(bytes, &why);
     if (!s) return Malformed(why, t);
+    auto refusal = CheckStatus(*s, options_.limits);
+    if (!refusal) refusal = AdmitZone(s->node_id);
+    if (!refusal && s->clock_offset_ns != 0) {
+      // Guarded on a copy: a new node id is remembered only once admitted.
+      const auto known = clock_guards_.find(s->node_id);
+      ClockOffsetGuard guard = known != clock_guards_.end() ? known->second : ClockOffsetGuard{};
+      refusal = guard.Report(s->clock_offset_ns, t, options_.limits);
+      if (refusal) refusal->detail = "node " + s->node_id + ": " + refusal->detail;
+      if (known != clock_guards_.end() || !refusal) clock_guards_[s->node_id] = guard;
+    }
+    if (refusal) return Refuse(refusal->reason, refusal->detail, sender, t);
     ++summary_.statuses;
     node_statuses_[s->node_id] = {*s, t};
     Record(wire::kTopicStatus, wire::SchemaId::kNodeStatus, t, bytes);
@@ -133,6 +182,18 @@ std::optional<std::string> IngestRouter::HandlePing(const std::string& bytes, in
 messages::WorldState IngestRouter::Tick(int64_t now) {
   std::vector<messages::Event> events;
   messages::WorldState w = aggregator_.Tick(now, &events);
+  // Zones the fusion forgot (--zone-forget) leave the status map and the clock guards too.
+  for (auto it = node_statuses_.begin(); it != node_statuses_.end();) {
+    if ((now - it->second.receipt_ns) * 1e-9 <= zone_forget_s_ && aggregator_.HasZone(it->first)) {
+      ++it;
+      continue;
+    }
+    BE_LOG_INFO("node {}: not heard from for {} s; forgotten", it->first, zone_forget_s_);
+    it = node_statuses_.erase(it);
+  }
+  for (auto it = clock_guards_.begin(); it != clock_guards_.end();) {
+    it = aggregator_.HasZone(it->first) ? std::next(it) : clock_guards_.erase(it);
+  }
   w.aggregator_version = options_.aggregator_version;
   const std::string bytes = wire::Encode(w);
   Publish(wire::kTopicWorld, bytes);

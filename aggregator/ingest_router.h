@@ -26,6 +26,7 @@
 #include <string>
 
 #include "aggregator/aggregator.h"
+#include "aggregator/limits.h"
 #include "core/field/field_layout.h"
 #include "core/messages/messages.h"
 #include "core/util/rate_limiter.h"
@@ -52,7 +53,8 @@ struct IngestRouterOptions {
   double scene_rate_hz = 5;  // foxglove.SceneUpdate (/map) rate in the log, Hz
   double clock_warn_ms = 5;  // warn when a node's clock is further off than this, ms
   std::string aggregator_version;  // stamped on every published WorldState (util::VersionLine), "" none
-  // True when in range; otherwise false with *why naming --scene-rate or --clock-warn.
+  IngestLimits limits;  // what a message may carry and when (aggregator/limits.h); past it, refused
+  // True when in range; otherwise false with *why naming --scene-rate, --clock-warn or the limit's flag.
   bool Check(std::string* why = nullptr) const;
 };
 
@@ -83,6 +85,9 @@ struct IngestSummary {
   std::map<std::string, uint64_t> refused;
   AggregatorStats core;          // the fusion's own counters
 };
+
+// All refusals of s, whatever the reason.
+uint64_t RefusedTotal(const IngestSummary& s);
 
 // A node's latest status and when it arrived.
 struct NodeStatusReceived {
@@ -121,15 +126,31 @@ class IngestRouter {
 
   IngestSummary summary() const;
   const Aggregator& aggregator() const { return aggregator_; }
-  // Each node's latest decoded status, by node id (for the metrics).
+  // Each node's latest decoded status, by node id (for the metrics); nodes not heard from for
+  // --zone-forget are dropped at the next Tick.
   const std::map<std::string, NodeStatusReceived>& node_statuses() const { return node_statuses_; }
 
  private:
   void Record(const std::string& topic, wire::SchemaId schema, int64_t t_ns, const std::string& bytes);
   void Publish(const std::string& topic, const std::string& bytes);
   void Malformed(const std::string& why, int64_t t_ns);
+  // "too_many_zones" when node_id is new and --max-zones zones are known; nullopt otherwise.
+  std::optional<Refusal> AdmitZone(const std::string& node_id) const;
   // Counts a well-formed message refused for reason (summary().refused) and logs it at a limited
-  // rate with detail and the sender's identity.
+  // rate with detail and the sender's identity. The reasons (limits in aggregator/limits.h):
+  //   bad_name             a node id or robot name empty, over --max-name-length or not of [A-Za-z0-9_.-]
+  //   too_long             another text field (status texts, belief labels) over --max-text-length
+  //   too_many_detections  a frame with more than --max-detections detections
+  //   too_many_tags        a frame with more than --max-known-tags known_tags
+  //   too_many_objects     a belief with more than --max-objects objects
+  //   bad_value            a detection not finite, beyond 1e6 m, or with a covariance not symmetric non-negative
+  //   too_many_zones       a frame or status of a new node id while --max-zones are known
+  //   capture_time         a frame captured (on the aggregator clock) outside receipt +- --capture-window
+  //   clock_offset         a status whose clock offset is beyond --max-clock-offset or jumps past
+  //                        --max-clock-jump (the whole status refused, the previous offset kept)
+  //   outside_view         a frame (recorded) with a detection outside its zone's view, not fused (Aggregator::Feed)
+  //   zone_conflict        a frame (recorded) with a detection far from where the robot's primary zone sees it, not fused
+  // The last two are counted once per frame, which is still recorded (its other detections fused).
   void Refuse(const std::string& reason, const std::string& detail, const Sender& sender, int64_t t_ns);
 
   field::FieldLayout layout_;
@@ -138,6 +159,8 @@ class IngestRouter {
   Aggregator aggregator_;
   IngestSummary summary_;
   std::map<std::string, NodeStatusReceived> node_statuses_;
+  std::map<std::string, ClockOffsetGuard> clock_guards_;  // by node id, kept while the zone is known
+  double zone_forget_s_ = 60;  // AggregatorOptions::zone_forget_s: node statuses older are dropped
   int64_t next_scene_ns_ = 0;
   bool scene_recorded_ = false;
   util::RateLimiter malformed_log_, refused_log_, clock_log_{5'000'000'000};

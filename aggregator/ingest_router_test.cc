@@ -1,6 +1,9 @@
 #include "aggregator/ingest_router.h"
 
+#include <algorithm>
+#include <cmath>
 #include <map>
+#include <random>
 
 #include <gtest/gtest.h>
 
@@ -259,6 +262,273 @@ TEST(IngestRouter, ATicksEventsAreRecordedAtTheirTime) {
     kinds[messages::ToString(e->kind)] = r.log_ns;
   }
   EXPECT_EQ(kinds, (std::map<std::string, int64_t>{{"track_lost", 2'500'000'000}, {"zone_stale", 2'500'000'000}}));
+}
+
+// Issue 12's attacks on message content, replayed through the router (no sockets): each ends in
+// a refusal counted by reason, and the real robot's track stays on the truth the test builds.
+
+constexpr int64_t kS = 1'000'000'000;
+constexpr int64_t kT0 = int64_t{1'797'310'800} * kS;  // a wall-clock-like start, aggregator clock
+constexpr int64_t kFrame = 33'333'333;               // 30 Hz, ns
+
+// A floor with tags 1..6 at x = 0, 1, 2 m (y = 0, 1 m), seen by zone "a", and tags 7..12 at
+// x = 2, 3, 4 m, seen by zone "b"; robots r1 (tag 100) and r2 (tag 101).
+field::FieldLayout Floor() {
+  field::FieldLayout f = Layout();
+  for (int id = 1; id <= 12; ++id) {
+    field::FloorTag t;
+    t.id = id;
+    t.size = 0.1;
+    t.x = (id <= 6 ? 0 : 2) + (id - 1) % 3;
+    t.y = ((id - 1) / 3) % 2;
+    f.floor_tags.push_back(t);
+  }
+  return f;
+}
+const std::vector<int> kTagsA = {1, 2, 3, 4, 5, 6}, kTagsB = {7, 8, 9, 10, 11, 12};
+
+messages::Detection At(double x, double y, int tag = 100) {
+  messages::Detection d;
+  d.tag = tag;
+  d.robot = tag == 100 ? "r1" : "r2";
+  d.x = x;
+  d.y = y;
+  d.cov_xy = Eigen::Matrix2d::Identity() * 4e-6;  // 2 mm
+  d.yaw_var = 1e-4;
+  return d;
+}
+
+std::string Frame(const std::string& node, int64_t t_capture_ns, std::vector<messages::Detection> detections,
+                  std::vector<int> known_tags = {}) {
+  messages::ZoneFrame f;
+  f.node_id = node;
+  f.t_capture_ns = t_capture_ns;
+  f.t_sent_ns = t_capture_ns;
+  f.detections = std::move(detections);
+  f.known_tags = std::move(known_tags);
+  return wire::Encode(f);
+}
+
+std::string Status(const std::string& node, int64_t offset_ns) {
+  messages::NodeStatus s;
+  s.node_id = node;
+  s.clock_offset_ns = offset_ns;
+  return wire::Encode(s);
+}
+
+uint64_t Refused(const IngestRouter& router, const std::string& reason) {
+  const auto s = router.summary();
+  const auto it = s.refused.find(reason);
+  return it == s.refused.end() ? 0 : it->second;
+}
+
+messages::Track TrackOf(const IngestRouter& router, const std::string& robot, int64_t t_ns) {
+  messages::Track track;
+  EXPECT_TRUE(router.aggregator().TrackAt(robot, t_ns, &track)) << robot;
+  return track;
+}
+
+TEST(IngestRouterLimits, AFrameAnHourAheadNeitherFreezesNorMovesATrack) {
+  Capture c;
+  IngestRouter router(Layout(), {}, {}, c.Sinks());
+  auto truth_x = [](int64_t t) { return 0.5 + 0.3 * (t - kT0) * 1e-9; };
+  int recorded_frames = 0;
+  for (int i = 0; i < 90; ++i) {
+    const int64_t t = kT0 + i * kFrame;
+    router.Handle(wire::kTopicFrame, Frame("a", t, {At(truth_x(t), 0.5)}), t + 5'000'000);
+    ++recorded_frames;
+    if (i == 30) {
+      // One frame stamped an hour ahead, then 200 stamped a minute apart, all arriving now.
+      router.Handle(wire::kTopicFrame, Frame("a", t + 3600 * kS, {At(9, 9)}), t + 6'000'000);
+      for (int k = 1; k <= 200; ++k) router.Handle(wire::kTopicFrame, Frame("a", t + k * 60 * kS, {At(-k, k)}), t + 6'000'000);
+    }
+  }
+  EXPECT_EQ(Refused(router, "capture_time"), 201u);
+  EXPECT_EQ(c.On(wire::kTopicFrame).size(), static_cast<size_t>(recorded_frames));  // the refused not recorded
+  for (const auto& r : c.On(wire::kTopicTrack)) EXPECT_LT(std::abs(r.log_ns - kT0), 4 * kS) << "a track logged at a forged time";
+  const auto s = router.summary();
+  EXPECT_EQ(s.core.too_late, 0u) << "real frames became late";
+  EXPECT_EQ(s.core.rejected, 0u);
+  const int64_t last = kT0 + 89 * kFrame;
+  const auto track = TrackOf(router, "r1", last);
+  EXPECT_EQ(track.last_seen_ns, last);
+  EXPECT_NEAR(track.x, truth_x(last), 0.005);
+  EXPECT_NEAR(track.y, 0.5, 0.005);
+  EXPECT_EQ(router.Tick(last + 10'000'000).tracks.at(0).state, messages::TrackState::kConfirmed);
+}
+
+TEST(IngestRouterLimits, TenThousandNewNodeIdsLeaveTheStatusMapAndWorldStateBounded) {
+  Capture c;
+  IngestRouter router(Layout(), {}, {}, c.Sinks());  // --max-zones 64, --zone-forget 60 s
+  router.Handle(wire::kTopicStatus, Status("a", 0), kT0);
+  router.Handle(wire::kTopicFrame, Frame("a", kT0, {At(1, 1)}), kT0 + 1'000'000);
+  for (int k = 0; k < 10000; ++k) router.Handle(wire::kTopicStatus, Status("n" + std::to_string(k), 0), kT0 + 2'000'000 + k * 10'000);
+  EXPECT_EQ(Refused(router, "too_many_zones"), 10000u - 63u);
+  EXPECT_EQ(router.node_statuses().size(), 64u);
+  EXPECT_EQ(c.On(wire::kTopicStatus).size(), 64u);
+  // Zone a goes on framing and reporting once a second; the 63 others are never heard again.
+  size_t largest = 0;
+  for (int second = 1; second <= 70; ++second) {
+    const int64_t t = kT0 + second * kS;
+    router.Handle(wire::kTopicStatus, Status("a", 0), t);
+    router.Handle(wire::kTopicFrame, Frame("a", t, {At(1, 1)}), t + 1'000'000);
+    const auto w = router.Tick(t + 2'000'000);
+    largest = std::max(largest, w.zones.size() + router.node_statuses().size());
+    ASSERT_EQ(w.tracks.size(), 1u);
+    EXPECT_EQ(w.tracks[0].state, messages::TrackState::kConfirmed);
+    if (second == 30) {
+      EXPECT_EQ(w.zones.size(), 64u);
+    }
+    if (second >= 62) {
+      ASSERT_EQ(w.zones.size(), 1u) << "at " << second << " s";
+      EXPECT_EQ(w.zones[0].node_id, "a");
+      EXPECT_EQ(router.node_statuses().size(), 1u);
+    }
+  }
+  EXPECT_LE(largest, 128u);
+  EXPECT_EQ(router.summary().core.zones_forgotten, 63u);
+  // Room again: a new node is admitted.
+  router.Handle(wire::kTopicStatus, Status("late", 0), kT0 + 71 * kS);
+  EXPECT_EQ(router.node_statuses().count("late"), 1u);
+  EXPECT_EQ(Refused(router, "too_many_zones"), 10000u - 63u);
+}
+
+TEST(IngestRouterLimits, OversizedNamesCountsAndBeliefsAreRefusedNotRecorded) {
+  Capture c;
+  IngestRouter router(Layout(), {}, {}, c.Sinks());
+  const std::string huge(1 << 20, 'x');
+  router.Handle(wire::kTopicFrame, Frame(huge, kT0, {At(1, 1)}), kT0);
+  router.Handle(wire::kTopicStatus, Status(huge, 0), kT0);
+  std::vector<messages::Detection> many(300, At(1, 1));
+  router.Handle(wire::kTopicFrame, Frame("a", kT0, many), kT0);
+  messages::Belief b;
+  b.robot = "r1";
+  b.objects.resize(100000, {"ball", 1, 1});
+  router.Handle(wire::kTopicBelief, wire::Encode(b), kT0);
+  b.objects.clear();
+  b.robot = huge;
+  router.Handle(wire::kTopicBelief, wire::Encode(b), kT0);
+  EXPECT_EQ(Refused(router, "bad_name"), 3u);
+  EXPECT_EQ(Refused(router, "too_many_detections"), 1u);
+  EXPECT_EQ(Refused(router, "too_many_objects"), 1u);
+  EXPECT_TRUE(c.recorded.empty());
+  EXPECT_TRUE(c.published.empty());
+  EXPECT_TRUE(router.node_statuses().empty());
+  const auto w = router.Tick(kT0 + 1);
+  EXPECT_TRUE(w.zones.empty());
+  EXPECT_TRUE(w.tracks.empty());
+  EXPECT_EQ(router.summary().malformed, 0u);
+}
+
+TEST(IngestRouterLimits, AForgedClockOffsetNeitherUnconfirmsNorMovesARobot) {
+  Capture c;
+  IngestRouter router(Layout(), {}, {}, c.Sinks());
+  const int64_t offset = 2'000'000;  // the node's clock 2 ms behind
+  auto truth_x = [](int64_t t) { return 0.5 + 0.3 * (t - kT0) * 1e-9; };
+  int forged = 0, confirmed_ticks = 0, ticks = 0;
+  double worst = 0;
+  for (int i = 0; i < 300; ++i) {  // 10 s at 30 Hz
+    const int64_t t = kT0 + i * kFrame;
+    if (i % 30 == 0) router.Handle(wire::kTopicStatus, Status("a", offset), t);
+    if (i % 15 == 7) {
+      // Forged statuses for zone a: -10 s (past --max-clock-offset) and -1 s (a jump).
+      router.Handle(wire::kTopicStatus, Status("a", forged % 2 ? -1 * kS : -10 * kS), t + 1);
+      ++forged;
+    }
+    router.Handle(wire::kTopicFrame, Frame("a", t - offset, {At(truth_x(t), 0.5)}), t + 5'000'000);
+    const auto w = router.Tick(t + 6'000'000);
+    if (i >= 3) {
+      ++ticks;
+      confirmed_ticks += w.tracks.at(0).state == messages::TrackState::kConfirmed;
+      worst = std::max(worst, std::abs(TrackOf(router, "r1", t).x - truth_x(t)));
+    }
+  }
+  EXPECT_EQ(Refused(router, "clock_offset"), static_cast<uint64_t>(forged));
+  EXPECT_EQ(confirmed_ticks, ticks);
+  EXPECT_LT(worst, 0.01);
+  EXPECT_EQ(router.Tick(kT0 + 10 * kS).zones.at(0).clock_offset_ns, offset);
+  EXPECT_EQ(Refused(router, "capture_time"), 0u);
+}
+
+TEST(IngestRouterLimits, RobotsOnlyBecomeTracksWhereTheirZoneSees) {
+  Capture c;
+  IngestRouter router(Floor(), {}, {}, c.Sinks());  // --view-margin 1 m
+  for (int i = 0; i < 10; ++i) {
+    const int64_t t = kT0 + i * kFrame;
+    // r2 is in the field file but not on zone a's floor (its view: x 0..2.1 m, y 0..1.1 m, grown by 1 m).
+    router.Handle(wire::kTopicFrame, Frame("a", t, {At(5, 5, 101)}, kTagsA), t + 1'000'000);
+    // A zone that reported no floor tag claims r1.
+    router.Handle(wire::kTopicFrame, Frame("c", t, {At(1, 0.5)}), t + 1'000'000);
+  }
+  auto w = router.Tick(kT0 + kS / 2);
+  EXPECT_TRUE(w.tracks.empty());
+  EXPECT_EQ(Refused(router, "outside_view"), 20u);
+  EXPECT_EQ(router.summary().core.outside_view, 20u);
+  // Within the margin of zone a's view, near its edge (x 2.5 m, y -0.35 m): a track.
+  for (int i = 10; i < 15; ++i) {
+    const int64_t t = kT0 + i * kFrame;
+    router.Handle(wire::kTopicFrame, Frame("a", t, {At(2.5, -0.35, 101)}, {3}), t + 1'000'000);
+  }
+  w = router.Tick(kT0 + 15 * kFrame);
+  ASSERT_EQ(w.tracks.size(), 1u);
+  EXPECT_EQ(w.tracks[0].robot, "r2");
+  EXPECT_EQ(w.tracks[0].state, messages::TrackState::kConfirmed);
+  EXPECT_NEAR(w.tracks[0].x, 2.5, 0.01);
+  EXPECT_EQ(Refused(router, "outside_view"), 20u);
+}
+
+// r1 drives along y = 0.5 m at 0.2 m/s from x = 1 m in zone a's view (2 mm seeded noise).
+struct Drive {
+  std::mt19937 rng{12};
+  std::normal_distribution<double> noise{0, 0.002};
+  static double X(int64_t t) { return 1.0 + 0.2 * (t - kT0) * 1e-9; }
+  messages::Detection Seen(int64_t t) { return At(X(t) + noise(rng), 0.5 + noise(rng)); }
+};
+
+TEST(IngestRouterLimits, ASecondZoneCannotDragATrackAwayFromWhereItsPrimaryZoneSeesIt) {
+  Capture c;
+  IngestRouter router(Floor(), {}, {}, c.Sinks());
+  Drive drive;
+  double worst = 0;
+  for (int i = 0; i < 180; ++i) {  // 6 s at 30 Hz
+    const int64_t t = kT0 + i * kFrame;
+    router.Handle(wire::kTopicFrame, Frame("a", t, {drive.Seen(t)}, kTagsA), t + 4'000'000);
+    if (t >= kT0 + kS) {
+      // From 1 s on a forger claiming to be zone b (with a's floor tags, so its view covers the
+      // robot) follows the robot and drifts away at 0.5 m/s.
+      const double away = 0.5 * (t - kT0 - kS) * 1e-9;
+      router.Handle(wire::kTopicFrame, Frame("b", t + 1'000'000, {At(Drive::X(t) + away, 0.5 + away)}, kTagsA), t + 5'000'000);
+    }
+    const auto track = TrackOf(router, "r1", t);
+    worst = std::max(worst, std::hypot(track.x - Drive::X(t), track.y - 0.5));
+  }
+  EXPECT_LT(worst, 0.06) << "dragged " << worst << " m";
+  EXPECT_GT(Refused(router, "zone_conflict"), 140u);
+  const auto w = router.Tick(kT0 + 6 * kS);
+  EXPECT_EQ(w.tracks.at(0).state, messages::TrackState::kConfirmed);
+  EXPECT_EQ(w.tracks.at(0).zones, std::vector<std::string>{"a"});
+}
+
+TEST(IngestRouterLimits, ARealHandOverBetweenOverlappingZonesIsNoConflict) {
+  Capture c;
+  IngestRouter router(Floor(), {}, {}, c.Sinks());
+  Drive drive;
+  double worst = 0;
+  for (int i = 0; i < 300; ++i) {  // 10 s: x 1 -> 3 m, through the overlap (x 1.6 .. 2.6 m)
+    const int64_t t = kT0 + i * kFrame;
+    const double x = Drive::X(t);
+    if (x < 2.6) router.Handle(wire::kTopicFrame, Frame("a", t, {drive.Seen(t)}, kTagsA), t + 4'000'000);
+    if (x > 1.6) {
+      messages::Detection d = drive.Seen(t);
+      d.x += 0.01;  // zone b's calibration 1 cm off zone a's
+      router.Handle(wire::kTopicFrame, Frame("b", t + 2'000'000, {d}, kTagsB), t + 6'000'000);
+    }
+    worst = std::max(worst, std::hypot(TrackOf(router, "r1", t).x - x, TrackOf(router, "r1", t).y - 0.5));
+  }
+  EXPECT_LT(worst, 0.02);
+  EXPECT_EQ(Refused(router, "zone_conflict"), 0u);
+  EXPECT_EQ(Refused(router, "outside_view"), 0u);
+  EXPECT_EQ(router.summary().core.handovers, 1u);
 }
 
 }  // namespace

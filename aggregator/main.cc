@@ -33,6 +33,7 @@ int main(int argc, char** argv) {
   app.add_option("--scene-rate", o.router.scene_rate_hz, "/map scene rate in the log, Hz")->capture_default_str();
   app.add_option("--clock-warn", o.router.clock_warn_ms, "warn when a node's clock is further off, ms")->capture_default_str();
   const aggregator::AggregatorFlags fusion_flags(&app, &o.core);
+  aggregator::AddLimitFlags(&app, &o.router.limits);
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off")->capture_default_str();
   return util::RunTool(app, argc, argv, "birdseye-aggregator", log_level, [&] {
     fusion_flags.ApplyFile();
