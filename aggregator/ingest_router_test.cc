@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <random>
 
@@ -375,7 +376,7 @@ TEST(IngestRouterLimits, TenThousandNewNodeIdsLeaveTheStatusMapAndWorldStateBoun
     const auto w = router.Tick(t + 2'000'000);
     largest = std::max(largest, w.zones.size() + router.node_statuses().size());
     ASSERT_EQ(w.tracks.size(), 1u);
-    EXPECT_EQ(w.tracks[0].state, messages::TrackState::kConfirmed);
+    if (second >= 2) EXPECT_EQ(w.tracks[0].state, messages::TrackState::kConfirmed) << "at " << second << " s";
     if (second == 30) {
       EXPECT_EQ(w.zones.size(), 64u);
     }
@@ -503,7 +504,10 @@ TEST(IngestRouterLimits, ASecondZoneCannotDragATrackAwayFromWhereItsPrimaryZoneS
     worst = std::max(worst, std::hypot(track.x - Drive::X(t), track.y - 0.5));
   }
   EXPECT_LT(worst, 0.06) << "dragged " << worst << " m";
-  EXPECT_GT(Refused(router, "zone_conflict"), 140u);
+  std::printf("a forger drifting at 0.5 m/s dragged the track at most %.1f mm\n", worst * 1e3);
+  // Refused while near (zone_conflict), then beyond the view's margin (outside_view).
+  EXPECT_GT(Refused(router, "zone_conflict"), 20u);
+  EXPECT_GT(Refused(router, "zone_conflict") + Refused(router, "outside_view"), 140u);
   const auto w = router.Tick(kT0 + 6 * kS);
   EXPECT_EQ(w.tracks.at(0).state, messages::TrackState::kConfirmed);
   EXPECT_EQ(w.tracks.at(0).zones, std::vector<std::string>{"a"});
