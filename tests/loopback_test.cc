@@ -251,6 +251,7 @@ TEST_F(Loopback, GarbageAndTruncatedMessagesAreCountedNotFatal) {
     push.connect("tcp://127.0.0.1:" + std::to_string(base));
     birdseye::messages::ZoneFrame f;
     f.node_id = "zoneX";
+    f.t_capture_ns = birdseye::util::WallNs();  // within --capture-window of its receipt
     f.detections.resize(3);
     const std::string good = birdseye::wire::Encode(f);
     for (int i = 0; i < 50; ++i) {
