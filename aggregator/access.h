@@ -16,14 +16,9 @@
 #include <string>
 
 #include "aggregator/ingest_router.h"
+#include "aggregator/limits.h"  // Refusal
 
 namespace birdseye::aggregator {
-
-// Why a message is refused: a reason (above) and a detail for the log.
-struct Refusal {
-  std::string reason;
-  std::string detail;
-};
 
 // The identity of a peer whose key was revoked after it connected: its messages are refused
 // with "revoked" (the receive loop marks them, aggregator/app.cc).
