@@ -1,8 +1,11 @@
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(GSTREAMER REQUIRED IMPORTED_TARGET gstreamer-1.0 gstreamer-app-1.0 gstreamer-video-1.0)
+# Source strings and their parameters, alone: the sim: plugin parses its settings with it and
+# links none of the node's pipeline.
+birdseye_add_library(birdseye_source_spec SOURCES source_spec.cc PRIVATE_DEPS birdseye_util)
 birdseye_add_library(birdseye_node
   SOURCES source.cc gst_source.cc reopening_source.cc latest_frame.cc frame_message.cc jsonl_writer.cc clock_estimator.cc aggregator_link.cc site_client.cc drift_monitor.cc camera_server.cc node_run.cc
-  DEPS birdseye_pipeline birdseye_wire cppzmq opencv_core
+  DEPS birdseye_source_spec birdseye_pipeline birdseye_wire cppzmq opencv_core
   PRIVATE_DEPS birdseye_camera_client birdseye_service birdseye_util opencv_videoio opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
 # GStreamer stays out of the node's headers: the gst: source's C API is private to it.
 target_link_libraries(birdseye_node PRIVATE PkgConfig::GSTREAMER)

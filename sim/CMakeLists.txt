@@ -18,8 +18,10 @@ if(BIRDSEYE_BUILD_NODE)
   add_library(birdseye-source-sim MODULE sim_source.cc)
   set_target_properties(birdseye-source-sim PROPERTIES PREFIX "" OUTPUT_NAME birdseye-source-sim
     LIBRARY_OUTPUT_DIRECTORY ${BIRDSEYE_PLUGIN_BUILD_DIR} CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
-  target_link_libraries(birdseye-source-sim PRIVATE birdseye_sim birdseye_node birdseye_util)
-  target_link_options(birdseye-source-sim PRIVATE -Wl,--exclude-libs,ALL -Wl,--no-undefined)
+  # birdseye_source_spec for ParseSimSettings; node/source.h's FrameSource is header-only, so
+  # the plugin links none of the node (its pipeline, GStreamer, ZeroMQ).
+  target_link_libraries(birdseye-source-sim PRIVATE birdseye_sim birdseye_source_spec birdseye_util)
+  target_link_options(birdseye-source-sim PRIVATE -Wl,--exclude-libs,ALL -Wl,--no-undefined -Wl,--as-needed)
   birdseye_add_test(sim/sim_source_test SOURCES sim_source_test.cc DEPS birdseye_node birdseye_sim birdseye_util)
   if(BIRDSEYE_BUILD_TESTS)
     add_dependencies(sim_sim_source_test birdseye-source-sim)

@@ -1,6 +1,7 @@
 # tests/link_check: the programs link what their role needs and no more. birdseye-aggregator,
 # birdseye-eval and birdseye-log do not need libapriltag (readelf -d), and birdseye-node holds
-# no simulator code (nm -C: birdseye::sim::ZoneRenderer and its kin live in the sim: plugin).
+# no simulator code (nm -C: birdseye::sim::ZoneRenderer and its kin live in the sim: plugin),
+# and the plugin holds none of the node's pipeline.
 #   cmake -DNO_APRILTAG="exe;exe" -DNODE=exe -DPLUGIN=so -P link_check.cmake
 find_program(READELF readelf REQUIRED)
 find_program(NM nm REQUIRED)
@@ -30,6 +31,18 @@ if(PLUGIN)
   execute_process(COMMAND ${NM} -C ${PLUGIN} OUTPUT_VARIABLE symbols)
   if(NOT symbols MATCHES "birdseye::sim::ZoneRenderer")
     message(FATAL_ERROR "${PLUGIN} holds no birdseye::sim::ZoneRenderer")
+  endif()
+  # ... and none of the node: its pipeline, GStreamer, ZeroMQ, video capture (only
+  # ParseSimSettings and its kin, from birdseye_source_spec).
+  foreach(node_code IN ITEMS "birdseye::pipeline::ZonePipeline" "birdseye::node::Run(" "birdseye::node::OpenSource")
+    string(FIND "${symbols}" "${node_code}" at)
+    if(NOT at EQUAL -1)
+      message(FATAL_ERROR "${PLUGIN} holds the node's code: ${node_code}")
+    endif()
+  endforeach()
+  execute_process(COMMAND ${READELF} -d ${PLUGIN} OUTPUT_VARIABLE plugin_dynamic)
+  if(plugin_dynamic MATCHES "libgstreamer|libzmq|libopencv_videoio")
+    message(FATAL_ERROR "${PLUGIN} links a library of the node's pipeline:\n${plugin_dynamic}")
   endif()
   execute_process(COMMAND ${NM} -D --defined-only ${PLUGIN} OUTPUT_VARIABLE exported)
   if(NOT exported MATCHES " T birdseye_source_plugin_v1")
