@@ -20,6 +20,7 @@
 #include "calib/zone_calib.h"
 #include "core/geometry/camera_io.h"
 #include "core/util/clock.h"
+#include "core/util/journal.h"
 #include "core/util/logging.h"
 #include "core/util/process.h"
 #include "core/vision/zone.h"
@@ -177,7 +178,7 @@ bool RegisterZones(const sim::World& world, const fs::path& out) {
     std::string why;
     const auto z = calib::CalibrateZone(cam.camera, world.layout, floor, zo, &why);
     if (!z) {
-      std::fprintf(stderr, "birdseye-demo: error: %s: zone registration failed: %s\n", cam.name.c_str(), why.c_str());
+      util::PrintError("birdseye-demo", cam.name + ": zone registration failed: " + why);
       return false;
     }
     vision::SaveZone((dir / "zone.yaml").string(), z->zone);
@@ -196,6 +197,19 @@ void PrintScore(const RunScore& score) {
   for (const auto& r : score.robots) {
     std::printf("%-6s %18llu %18d %14llu\n", r.robot.c_str(), static_cast<unsigned long long>(r.finish_crossings),
                 r.finish_crossings_truth, static_cast<unsigned long long>(r.corner_visits));
+  }
+}
+
+// Each zone's frames from its camera to the aggregator; `frames` is what each camera gives.
+void PrintZoneFrames(const RunScore& score, int frames) {
+  std::printf("frames per zone (each camera gives %d; dropped: given while its node was still busy with the last one):\n", frames);
+  std::printf("%-6s %9s %10s %8s %11s %13s %9s\n", "zone", "captured", "processed", "dropped", "unreadable", "link dropped",
+              "received");
+  for (const auto& [zone, z] : score.zones) {
+    std::printf("%-6s %9llu %10llu %8llu %11llu %13llu %9llu%s\n", zone.c_str(), static_cast<unsigned long long>(z.captured),
+                static_cast<unsigned long long>(z.processed), static_cast<unsigned long long>(z.dropped),
+                static_cast<unsigned long long>(z.unreadable), static_cast<unsigned long long>(z.link_dropped),
+                static_cast<unsigned long long>(z.received), z.final ? "" : "  (no final status from the node: counts so far)");
   }
 }
 
@@ -226,14 +240,14 @@ std::string ToString(const DemoOptions& o) {
 int RunDemo(const DemoOptions& o) {
   std::string why;
   if (!o.Check(&why)) {
-    std::fprintf(stderr, "birdseye-demo: error: %s\n", why.c_str());
+    util::PrintError("birdseye-demo", why);
     return 2;
   }
   BE_LOG_INFO("birdseye-demo: {}", ToString(o));
   const std::string node_bin = FindProgram(o.bin_dir, "node", "birdseye-node");
   const std::string agg_bin = FindProgram(o.bin_dir, "aggregator", "birdseye-aggregator");
   if (node_bin.empty() || agg_bin.empty()) {
-    std::fprintf(stderr, "birdseye-demo: error: cannot find birdseye-node and birdseye-aggregator (give --bin-dir)\n");
+    util::PrintError("birdseye-demo", "cannot find birdseye-node and birdseye-aggregator (give --bin-dir)");
     return 2;
   }
   const fs::path out(o.out);
@@ -303,22 +317,34 @@ int RunDemo(const DemoOptions& o) {
   const int64_t end_ns = start_ns + static_cast<int64_t>((o.seconds + 1.0) * 1e9);
   int64_t next_print = start_ns;
   const bool tty = isatty(1);
+  // One message from the aggregator into the scorer; after the run only the frame counts. The
+  // topic of the message, "" when none was waiting.
+  auto receive = [&](bool in_run) -> std::string {
+    zmq::message_t topic, body;
+    if (!sub.recv(topic, zmq::recv_flags::dontwait)) return "";
+    if (!topic.more() || !sub.recv(body, zmq::recv_flags::dontwait)) return "";
+    const std::string t = topic.to_string();
+    if (t == wire::kTopicTrack && in_run) {
+      // Tracks just updated by a zone frame: scored against the truth at their time.
+      if (const auto w = wire::DecodeWorldState(body.to_string(), &why)) scorer.OnTracks(*w);
+    } else if (t == wire::kTopicWorld) {
+      if (const auto w = wire::DecodeWorldState(body.to_string(), &why)) {
+        if (in_run) {
+          scorer.OnWorld(*w);
+        } else {
+          scorer.OnZoneCounts(*w);
+        }
+      }
+    } else if (t == wire::kTopicEvent && in_run) {
+      if (const auto e = wire::DecodeEvent(body.to_string(), &why)) scorer.OnEvent(*e);
+    } else if (t == wire::kTopicStatus) {
+      if (const auto st = wire::DecodeNodeStatus(body.to_string(), &why)) scorer.OnStatus(*st);
+    }
+    return t;
+  };
   while (util::WallNs() < end_ns) {
     student.Tick(util::WallNs());
-    zmq::message_t topic, body;
-    if (!sub.recv(topic, zmq::recv_flags::dontwait)) {
-      std::this_thread::sleep_for(milliseconds(2));
-    } else if (topic.more() && sub.recv(body, zmq::recv_flags::dontwait)) {
-      const std::string t = topic.to_string();
-      if (t == wire::kTopicTrack) {
-        // Tracks just updated by a zone frame: scored against the truth at their time.
-        if (const auto w = wire::DecodeWorldState(body.to_string(), &why)) scorer.OnTracks(*w);
-      } else if (t == wire::kTopicWorld) {
-        if (const auto w = wire::DecodeWorldState(body.to_string(), &why)) scorer.OnWorld(*w);
-      } else if (t == wire::kTopicEvent) {
-        if (const auto e = wire::DecodeEvent(body.to_string(), &why)) scorer.OnEvent(*e);
-      }
-    }
+    if (receive(true).empty()) std::this_thread::sleep_for(milliseconds(2));
     const int64_t now = util::WallNs();
     if (now >= next_print) {
       next_print = now + (tty ? 1'000'000'000 : 5'000'000'000);  // a log file gets a line every 5 s
@@ -332,6 +358,15 @@ int RunDemo(const DemoOptions& o) {
     }
   }
   std::printf("\n");
+  // The frame counts are final once every node has sent its last status (after its camera
+  // ended) and a world state after that carries the aggregator's count: listen up to 5 s more.
+  const int64_t counts_until = util::WallNs() + 5'000'000'000;
+  int worlds_after_final = 0;
+  while (util::WallNs() < counts_until && worlds_after_final < 2) {
+    const std::string t = receive(false);
+    if (t.empty()) std::this_thread::sleep_for(milliseconds(2));
+    worlds_after_final += t == wire::kTopicWorld && scorer.AllZonesFinal(o.zones);
+  }
   // The nodes end after their last frame; the viewer and the aggregator are stopped.
   for (pid_t p : nodes) children.Stop(p, milliseconds(5000), milliseconds(5000));
   if (viewer > 0) children.Stop(viewer, milliseconds(0), milliseconds(5000));
@@ -354,15 +389,14 @@ int RunDemo(const DemoOptions& o) {
       summary["belief"] = BeliefJson(*b, StudentRobot::kDx, StudentRobot::kDy, student.phantoms());
     }
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "warning: could not evaluate the beliefs: %s\n", e.what());
+    BE_LOG_WARN("birdseye-demo: could not evaluate the beliefs: {}", e.what());
   }
   std::ofstream(out / "summary.json") << summary.dump(2) << "\n";
   std::printf("hand-overs %llu, duplicate tracks %llu (in %llu world states), tracks lost while driving %llu\n",
               static_cast<unsigned long long>(score.handovers), static_cast<unsigned long long>(score.duplicate_states),
               static_cast<unsigned long long>(score.world_states), static_cast<unsigned long long>(score.tracks_lost_during_run));
-  std::printf("frames per zone:");
-  for (const auto& [z, n] : score.zone_frames) std::printf(" %s %llu", z.c_str(), static_cast<unsigned long long>(n));
-  std::printf("\nlog: %s\nsummary: %s\n", logs.empty() ? "(none)" : logs.front().c_str(), (out / "summary.json").c_str());
+  PrintZoneFrames(score, frames);
+  std::printf("log: %s\nsummary: %s\n", logs.empty() ? "(none)" : logs.front().c_str(), (out / "summary.json").c_str());
   return Passed(score, o.zones) ? 0 : 1;
 }
 

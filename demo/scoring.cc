@@ -39,8 +39,28 @@ void RunScorer::OnWorld(const messages::WorldState& state) {
   std::set<std::string> names;
   for (const auto& track : state.tracks) names.insert(track.robot);
   if (names.size() != state.tracks.size() || static_cast<int>(state.tracks.size()) > robots_) ++duplicate_states_;
-  for (const auto& z : state.zones) zone_frames_[z.node_id] = z.frames;
+  OnZoneCounts(state);
   last_world_ = state;
+}
+
+void RunScorer::OnZoneCounts(const messages::WorldState& state) {
+  for (const auto& z : state.zones) zones_[z.node_id].received = z.frames;
+}
+
+void RunScorer::OnStatus(const messages::NodeStatus& status) {
+  ZoneFrames& z = zones_[status.node_id];
+  z.processed = status.frames;
+  z.dropped = status.dropped_frames;
+  z.unreadable = status.bad_frames;
+  z.captured = z.processed + z.dropped + z.unreadable;
+  z.link_dropped = status.dropped_messages;
+  z.final = status.camera_state == messages::CameraState::kEnded;
+}
+
+bool RunScorer::AllZonesFinal(int zones) const {
+  int final = 0;
+  for (const auto& [id, z] : zones_) final += z.final;
+  return final >= zones;
 }
 
 void RunScorer::OnEvent(const messages::Event& event) {
@@ -81,7 +101,7 @@ RunScore RunScorer::Score(const std::vector<std::string>& robots, const field::L
     if (const auto it = corner_visits_.find(name); it != corner_visits_.end()) r.corner_visits = it->second;
     s.robots.push_back(r);
   }
-  s.zone_frames = zone_frames_;
+  s.zones = zones_;
   s.handovers = handovers_;
   s.duplicate_states = duplicate_states_;
   s.tracks_lost_during_run = lost_during_run_;
@@ -106,7 +126,9 @@ std::map<std::string, int> TrueCrossings(const TruthAt& truth, const field::Line
 }
 
 bool Passed(const RunScore& score, int zones) {
-  return score.duplicate_states == 0 && static_cast<int>(score.zone_frames.size()) == zones && score.world_states > 0;
+  int delivering = 0;
+  for (const auto& [id, z] : score.zones) delivering += z.received > 0;
+  return score.duplicate_states == 0 && delivering == zones && score.world_states > 0;
 }
 
 nlohmann::json SummaryJson(const RunScore& score, const std::vector<std::string>& logs) {
@@ -121,7 +143,11 @@ nlohmann::json SummaryJson(const RunScore& score, const std::vector<std::string>
                                   {"finish_crossings_truth", r.finish_crossings_truth},
                                   {"corner_visits", r.corner_visits}};
   }
-  for (const auto& [zone, frames] : score.zone_frames) summary["zones"][zone] = {{"frames", frames}};
+  for (const auto& [zone, z] : score.zones) {
+    summary["zones"][zone] = {{"frames", z.received}, {"captured", z.captured},   {"processed", z.processed},
+                              {"dropped", z.dropped}, {"unreadable", z.unreadable}, {"link_dropped", z.link_dropped},
+                              {"final", z.final}};
+  }
   summary["handovers"] = score.handovers;
   summary["duplicates"] = score.duplicate_states;
   summary["tracks_lost_during_run"] = score.tracks_lost_during_run;

@@ -39,10 +39,22 @@ struct RobotScore {
   uint64_t corner_visits = 0;      // region_enter events while the robots drove
 };
 
+// One zone's frames over a run, from its camera to the aggregator: the node's latest NodeStatus
+// (its counts since it started) and the aggregator's latest ZoneHealth.
+struct ZoneFrames {
+  uint64_t captured = 0;      // frames the camera gave: processed + dropped + unreadable
+  uint64_t processed = 0;     // frames the node's pipeline ran on (NodeStatus.frames)
+  uint64_t dropped = 0;       // frames the camera gave while the node was still busy, skipped by the latest-frame policy (NodeStatus.dropped_frames)
+  uint64_t unreadable = 0;    // frames that did not decode (NodeStatus.bad_frames)
+  uint64_t link_dropped = 0;  // messages the node's link dropped, its queue full or no aggregator (NodeStatus.dropped_messages)
+  uint64_t received = 0;      // zone frames the aggregator received from the node (ZoneHealth.frames)
+  bool final = false;         // the node's last status came after its camera ended: the counts are its totals
+};
+
 // The figures of a run, as summary.json holds them (without the logs and the beliefs).
 struct RunScore {
   std::vector<RobotScore> robots;               // in the order asked for
-  std::map<std::string, uint64_t> zone_frames;  // frames each zone's node delivered, by node id
+  std::map<std::string, ZoneFrames> zones;      // by node id
   uint64_t handovers = 0;                       // handover events
   uint64_t duplicate_states = 0;                // world states with a robot twice or more tracks than robots
   uint64_t tracks_lost_during_run = 0;          // track_lost events while the robots drove
@@ -61,6 +73,12 @@ class RunScorer {
   // A world state (wire::kTopicWorld): counted, checked for duplicate tracks, zone frame counts
   // taken; the latest is kept for the status line.
   void OnWorld(const messages::WorldState& state);
+  // A world state after the run (while the nodes finish): only the zones' received counts taken.
+  void OnZoneCounts(const messages::WorldState& state);
+  // A node's status (wire::kTopicStatus): its frame counts taken.
+  void OnStatus(const messages::NodeStatus& status);
+  // True when `zones` nodes have sent their final status (after their camera ended).
+  bool AllZonesFinal(int zones) const;
   // An event (wire::kTopicEvent): hand-overs at any time; crossings, corner visits and lost
   // tracks only while the robots drive.
   void OnEvent(const messages::Event& event);
@@ -84,7 +102,8 @@ class RunScorer {
   double seconds_;
   int robots_;
   std::map<std::string, Errors> errors_;
-  std::map<std::string, uint64_t> crossings_, corner_visits_, zone_frames_;
+  std::map<std::string, uint64_t> crossings_, corner_visits_;
+  std::map<std::string, ZoneFrames> zones_;
   uint64_t handovers_ = 0, duplicate_states_ = 0, lost_during_run_ = 0, world_states_ = 0;
   messages::WorldState last_world_;
 };
@@ -93,12 +112,13 @@ class RunScorer {
 // `seconds` (inclusive), by robot name.
 std::map<std::string, int> TrueCrossings(const TruthAt& truth, const field::Line& line, double seconds, double step_s);
 
-// The demo's own checks: no duplicate tracks, every one of `zones` zones delivered frames, and
-// world states arrived.
+// The demo's own checks: no duplicate tracks, every one of `zones` zones delivered frames to the
+// aggregator, and world states arrived.
 bool Passed(const RunScore& score, int zones);
 
 // summary.json without "belief": robots (samples, mean_mm, p95_mm, max_mm, mean_yaw_deg,
-// finish_crossings, finish_crossings_truth, corner_visits), zones (frames), handovers,
+// finish_crossings, finish_crossings_truth, corner_visits), zones (frames: received by the
+// aggregator; captured, processed, dropped, unreadable, link_dropped, final), handovers,
 // duplicates, tracks_lost_during_run, world_states and logs (the MCAP files).
 nlohmann::json SummaryJson(const RunScore& score, const std::vector<std::string>& logs);
 

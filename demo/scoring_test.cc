@@ -114,7 +114,9 @@ TEST(RunScorer, ADuplicateTrackIsCounted) {
   const RunScore r = s.Score({"r1", "r2"}, Finish());
   EXPECT_EQ(r.world_states, 4u);
   EXPECT_EQ(r.duplicate_states, 2u);
-  EXPECT_EQ(r.zone_frames, (std::map<std::string, uint64_t>{{"zone1", 40}, {"zone2", 41}})) << "the latest counts";
+  ASSERT_EQ(r.zones.size(), 2u);
+  EXPECT_EQ(r.zones.at("zone1").received, 40u) << "the latest counts";
+  EXPECT_EQ(r.zones.at("zone2").received, 41u);
   EXPECT_EQ(s.last_world().tracks.size(), 1u);
   EXPECT_FALSE(Passed(r, 2)) << "duplicates fail the run";
 }
@@ -186,6 +188,46 @@ TEST(SummaryJson, HoldsTheFiguresUnderTheirNames) {
   EXPECT_EQ(j["tracks_lost_during_run"], 0);
   EXPECT_EQ(j["world_states"], 1);
   EXPECT_EQ(j["logs"], nlohmann::json::array({"/tmp/a.mcap"}));
+}
+
+TEST(RunScorer, ZoneFramesFromTheCameraToTheAggregator) {
+  RunScorer s = Scorer();
+  auto status = [](const std::string& node, uint64_t frames, uint64_t dropped, uint64_t bad, messages::CameraState state) {
+    messages::NodeStatus st;
+    st.node_id = node;
+    st.frames = frames;
+    st.dropped_frames = dropped;
+    st.bad_frames = bad;
+    st.dropped_messages = 2;
+    st.camera_state = state;
+    return st;
+  };
+  s.OnStatus(status("zone1", 100, 3, 0, messages::CameraState::kOk));
+  s.OnStatus(status("zone2", 380, 20, 0, messages::CameraState::kEnded));
+  EXPECT_FALSE(s.AllZonesFinal(2)) << "zone1 still runs";
+  s.OnStatus(status("zone1", 390, 9, 1, messages::CameraState::kEnded));
+  EXPECT_TRUE(s.AllZonesFinal(2));
+  messages::WorldState w = State(1, {});
+  w.zones.resize(2);
+  w.zones[0].node_id = "zone1";
+  w.zones[0].frames = 385;
+  w.zones[1].node_id = "zone2";
+  w.zones[1].frames = 380;
+  s.OnZoneCounts(w);
+  const RunScore r = s.Score({"r1"}, Finish());
+  EXPECT_EQ(r.world_states, 0u) << "a world state after the run gives only the counts";
+  const ZoneFrames& z1 = r.zones.at("zone1");
+  EXPECT_EQ(z1.captured, 400u);
+  EXPECT_EQ(z1.processed, 390u);
+  EXPECT_EQ(z1.dropped, 9u);
+  EXPECT_EQ(z1.unreadable, 1u);
+  EXPECT_EQ(z1.link_dropped, 2u);
+  EXPECT_EQ(z1.received, 385u);
+  EXPECT_TRUE(z1.final);
+  const auto j = SummaryJson(r, {});
+  EXPECT_EQ(j["zones"]["zone2"]["frames"], 380);
+  EXPECT_EQ(j["zones"]["zone2"]["captured"], 400);
+  EXPECT_EQ(j["zones"]["zone2"]["dropped"], 20);
 }
 
 TEST(BeliefJson, ReportsTheEvaluationBesideWhatWasInjected) {
