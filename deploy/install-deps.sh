@@ -15,7 +15,9 @@
 #
 # Debian's libopencv-dev (the only package with OpenCVConfig.cmake) itself depends on
 # libopencv-contrib-dev, so apt still brings that in for every role; the lists name what the
-# build looks up.
+# build looks up. The per-module -dev packages (libopencv-core-dev, ...) cannot stand in for it:
+# they hold headers and static archives only, no libopencv_*.so links and no CMake or pkg-config
+# files (docs/install.md).
 set -euo pipefail
 
 core=(
