@@ -11,6 +11,7 @@
 
 #include "core/util/clock.h"
 #include "core/util/config_error.h"
+#include "core/util/journal.h"
 #include "core/util/logging.h"
 #include "core/util/rate_limiter.h"
 #include "core/util/service.h"
@@ -95,7 +96,7 @@ bool StatusOptions::Check(std::string* why) const {
 int RunStatus(const StatusOptions& o) {
   std::string why;
   if (!o.Check(&why)) {
-    std::fprintf(stderr, "birdseye-fleet: error: %s\n", why.c_str());
+    util::PrintError("birdseye-fleet", why);
     return 2;
   }
   zmq::context_t context;
@@ -119,7 +120,7 @@ int RunStatus(const StatusOptions& o) {
       // Unreachable: the table would be empty; JSON still answers for monitoring.
       if (o.json || report.verdict != Verdict::kUnreachable) Print(report, o, false);
       if (report.verdict == Verdict::kUnreachable) {
-        std::fprintf(stderr, "birdseye-fleet: error: %s; listened %.1f s\n", report.summary.c_str(), o.listen_s);
+        util::PrintError("birdseye-fleet", report.summary + "; listened " + util::FormatNumber(o.listen_s) + " s");
       }
       return static_cast<int>(report.verdict);
     }

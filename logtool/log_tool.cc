@@ -148,7 +148,7 @@ namespace {
 int Info(const std::string& path) {
   const auto segments = Segments(path);
   if (segments.empty()) {
-    std::fprintf(stderr, "birdseye-log: error: %s: no MCAP file or folder of them\n", path.c_str());
+    util::PrintError("birdseye-log", path + ": no MCAP file or folder of them");
     return 2;
   }
   std::map<std::string, uint64_t> topics;
@@ -176,7 +176,7 @@ int Replay(const std::string& path, const ReplayOptions& o) {
   const std::string& endpoint = o.endpoint;
   const auto segments = Segments(path);
   if (segments.empty()) {
-    std::fprintf(stderr, "birdseye-log: error: %s: no MCAP file or folder of them\n", path.c_str());
+    util::PrintError("birdseye-log", path + ": no MCAP file or folder of them");
     return 2;
   }
   zmq::context_t ctx;
@@ -185,7 +185,7 @@ int Replay(const std::string& path, const ReplayOptions& o) {
   try {
     pub.bind(endpoint);
   } catch (const zmq::error_t& e) {
-    std::fprintf(stderr, "birdseye-log: error: %s: cannot bind: %s\n", endpoint.c_str(), e.what());
+    util::PrintError("birdseye-log", endpoint + ": cannot bind: " + e.what());
     return 2;
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(300));  // let subscribers connect
@@ -246,7 +246,7 @@ int Events(const std::vector<std::string>& segments, const std::vector<std::stri
       f << e.t_ns << "," << messages::KindName(e) << "," << e.subject << "," << e.other << "," << e.value << "," << detail << "\n";
     }
     if (!f) {
-      std::fprintf(stderr, "birdseye-log: error: %s: cannot write\n", csv_out.c_str());
+      util::PrintError("birdseye-log", csv_out + ": cannot write");
       return 2;
     }
   }

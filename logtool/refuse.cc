@@ -15,6 +15,7 @@
 #include "core/record/recorder.h"
 #include "core/record/recording_flags.h"
 #include "core/util/config_error.h"
+#include "core/util/journal.h"
 #include "core/wire/wire.h"
 
 namespace birdseye::logtool {
@@ -211,11 +212,11 @@ int RefuseCommand::Run() {
   try {
     flags_->ApplyFile();
   } catch (const util::ConfigError& e) {
-    std::fprintf(stderr, "birdseye-log: error: %s\n", e.what());
+    util::PrintError("birdseye-log", e.what());
     return 2;
   }
   if (!options_.Check(&why)) {
-    std::fprintf(stderr, "birdseye-log: error: %s\n", why.c_str());
+    util::PrintError("birdseye-log", why);
     return 2;
   }
   BE_LOG_INFO("birdseye-log: refuse recording={} field={} out={} rate={} segment-seconds={} compression={} scene-rate={} "
@@ -225,7 +226,7 @@ int RefuseCommand::Run() {
               options_.router.scene_rate_hz, options_.router.clock_warn_ms, aggregator::DescribeAggregatorOptions(options_.core));
   RefuseReport report;
   if (!Refuse(options_, &report, &why)) {
-    std::fprintf(stderr, "birdseye-log: error: %s\n", why.c_str());
+    util::PrintError("birdseye-log", why);
     return 2;
   }
   PrintRefuseReport(options_, report, stdout);

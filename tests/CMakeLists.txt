@@ -28,7 +28,7 @@ endif()
 if(BIRDSEYE_BUILD_DEMO)
   birdseye_add_test(tests/cli_test SOURCES cli_test.cc shell.cc
     DEPS birdseye_util nlohmann_json::nlohmann_json opencv_imgcodecs opencv_core LABELS e2e)
-  add_dependencies(tests_cli_test birdseye-node birdseye-source-sim birdseye-calib birdseye-sim birdseye-demo)
+  add_dependencies(tests_cli_test birdseye-node birdseye-source-sim birdseye-calib birdseye-sim birdseye-demo birdseye-log birdseye-fleet)
   birdseye_add_test(tests/loopback_test SOURCES loopback_test.cc
     DEPS birdseye_wire birdseye_sim cppzmq nlohmann_json::nlohmann_json LABELS e2e)
   add_dependencies(tests_loopback_test birdseye-demo birdseye-node birdseye-source-sim birdseye-aggregator birdseye-log

@@ -8,6 +8,8 @@
 #include <filesystem>
 #include <fstream>
 #include <regex>
+#include <utility>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -26,7 +28,7 @@ using testing_util::Shell;
 std::string Bin(const std::string& name) {
   const char* dir = std::getenv("BIRDSEYE_BUILD_DIR");
   const std::string build = dir ? dir : "build";
-  for (const char* sub : {"node", "calib", "sim", "demo"}) {
+  for (const char* sub : {"node", "calib", "sim", "demo", "logtool", "fleet"}) {
     const fs::path p = fs::path(build) / sub / name;
     if (fs::exists(p)) return p.string();
   }
@@ -183,10 +185,12 @@ TEST_F(Cli, StartUpErrorsCarryTheErrPriorityOnlyWhenStderrIsTheJournal) {
   const std::string err = D("stderr.txt");
   auto run = [&](const std::string& command, bool journal) {
     Shell(": > " + err + "; { " + (journal ? "JOURNAL_STREAM=$(stat -c %d:%i " + err + ") " : "") + command + " 2>>" + err + "; }");
+    // The error line (info lines such as the options' echo may come before it).
     std::ifstream in(err);
-    std::string line;
-    std::getline(in, line);
-    return line;
+    for (std::string line; std::getline(in, line);) {
+      if (line.find(": error: ") != std::string::npos) return line;
+    }
+    return std::string("(no error line)");
   };
   const std::string node = Bin("birdseye-node");
   const std::string bad_zone = node + " --zone /nonexistent/zone.yaml --field " + D("field.yaml") + " --source images:" + D("frames");
@@ -197,6 +201,15 @@ TEST_F(Cli, StartUpErrorsCarryTheErrPriorityOnlyWhenStderrIsTheJournal) {
   EXPECT_EQ(run(bad_flag, false).rfind("birdseye-node: error: ", 0), 0u) << run(bad_flag, false);
   const std::string bad_range = node + " --zone z --field f --source images:x --queue-limit 0";  // NodeOptions::Check
   EXPECT_EQ(run(bad_range, true).rfind("<3>birdseye-node: error: --queue-limit", 0), 0u) << run(bad_range, true);
+  // The other programs' own error lines (not through util::RunTool) follow the same rule.
+  for (const auto& [command, head] : std::vector<std::pair<std::string, std::string>>{
+           {Bin("birdseye-log") + " info /nonexistent/log", "birdseye-log: error: /nonexistent/log: no MCAP"},
+           {Bin("birdseye-log") + " refuse /nonexistent/log --field " + D("field.yaml") + " --out " + D("refused"), "birdseye-log: error: "},
+           {Bin("birdseye-demo") + " --zones 0", "birdseye-demo: error: --zones"},
+           {Bin("birdseye-fleet") + " status --aggregator tcp://127.0.0.1:9 --listen 0.2", "birdseye-fleet: error: "}}) {
+    EXPECT_EQ(run(command, true).rfind("<3>" + head, 0), 0u) << command << ": " << run(command, true);
+    EXPECT_EQ(run(command, false).rfind(head, 0), 0u) << command << ": " << run(command, false);
+  }
 }
 
 TEST_F(Cli, CalibAndSimBadInput) {

@@ -16,6 +16,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/util/config_error.h"
+#include "core/util/journal.h"
 #include "core/util/logging.h"
 #include "viewer/camera_panel.h"
 #include "viewer/draw.h"
@@ -195,7 +196,7 @@ struct Bench {
 int RunViewer(const ViewerOptions& o) {
   std::string why;
   if (!o.Check(&why)) {
-    std::fprintf(stderr, "birdseye-viewer: error: %s\n", why.c_str());
+    util::PrintError("birdseye-viewer", why);
     return 2;
   }
   BE_LOG_INFO("birdseye-viewer: {}", ToString(o));
@@ -206,12 +207,12 @@ int RunViewer(const ViewerOptions& o) {
     model = MakeModel(o);
     feed = MakeFeed(o, &context);
   } catch (const util::ConfigError& e) {
-    std::fprintf(stderr, "birdseye-viewer: error: %s\n", e.what());
+    util::PrintError("birdseye-viewer", e.what());
     return 2;
   }
   std::unique_ptr<Window> window = Window::Open(o, &why);
   if (!window) {
-    std::fprintf(stderr, "birdseye-viewer: error: %s\n", why.c_str());
+    util::PrintError("birdseye-viewer", why);
     return 2;
   }
   DrawOptions draw;
@@ -269,7 +270,7 @@ int RunViewer(const ViewerOptions& o) {
     ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
     if (!o.screenshot.empty() && ++frame >= o.frames) {
       if (!SavePng(o.screenshot, fb_w, fb_h)) {
-        std::fprintf(stderr, "birdseye-viewer: error: %s: cannot write the screenshot\n", o.screenshot.c_str());
+        util::PrintError("birdseye-viewer", o.screenshot + ": cannot write the screenshot");
         status = 2;
       } else {
         // The transform the map was drawn with, for tests and documentation.
