@@ -65,14 +65,42 @@ Recorder::Recorder(const RecorderOptions& options, std::function<int64_t()> wall
     : options_(options), wall_ns_(std::move(wall_ns)), mono_ns_(std::move(mono_ns)) {}
 Recorder::~Recorder() { Close(); }
 
+namespace {
+
+// Errors of a disk that is full or failing, which may go away (space freed, the disk back):
+// the rest (permissions, a read-only mount, a file in the way) are the configuration's.
+bool IsDiskFault(const std::error_code& ec) {
+  return ec.value() == ENOSPC || ec.value() == EDQUOT || ec.value() == EIO;
+}
+
+}  // namespace
+
 bool Recorder::Start(std::string* why) {
   std::error_code ec;
+  if (std::filesystem::exists(options_.dir, ec) && !std::filesystem::is_directory(options_.dir, ec)) {
+    if (why) *why = options_.dir + ": not a folder";
+    return false;
+  }
+  ec.clear();
   std::filesystem::create_directories(options_.dir, ec);
-  if (ec) {
+  if (ec && !IsDiskFault(ec)) {
     if (why) *why = options_.dir + ": cannot create the folder: " + ec.message();
     return false;
   }
-  return OpenSegment(0, why);
+  if (!ec && ::access(options_.dir.c_str(), W_OK | X_OK) != 0) {
+    if (why) *why = options_.dir + ": cannot write in the folder: " + std::strerror(errno);
+    return false;
+  }
+  std::string open_why = ec ? options_.dir + ": cannot create the folder: " + ec.message() : "";
+  if (!ec && OpenSegment(0, &open_why)) return true;
+  // A full disk at start: earlier runs' segments past --keep/--max-bytes make room first; if
+  // that is not enough, the outage begins now as for a failure while recording (a warning,
+  // messages held in the buffer, a segment tried with back-off).
+  ScanClosed();
+  if (OpenSegment(0, &open_why)) return true;
+  outage_reason_ = open_why;
+  Fail();
+  return true;
 }
 
 void Recorder::CloseSegment() {

@@ -72,7 +72,12 @@ class Recorder {
   explicit Recorder(const RecorderOptions& options, std::function<int64_t()> wall_ns = util::WallNs,
                     std::function<int64_t()> mono_ns = util::MonotonicNs);
   ~Recorder();
-  // Creates the folder and the first segment; false with *why on failure.
+  // Creates the folder and the first segment. False with *why only for a configuration error:
+  // the folder cannot be created (permissions, a read-only mount, a file in the way), is not a
+  // folder, or this process cannot write in it. A disk that is full or failing (ENOSPC, EDQUOT,
+  // EIO) is not one: the earlier segments past keep/max_bytes are deleted, and if the first
+  // segment still cannot be written the recorder starts in a write outage (one warning, messages
+  // buffered, reopening retried with back-off as after a failure while recording) and true.
   bool Start(std::string* why);
   // Declares a channel; returns its handle for Write. Channels may be added at any time.
   int AddChannel(const std::string& topic, const std::string& schema_name, const std::string& schema_encoding,

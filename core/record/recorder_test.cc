@@ -9,7 +9,10 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <set>
+#include <utility>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -387,18 +390,40 @@ TEST(RecorderOutage, MessagesStillHeldAtCloseAreCountedAsDropped) {
   EXPECT_EQ(RecordedIndexes(dir), Range(0, static_cast<int>(written)));
 }
 
+// A 256 KiB tmpfs mounted on a fresh folder (needs CAP_SYS_ADMIN: false without it, with the
+// reason); unmounted when the returned guard goes.
+struct Tmpfs {
+  std::string path;
+  bool mounted = false;
+  ~Tmpfs() {
+    if (mounted) ::umount2(path.c_str(), MNT_DETACH);
+  }
+};
+std::unique_ptr<Tmpfs> MountTmpfs(const std::string& name, std::string* why) {
+  auto t = std::make_unique<Tmpfs>();
+  t->path = FreshDir(name);
+  fs::create_directories(t->path);
+  t->mounted = ::mount("tmpfs", t->path.c_str(), "tmpfs", 0, "size=256k") == 0;
+  if (!t->mounted) *why = std::strerror(errno);
+  return t;
+}
+// Fills the filesystem holding dir with DIR/filler until a write fails.
+void Fill(const std::string& dir) {
+  const int fd = ::open((dir + "/filler").c_str(), O_WRONLY | O_CREAT, 0644);
+  ASSERT_GE(fd, 0);
+  const std::string block(4096, 'f');
+  while (::write(fd, block.data(), block.size()) > 0) {
+  }
+  ::close(fd);
+}
+
 // A real full filesystem: a 256 KiB tmpfs (needs CAP_SYS_ADMIN; skipped without it) filled by a
 // filler file, which is then deleted.
 TEST(RecorderOutage, ARealFullTmpfsRecoversWhenSpaceIsFreed) {
-  const std::string mount_point = FreshDir("recorder_tmpfs");
-  fs::create_directories(mount_point);
-  if (::mount("tmpfs", mount_point.c_str(), "tmpfs", 0, "size=256k") != 0) {
-    GTEST_SKIP() << "cannot mount a tmpfs here: " << std::strerror(errno);
-  }
-  struct Unmount {
-    std::string path;
-    ~Unmount() { ::umount2(path.c_str(), MNT_DETACH); }
-  } unmount{mount_point};
+  std::string why;
+  const auto tmpfs = MountTmpfs("recorder_tmpfs", &why);
+  if (!tmpfs->mounted) GTEST_SKIP() << "cannot mount a tmpfs here: " << why;
+  const std::string mount_point = tmpfs->path;
   const std::string dir = mount_point + "/rec";
   ManualClock mono;
   RecorderOptions o;
@@ -406,18 +431,10 @@ TEST(RecorderOutage, ARealFullTmpfsRecoversWhenSpaceIsFreed) {
   o.mcap.chunk_seconds = 0.1;
   o.mcap.compression = Compression::kNone;
   Recorder r(o, SteppingClock(1'000'000'000), mono.Fn());
-  std::string why;
   ASSERT_TRUE(r.Start(&why)) << why;
   const int a = r.AddChannel("/a", "s.A", "protobuf", "A");
   WriteIndexed(&r, a, 0, 100);
-  {  // fill the rest of the filesystem
-    const int fd = ::open((mount_point + "/filler").c_str(), O_WRONLY | O_CREAT, 0644);
-    ASSERT_GE(fd, 0);
-    const std::string block(4096, 'f');
-    while (::write(fd, block.data(), block.size()) > 0) {
-    }
-    ::close(fd);
-  }
+  Fill(mount_point);  // the rest of the filesystem
   WriteIndexed(&r, a, 100, 300);
   EXPECT_TRUE(r.faults().in_outage);
   mono.Advance(1.0);
@@ -434,6 +451,97 @@ TEST(RecorderOutage, ARealFullTmpfsRecoversWhenSpaceIsFreed) {
   EXPECT_EQ(r.messages(), 400u);
   EXPECT_EQ(RecordedIndexes(dir), Range(0, 400));
   EXPECT_EQ(Files(dir).size(), 2u);
+}
+
+TEST(RecorderOutage, AFullDiskAtStartStartsInAnOutageAndRecordsOnceThereIsRoom) {
+  std::string why;
+  const auto tmpfs = MountTmpfs("recorder_full_at_start", &why);
+  if (!tmpfs->mounted) GTEST_SKIP() << "cannot mount a tmpfs here: " << why;
+  const std::string dir = tmpfs->path + "/rec";
+  fs::create_directories(dir);
+  Fill(tmpfs->path);
+  ManualClock mono;
+  RecorderOptions o;
+  o.dir = dir;
+  o.mcap.chunk_seconds = 0.1;
+  o.mcap.compression = Compression::kNone;
+  Recorder r(o, SteppingClock(1'000'000'000), mono.Fn());
+  ASSERT_TRUE(r.Start(&why)) << "a full disk is an outage, not an error: " << why;
+  RecorderFaults f = r.faults();
+  EXPECT_TRUE(f.in_outage);
+  EXPECT_EQ(f.outages, 1u);
+  EXPECT_EQ(f.write_errors, 1u);
+  EXPECT_TRUE(Files(dir).empty()) << "the failed first segment leaves no file";
+  const int a = r.AddChannel("/a", "s.A", "protobuf", "A");
+  WriteIndexed(&r, a, 0, 100);  // held in the buffer
+  EXPECT_TRUE(r.faults().in_outage);
+  EXPECT_EQ(r.faults().buffered_messages, 100u);
+  mono.Advance(1.0);
+  WriteIndexed(&r, a, 100, 110);  // the retry finds it still full
+  EXPECT_TRUE(r.faults().in_outage);
+  EXPECT_EQ(r.faults().write_errors, 2u);
+  fs::remove(tmpfs->path + "/filler");
+  mono.Advance(2.0);  // the wait doubled to 2 s
+  WriteIndexed(&r, a, 110, 200);
+  EXPECT_FALSE(r.faults().in_outage);
+  r.Close();
+  f = r.faults();
+  EXPECT_EQ(f.dropped_messages, 0u);
+  EXPECT_EQ(f.outages, 1u);
+  EXPECT_NEAR(f.outage_seconds, 3.0, 1e-9);
+  EXPECT_EQ(r.messages(), 200u);
+  EXPECT_EQ(RecordedIndexes(dir), Range(0, 200)) << "every message, in order, once";
+  EXPECT_EQ(Files(dir).size(), 1u);
+}
+
+TEST(RecorderOutage, AFullDiskAtStartDeletesEarlierRunsSegmentsPastKeepFirst) {
+  std::string why;
+  const auto tmpfs = MountTmpfs("recorder_full_keep", &why);
+  if (!tmpfs->mounted) GTEST_SKIP() << "cannot mount a tmpfs here: " << why;
+  const std::string dir = tmpfs->path + "/rec";
+  RecorderOptions o;
+  o.dir = dir;
+  o.segment_seconds = 1;
+  o.mcap.chunk_seconds = 0.1;
+  o.mcap.compression = Compression::kNone;
+  std::vector<std::string> earlier;
+  {
+    Recorder first(o, SteppingClock(1'000'000'000));
+    ASSERT_TRUE(first.Start(&why)) << why;
+    const int a = first.AddChannel("/a", "s.A", "protobuf", "A");
+    WriteSeconds(&first, a, 0, 300);  // three segments of about 20 KB
+    first.Close();
+    earlier = first.segments();
+    ASSERT_EQ(earlier.size(), 3u);
+  }
+  Fill(tmpfs->path);
+  o.keep = 2;
+  ManualClock mono;
+  Recorder second(o, SteppingClock(1'000'000'000), mono.Fn());
+  ASSERT_TRUE(second.Start(&why)) << why;
+  EXPECT_FALSE(second.faults().in_outage) << "deleting the two oldest made room";
+  EXPECT_EQ(second.faults().write_errors, 0u);
+  EXPECT_EQ(second.deleted_segments(), 2u);
+  EXPECT_FALSE(fs::exists(earlier[0]));
+  EXPECT_FALSE(fs::exists(earlier[1]));
+  EXPECT_TRUE(fs::exists(earlier[2])) << "the newest earlier segment stays (--keep 2 with the open one)";
+  second.Close();
+}
+
+TEST(RecorderStart, AFolderThatCannotBeMadeIsAConfigurationError) {
+  const std::string base = FreshDir("recorder_not_a_folder");
+  fs::create_directories(base);
+  std::ofstream(base + "/file") << "x";
+  for (const auto& [dir, expect] : std::vector<std::pair<std::string, std::string>>{
+           {base + "/file", ": not a folder"}, {base + "/file/rec", ": cannot create the folder: "}}) {
+    RecorderOptions o;
+    o.dir = dir;
+    Recorder r(o);
+    std::string why;
+    EXPECT_FALSE(r.Start(&why)) << dir;
+    EXPECT_EQ(why.find(dir + expect), 0u) << why;
+    EXPECT_FALSE(r.faults().in_outage);
+  }
 }
 
 TEST(RecorderRetention, AClockSetBackDeletesEarlierRunsFirstNeverThisRunsNewest) {
