@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -240,6 +241,19 @@ TEST_F(ViewerScreenshot, BadOptionsExitTwoNamingTheOption) {
   EXPECT_EQ(no_field.status, 2) << no_field.output;
   EXPECT_NE(no_field.output.find("birdseye-viewer: error: " + (dir_ / "field.yaml").string() + "/missing.yaml"), std::string::npos)
       << no_field.output;
+  // Under systemd (JOURNAL_STREAM naming stderr, here a file) the line carries <3>, so that
+  // `journalctl -p err` finds it; both the options' check and a file error.
+  const std::string err = (dir_ / "stderr.txt").string();
+  for (const std::string& args : {std::string(" --speed 0"), std::string("/missing.yaml")}) {
+    // In braces: Shell joins the group's stderr to stdout, the viewer's goes to the file.
+    testing_util::Shell(": > " + err + "; { JOURNAL_STREAM=$(stat -c %d:%i " + err + ") env -u DISPLAY " + Viewer() + args + " 2>>" + err + "; }");
+    std::ifstream in(err);
+    std::string line, error = "(no error line)";
+    while (std::getline(in, line)) {
+      if (line.find(": error: ") != std::string::npos) error = line;
+    }
+    EXPECT_EQ(error.rfind("<3>birdseye-viewer: error: ", 0), 0u) << args << ": " << error;
+  }
 }
 
 }  // namespace
