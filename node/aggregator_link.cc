@@ -65,9 +65,15 @@ AggregatorLink::~AggregatorLink() {
 void AggregatorLink::ClockLoop() {
   ClockEstimator estimator(options_.clock);
   uint64_t id = 0;
+  // Pings sent and not yet answered (id, t1), newest last: a reply may come after the next ping
+  // went out (round trips longer than --ping-period), and still counts.
+  std::deque<std::pair<uint64_t, int64_t>> pending;
+  constexpr size_t kPendingLimit = 32;
   while (!stop_) {
     const int64_t t1 = util::WallNs();
     wire::Ping p{options_.node_id, ++id, t1, 0, 0};
+    pending.emplace_back(id, t1);
+    if (pending.size() > kPendingLimit) pending.pop_front();
     try {
       (void)impl_->clock.send(zmq::buffer(wire::Encode(p)), zmq::send_flags::dontwait);
       zmq::pollitem_t item{impl_->clock.handle(), 0, ZMQ_POLLIN, 0};
@@ -81,8 +87,12 @@ void AggregatorLink::ClockLoop() {
         const int64_t t4 = util::WallNs();
         std::string why;
         const auto r = wire::DecodePing(reply.to_string(), &why);
-        if (!r || r->id != id) continue;  // late or foreign replies are ignored
-        if (!estimator.Add(t1, r->t2_aggregator_ns, r->t3_aggregator_ns, t4)) continue;
+        if (!r) continue;
+        const auto sent = std::find_if(pending.begin(), pending.end(), [&](const auto& q) { return q.first == r->id; });
+        if (sent == pending.end()) continue;  // answered already, too old, or foreign
+        const int64_t sent_t1 = sent->second;
+        pending.erase(sent);
+        if (!estimator.Add(sent_t1, r->t2_aggregator_ns, r->t3_aggregator_ns, t4)) continue;
         clock_rtt_ns_ = estimator.delay_ns();
         clock_jitter_ns_ = estimator.jitter_ns();
         clock_offset_ns_ = estimator.offset_ns();

@@ -20,7 +20,7 @@ struct LinkOptions {
   std::string clock_endpoint;  // --clock-endpoint: aggregator clock ROUTER, e.g. tcp://127.0.0.1:5557 ("": none)
   std::string node_id;         // --node-id: the node's name on the wire
   size_t queue_limit = 64;     // --queue-limit: messages waiting before the oldest is dropped (1..100000)
-  double ping_period_s = 1.0;  // --ping-period: seconds between clock pings (0.01..60)
+  double ping_period_s = 0.125;  // --ping-period: seconds between clock pings (0.01..60; --clock-window of them kept)
   ClockEstimatorOptions clock; // the clock estimate over the pings
 
   // False with the option (as typed on the command line) and its accepted range in *why.
@@ -47,9 +47,9 @@ class AggregatorLink {
   uint64_t sent() const { return sent_; }
   size_t queued() const { return queue_.size(); }
   // Clock offset (aggregator minus node), measured by a thread of its own that pings once per
-  // ping_period_s and waits for the reply, so the reply's arrival time is exact (ClockEstimator).
+  // ping_period_s and polls for the replies, so their arrival time is exact (ClockEstimator).
   int64_t clock_offset_ns() const { return clock_offset_ns_.load(); }
-  // Round-trip delay of the exchange the offset comes from, ms: the offset's error is at most half.
+  // The least round-trip delay of the estimator's window, ms: the offset's error is at most this.
   double clock_rtt_ms() const { return clock_rtt_ns_.load() * 1e-6; }
   // RMS of recent offsets about the estimate, ms.
   double clock_jitter_ms() const { return clock_jitter_ns_.load() * 1e-6; }

@@ -201,9 +201,10 @@ TEST(AggregatorLink, ClockOffsetFromARouterAnsweringWithAKnownOffset) {
     ASSERT_TRUE(link.clock_known());
     EXPECT_GE(answered.load(), 10);
     const double rtt_ns = link.clock_rtt_ms() * 1e6;
-    // The true aggregator receive time lies within the round trip, so the error is at most half
-    // of its delay (+1 ns of rounding).
-    EXPECT_LE(std::abs(static_cast<double>(link.clock_offset_ns() - offset_ns)), rtt_ns / 2 + 1)
+    // The true offset lies within half the delay of every exchange's; the estimate (the mean of
+    // the least-delay quarter, clamped into those intervals' intersection) is within the least
+    // delay of it (+2 ns of rounding).
+    EXPECT_LE(std::abs(static_cast<double>(link.clock_offset_ns() - offset_ns)), rtt_ns + 2)
         << "rtt " << rtt_ns << " ns";
     EXPECT_LT(rtt_ns, 20e6) << "loopback";
     EXPECT_GE(link.clock_jitter_ms(), 0);

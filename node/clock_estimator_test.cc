@@ -1,7 +1,9 @@
 #include "node/clock_estimator.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <deque>
 #include <numeric>
@@ -39,7 +41,9 @@ TEST(ClockEstimator, UnknownUntilTheFirstExchange) {
 TEST(ClockEstimator, ExactWithSymmetricDelays) {
   // Wall-clock sized times, an offset of -3.7 s, and different symmetric delays per exchange.
   const int64_t offset = -3'700'123'457;
-  ClockEstimator c;
+  ClockEstimatorOptions options;
+  options.window = 8;
+  ClockEstimator c(options);
   const int64_t t0 = 1'780'000'000'000'000'000;
   for (int i = 0; i < 20; ++i) {
     const int64_t one_way = (1 + i % 5) * 3 * kMs + 17 * i;
@@ -51,45 +55,114 @@ TEST(ClockEstimator, ExactWithSymmetricDelays) {
   // The least delay of the last 8 (i = 12..19): one_way = 3 ms at i = 15, twice that round trip.
   EXPECT_EQ(c.delay_ns(), 2 * (3 * kMs + 17 * 15));
   EXPECT_EQ(c.samples(), 8u);
+  EXPECT_EQ(c.used(), 2u);  // a quarter of 8
+  EXPECT_EQ(c.steps(), 0u);
+}
+
+// One-way delays of 50 +- 20 ms (uniform), each direction on its own, and one segment in twenty
+// retransmitted 200 ms later (5 % loss under TCP), at --ping-period 0.125: what
+// tests/netfault_test makes with its proxy and BPF loss.
+struct Jitter {
+  std::mt19937_64 rng;
+  bool gaussian = false;  // 50 ms mean, 10 ms sigma (+-20 ms is 2 sigma) instead of uniform
+  int64_t OneWay() {
+    int64_t d = gaussian ? static_cast<int64_t>(std::max(0.5, std::normal_distribution<double>(50, 10)(rng)) * kMs)
+                         : std::uniform_int_distribution<int64_t>(30 * kMs, 70 * kMs)(rng);
+    if (std::uniform_real_distribution<double>(0, 1)(rng) < 0.05) d += 200 * kMs;
+    return d;
+  }
+  Exchange Next(int64_t t1, int64_t offset_ns) {
+    const int64_t up = OneWay(), down = OneWay();
+    return Make(t1, offset_ns, up, std::uniform_int_distribution<int64_t>(20'000, 300'000)(rng), down);
+  }
+};
+
+// Worst |error| after the window filled and the exchange count it took to stay within 2 ms.
+struct Errors {
+  double worst_ms = 0, mean_ms = 0;
+  int settled_after = -1;  // exchanges from the first until the error stays <= 2 ms
+};
+Errors RunJitter(const ClockEstimatorOptions& options, bool gaussian, uint64_t seed, int exchanges) {
+  const int64_t offset = 1'234'567'891;
+  Jitter jitter{std::mt19937_64(seed), gaussian};
+  ClockEstimator c(options);
+  Errors e;
+  int n = 0;
+  for (int i = 0; i < exchanges; ++i) {
+    EXPECT_TRUE(Add(&c, jitter.Next(1'780'000'000'000'000'000 + i * 125 * kMs, offset)));
+    const double error_ms = std::abs(static_cast<double>(c.offset_ns() - offset)) / kMs;
+    EXPECT_LE(error_ms * kMs, c.delay_ns() + 2.0) << "the least delay bounds the error";
+    if (error_ms > 2.0) e.settled_after = -1;
+    else if (e.settled_after < 0) e.settled_after = i + 1;
+    if (i < options.window) continue;
+    e.worst_ms = std::max(e.worst_ms, error_ms);
+    e.mean_ms += error_ms;
+    ++n;
+  }
+  e.mean_ms /= n;
+  return e;
+}
+
+TEST(ClockEstimator, WithinTwoMillisecondsAtFiftyPlusMinusTwentyMillisecondsJitterEachWay) {
+  // Five minutes of pings after the window (60 s) filled, three seeds, uniform and normal jitter.
+  const ClockEstimatorOptions options;  // the defaults: 480 exchanges, the least-delay quarter
+  ClockEstimatorOptions before;         // the estimator before issue 12: least delay of 8
+  before.window = 8;
+  before.best_fraction = 0.125;
+  for (const bool gaussian : {false, true}) {
+    for (const uint64_t seed : {1u, 2u, 3u}) {
+      const Errors now = RunJitter(options, gaussian, seed, options.window + 2400);
+      const Errors old = RunJitter(before, gaussian, seed, options.window + 2400);
+      std::printf("%s jitter, seed %d: |error| mean %.2f ms, worst %.2f ms, within 2 ms after %d exchanges (%.1f s); "
+                  "least delay of 8: mean %.2f ms, worst %.2f ms\n",
+                  gaussian ? "normal" : "uniform", static_cast<int>(seed), now.mean_ms, now.worst_ms, now.settled_after,
+                  now.settled_after * 0.125, old.mean_ms, old.worst_ms);
+      // The issue's bound for the proxy's uniform jitter; normal jitter's tails leave a little more.
+      EXPECT_LE(now.worst_ms, gaussian ? 2.5 : 2.0) << "seed " << seed;
+      EXPECT_LT(now.mean_ms, 1.0) << "seed " << seed;
+      EXPECT_GT(now.settled_after, 0);
+      EXPECT_LE(now.settled_after, options.window) << "settled within the window";
+      EXPECT_GT(old.worst_ms, 10.0) << "the old estimator was off by more (this test can fail)";
+    }
+  }
 }
 
 TEST(ClockEstimator, LeastDelayBeatsTheMeanUnderAsymmetricJitter) {
   // One-way delays: a 30 ms floor both ways plus queueing, 0..40 ms on the way up (the node's
-  // link also carries its frames: 50 +- 20 ms) and 0..10 ms on the way down. Any exchange's
-  // offset error is (up - down) / 2, so |error| <= (delay - 2 * 30 ms) / 2: the least-delay
-  // exchange carries the tightest such bound, and the estimator must always honour it. The mean
-  // of the window's offsets carries the queueing asymmetry, (20 - 5) / 2 = 7.5 ms of bias; the
-  // least delay of 8 round trips is ~8 ms above the floor, so its error is ~2 ms on average.
+  // link also carries its frames) and 0..10 ms on the way down. Any exchange's offset error is
+  // (up - down) / 2. The mean of all offsets carries the queueing asymmetry, (20 - 5) / 2 =
+  // 7.5 ms of bias; the least-delay quarter of the window much less.
   const int64_t offset = 42'000'000'017;
   const int64_t floor_ns = 30 * kMs;
   std::mt19937_64 rng(20261215);
   std::uniform_int_distribution<int64_t> up_queue(0, 40 * kMs), down_queue(0, 10 * kMs), hold(50'000, 500'000);
-  ClockEstimator c;
+  ClockEstimatorOptions options;
+  options.window = 240;
+  ClockEstimator c(options);
   std::deque<int64_t> window_offsets;
-  double least_delay_error = 0, mean_error = 0, worst_error = 0;
+  double estimate_error = 0, mean_error = 0, worst_error = 0;
   int n = 0;
-  for (int i = 0; i < 400; ++i) {
-    const Exchange e = Make(i * 1'000 * kMs, offset, floor_ns + up_queue(rng), hold(rng), floor_ns + down_queue(rng));
+  for (int i = 0; i < 1200; ++i) {
+    const Exchange e = Make(i * 125 * kMs, offset, floor_ns + up_queue(rng), hold(rng), floor_ns + down_queue(rng));
     ASSERT_TRUE(Add(&c, e));
     window_offsets.push_back(((e.t2 - e.t1) + (e.t3 - e.t4)) / 2);
-    if (window_offsets.size() > 8) window_offsets.pop_front();
+    if (window_offsets.size() > 240) window_offsets.pop_front();
     const double error = std::abs(static_cast<double>(c.offset_ns() - offset));
-    ASSERT_LE(error, (c.delay_ns() - 2 * floor_ns) / 2.0 + 1) << "exchange " << i;
-    if (window_offsets.size() < 8) continue;
-    const double mean = std::accumulate(window_offsets.begin(), window_offsets.end(), 0.0) / 8;
-    least_delay_error += error;
+    ASSERT_LE(error, c.delay_ns() + 2.0) << "exchange " << i;
+    if (window_offsets.size() < 240) continue;
+    const double mean = std::accumulate(window_offsets.begin(), window_offsets.end(), 0.0) / 240;
+    estimate_error += error;
     mean_error += std::abs(mean - offset);
     worst_error = std::max(worst_error, error);
     ++n;
   }
-  least_delay_error /= n;
+  estimate_error /= n;
   mean_error /= n;
-  std::printf("asymmetric jitter: least-delay mean |error| %.2f ms (worst %.2f ms), mean of offsets %.2f ms\n",
-              least_delay_error / kMs, worst_error / kMs, mean_error / kMs);
-  EXPECT_LT(least_delay_error, 3.0 * kMs);
-  EXPECT_LT(worst_error, 20.0 * kMs);  // (40 + 10) / 2 would be the worst of any single exchange
+  std::printf("asymmetric jitter: estimate mean |error| %.2f ms (worst %.2f ms), mean of offsets %.2f ms\n",
+              estimate_error / kMs, worst_error / kMs, mean_error / kMs);
+  EXPECT_LT(estimate_error, 1.5 * kMs);
+  EXPECT_LT(worst_error, 3.0 * kMs);
   EXPECT_GT(mean_error, 6.0 * kMs);
-  EXPECT_LT(2 * least_delay_error, mean_error);
   EXPECT_GT(c.jitter_ns(), 0);
 }
 
@@ -109,6 +182,7 @@ TEST(ClockEstimator, AnOutlierWithAHugeDelayNeverWins) {
     EXPECT_EQ(c.offset_ns(), offset) << "exchange " << i;
     EXPECT_LT(c.delay_ns(), 100 * kMs);
   }
+  EXPECT_EQ(c.steps(), 0u);
 }
 
 TEST(ClockEstimator, InconsistentExchangesAreIgnored) {
@@ -121,23 +195,60 @@ TEST(ClockEstimator, InconsistentExchangesAreIgnored) {
   EXPECT_EQ(c.offset_ns(), 7 * kMs);
 }
 
-TEST(ClockEstimator, AClockStepIsFollowedWithinTheWindow) {
-  // Before the step the exchanges are fast (1 ms each way), after it slower (4 ms): the old
-  // offset keeps winning while any of its exchanges is in the window, never longer.
-  ClockEstimatorOptions options;
-  options.window = 8;
-  ClockEstimator c(options);
-  const int64_t before = 10 * kMs, after = -250 * kMs;
-  int i = 0;
-  for (; i < 20; ++i) ASSERT_TRUE(Add(&c, Make(i * 1'000 * kMs, before, kMs, 0, kMs)));
-  EXPECT_EQ(c.offset_ns(), before);
-  int followed_after = -1;
-  for (int k = 1; k <= 20; ++k, ++i) {
-    ASSERT_TRUE(Add(&c, Make(i * 1'000 * kMs, after, 4 * kMs, 0, 4 * kMs)));
-    if (followed_after < 0 && c.offset_ns() == after) followed_after = k;
-    if (followed_after > 0) EXPECT_EQ(c.offset_ns(), after) << "after " << k;
+TEST(ClockEstimator, AStepBeyondHalfTheRoundTripIsFollowedAfterThreeExchanges) {
+  // On a LAN (0.2..0.6 ms each way) a 5 ms step, under the fault test's jitter a 250 ms one:
+  // exchanges that exclude the old offset restart the window after step_confirm of them.
+  for (const bool lan : {true, false}) {
+    const int64_t before = 10 * kMs, after = before + (lan ? 5 : -250) * kMs;
+    std::mt19937_64 rng(7);
+    std::uniform_int_distribution<int64_t> lan_delay(200'000, 600'000);
+    Jitter jitter{std::mt19937_64(8)};
+    auto exchange = [&](int i, int64_t offset) {
+      return lan ? Make(i * 125 * kMs, offset, lan_delay(rng), 50'000, lan_delay(rng)) : jitter.Next(i * 125 * kMs, offset);
+    };
+    ClockEstimator c;
+    int i = 0;
+    for (; i < 600; ++i) ASSERT_TRUE(Add(&c, exchange(i, before)));
+    EXPECT_NEAR(c.offset_ns(), before, (lan ? 0.1 : 2.0) * kMs);
+    int followed_after = -1;
+    for (int k = 1; k <= 40; ++k, ++i) {
+      ASSERT_TRUE(Add(&c, exchange(i, after)));
+      const bool near = std::abs(c.offset_ns() - after) < (lan ? 0.3 : 20.0) * kMs;
+      if (followed_after < 0 && near) followed_after = k;
+      if (followed_after > 0) {
+        EXPECT_TRUE(near) << "after " << k << (lan ? " (lan)" : " (jitter)");
+      }
+    }
+    EXPECT_EQ(followed_after, 3) << (lan ? "lan" : "jitter");
+    EXPECT_EQ(c.steps(), 1u);
+    EXPECT_EQ(c.samples(), 40u);
   }
-  EXPECT_EQ(followed_after, options.window);
+}
+
+TEST(ClockEstimator, ASmallStepUnderJitterIsFollowedWithinTheWindow) {
+  // 10 ms is well inside half the round trip (60..140 ms): no exchange contradicts the old
+  // offset, so the new one takes over as the window turns over, by 60 s at the defaults.
+  const ClockEstimatorOptions options;
+  ClockEstimator c(options);
+  Jitter jitter{std::mt19937_64(11)};
+  const int64_t before = 0, after = 10 * kMs;
+  int i = 0;
+  for (; i < options.window; ++i) ASSERT_TRUE(Add(&c, jitter.Next(i * 125 * kMs, before)));
+  int settled_after = -1;
+  double worst_between = 0;
+  for (int k = 1; k <= 2 * options.window; ++k, ++i) {
+    ASSERT_TRUE(Add(&c, jitter.Next(i * 125 * kMs, after)));
+    const double error = std::abs(static_cast<double>(c.offset_ns() - after));
+    worst_between = std::max(worst_between, error);
+    if (error > 2.0 * kMs) settled_after = -1;
+    else if (settled_after < 0) settled_after = k;
+  }
+  std::printf("a 10 ms step under jitter: within 2 ms after %d exchanges (%.1f s at 8 Hz), never off by more than %.2f ms\n",
+              settled_after, settled_after * 0.125, worst_between / kMs);
+  EXPECT_GT(settled_after, 0);
+  EXPECT_LE(settled_after, options.window);
+  EXPECT_LE(worst_between, 10.0 * kMs + 2.0 * kMs) << "in between, never beyond the step";
+  EXPECT_EQ(c.steps(), 0u);
 }
 
 TEST(ClockEstimatorOptions, CheckNamesTheRange) {
@@ -146,7 +257,17 @@ TEST(ClockEstimatorOptions, CheckNamesTheRange) {
   EXPECT_TRUE(o.Check(&why));
   o.window = 0;
   EXPECT_FALSE(o.Check(&why));
-  EXPECT_EQ(why, "--clock-window: expected 1..1024 exchanges, got 0");
+  EXPECT_EQ(why, "--clock-window: expected 1..4096 exchanges, got 0");
+  o = {};
+  o.best_fraction = 0;
+  EXPECT_FALSE(o.Check(&why));
+  EXPECT_EQ(why, "--clock-best: expected a fraction in (0, 1], got 0");
+  o.best_fraction = std::nan("");
+  EXPECT_FALSE(o.Check(&why));
+  o = {};
+  o.step_confirm = 0;
+  EXPECT_FALSE(o.Check(&why));
+  EXPECT_EQ(why, "step_confirm: expected 1..64 exchanges, got 0");
 }
 
 }  // namespace

@@ -36,7 +36,8 @@ int Main(int argc, char** argv) {
   app.add_option("--preview-width", o.serve.preview_width, "preview image width, px (16..4096)")->capture_default_str();
   app.add_option("--queue-limit", o.queue_limit, "messages waiting for the aggregator before the oldest is dropped (1..100000)")->capture_default_str();
   app.add_option("--ping-period", o.ping_period_s, "seconds between clock pings to the aggregator (0.01..60)")->capture_default_str();
-  app.add_option("--clock-window", o.clock_window, "pings whose least-delay one gives the clock offset (1..1024)")->capture_default_str();
+  app.add_option("--clock-window", o.clock_window, "clock pings kept for the clock offset (1..4096)")->capture_default_str();
+  app.add_option("--clock-best", o.clock_best, "fraction of those pings, least round trip first, whose offsets are averaged ((0, 1])")->capture_default_str();
   app.add_flag("--realtime", o.realtime, "pace file and sim sources at their frame rate, stamped with wall time");
   app.add_option("--max-frames", o.max_frames, "stop after this many frames (-1: all)")->capture_default_str();
   app.add_option("--mapping", mapping, "ray (tag height aware) or homography (the published floor homography)")->capture_default_str();

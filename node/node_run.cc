@@ -222,6 +222,7 @@ LinkOptions MakeLinkOptions(const NodeOptions& o, const std::string& zone_name) 
   lo.queue_limit = o.queue_limit;
   lo.ping_period_s = o.ping_period_s;
   lo.clock.window = o.clock_window;
+  lo.clock.best_fraction = o.clock_best;
   return lo;
 }
 
@@ -244,10 +245,10 @@ std::string ToString(const NodeOptions& o) {
   const auto& d = o.pipeline.detector;
   return fmt::format(
       "zone={} field={} site-endpoint={} cache-dir={} site-poll={}s source={} output={} output-max-bytes={} output-keep={} max-frames={} aggregator={} clock-endpoint={} node-id={} publish={} "
-      "realtime={} queue-limit={} ping-period={}s clock-window={} mapping={} decimate={} threads={} blur={}px max-hamming={} "
+      "realtime={} queue-limit={} ping-period={}s clock-window={} clock-best={} mapping={} decimate={} threads={} blur={}px max-hamming={} "
       "min-margin={} refine={} corner-sigma={}px file-fps={}Hz stall-timeout={}s",
       OrNone(o.zone_path), OrNone(o.field_path), OrNone(o.site_endpoint), OrNone(o.cache_dir), o.site_poll_s, o.source, OrNone(o.output), o.output_max_bytes, o.output_keep, o.max_frames, OrNone(o.aggregator),
-      OrNone(o.clock_endpoint), OrNone(o.node_id), OrNone(o.publish), o.realtime, o.queue_limit, o.ping_period_s, o.clock_window,
+      OrNone(o.clock_endpoint), OrNone(o.node_id), OrNone(o.publish), o.realtime, o.queue_limit, o.ping_period_s, o.clock_window, o.clock_best,
       vision::ToString(o.pipeline.mapper.mode), d.decimate, d.threads, d.blur_sigma, d.max_hamming,
       d.min_decision_margin, o.pipeline.refiner.enabled, o.pipeline.mapper.corner_sigma_px, o.source_options.file_fps,
       o.stall.stall_timeout_s) + " " + ToString(o.drift);

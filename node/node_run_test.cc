@@ -95,7 +95,7 @@ TEST(NodeOptions, CheckNamesTheFlagAndItsRange) {
   EXPECT_EQ(WhyNot(o), "--ping-period: expected 0.01..60 s, got 0");
   o = Good();
   o.clock_window = 0;
-  EXPECT_EQ(WhyNot(o), "--clock-window: expected 1..1024 exchanges, got 0");
+  EXPECT_EQ(WhyNot(o), "--clock-window: expected 1..4096 exchanges, got 0");
   // Run refuses them before touching any file.
   EXPECT_EQ(node::Run(o), 2);
 }
@@ -112,6 +112,7 @@ TEST(NodeOptions, LinkOptionsDefaultToTheZoneNameAndIngestPortPlusTwo) {
   o.queue_limit = 7;
   o.ping_period_s = 0.5;
   o.clock_window = 3;
+  o.clock_best = 0.5;
   LinkOptions lo = MakeLinkOptions(o, "zone3");
   EXPECT_EQ(lo.endpoint, "tcp://127.0.0.1:5555");
   EXPECT_EQ(lo.clock_endpoint, "tcp://127.0.0.1:5557");
@@ -119,6 +120,7 @@ TEST(NodeOptions, LinkOptionsDefaultToTheZoneNameAndIngestPortPlusTwo) {
   EXPECT_EQ(lo.queue_limit, 7u);
   EXPECT_EQ(lo.ping_period_s, 0.5);
   EXPECT_EQ(lo.clock.window, 3);
+  EXPECT_EQ(lo.clock.best_fraction, 0.5);
   o.node_id = "north";
   o.clock_endpoint = "tcp://127.0.0.1:7000";
   lo = MakeLinkOptions(o, "zone3");
@@ -130,7 +132,7 @@ TEST(NodeOptions, ToStringNamesEveryFlag) {
   const std::string s = ToString(Good());
   for (const char* flag : {"zone=zone.yaml", "field=field.yaml", "source=images:frames", "output=jsonl:-", "max-frames=-1",
                            "aggregator=(none)", "clock-endpoint=", "node-id=", "publish=", "realtime=false", "queue-limit=64",
-                           "ping-period=1s", "clock-window=8", "mapping=ray", "decimate=1", "threads=1", "blur=0px", "max-hamming=1",
+                           "ping-period=0.125s", "clock-window=480", "clock-best=0.25", "mapping=ray", "decimate=1", "threads=1", "blur=0px", "max-hamming=1",
                            "min-margin=20", "refine=true", "corner-sigma=0.1px", "file-fps=30Hz"}) {
     EXPECT_NE(s.find(flag), std::string::npos) << flag << " in " << s;
   }
