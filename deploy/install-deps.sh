@@ -9,8 +9,8 @@
 #   aggregator  birdseye-aggregator, -log, -eval, -belief: + civetweb, Node.js/npm (the MCAP reader tests)
 #   viewer      birdseye-viewer: + Dear ImGui, GLFW, OpenGL, Xvfb (its tests)
 #   tools       birdseye-calib, -sim, -plan: + OpenCV contrib (aruco); the demo also needs node,aggregator
-#   all         every role, Google Benchmark and the packaging tools (the default; what CI and
-#               quickstart.sh use)
+#   all         every role, Google Benchmark, the packaging tools, iproute2 (the network fault
+#               test's ip and tc); the default, what CI and quickstart.sh use
 # --list prints the packages of the roles, one a line, and installs nothing.
 #
 # Debian's libopencv-dev (the only package with OpenCVConfig.cmake) itself depends on
@@ -30,7 +30,7 @@ node=(libgstreamer1.0-dev libgstreamer-plugins-base1.0-dev gstreamer1.0-plugins-
 aggregator=(libcivetweb-dev nodejs)
 viewer=(libimgui-dev libglfw3-dev libgl-dev xvfb xauth libgl1-mesa-dri)
 tools=(libopencv-contrib-dev)
-extras=(libbenchmark-dev dpkg-dev file systemd)
+extras=(libbenchmark-dev dpkg-dev file systemd iproute2)
 
 roles="all"
 list=0

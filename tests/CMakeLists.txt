@@ -59,6 +59,14 @@ if(BIRDSEYE_BUILD_DEMO)
   birdseye_add_test(tests/remote_calib_test SOURCES remote_calib_test.cc shell.cc
     DEPS birdseye_camera_client birdseye_vision birdseye_util LABELS e2e)
   add_dependencies(tests_remote_calib_test birdseye-node birdseye-source-sim birdseye-calib birdseye-sim)
+  # The network fault test: nodes and aggregator in two network namespaces, BPF loss on the veth,
+  # the delay proxy between (skips where namespaces or tc bpf are not permitted); ~70 s.
+  add_executable(birdseye-netfault-proxy netfault/delay_proxy.cc)
+  target_link_libraries(birdseye-netfault-proxy PRIVATE birdseye_util CLI11::CLI11)
+  birdseye_add_test(tests/netfault_test SOURCES netfault_test.cc shell.cc
+    DEPS birdseye_demo birdseye_record birdseye_wire birdseye_sim birdseye_vision birdseye_field birdseye_util LABELS e2e TIMEOUT 400)
+  add_dependencies(tests_netfault_test birdseye-node birdseye-source-sim birdseye-aggregator birdseye-netfault-proxy)
+  set_tests_properties(tests/netfault_test PROPERTIES RUN_SERIAL TRUE)
 endif()
 # Camera moved: a bumped simulated zone through birdseye-node into the aggregator's core.
 if(BIRDSEYE_BUILD_NODE AND BIRDSEYE_BUILD_AGGREGATOR AND BIRDSEYE_BUILD_TOOLS)
