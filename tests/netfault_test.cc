@@ -47,7 +47,10 @@ namespace fs = std::filesystem;
 using testing_util::Shell;
 
 constexpr double kWarmUpS = 20;   // the clock estimate's settling time allowed (clock_estimator_test: < 15 s)
-constexpr double kMaxGapS = 1.0;  // the oldest a confirmed track's last detection may be, s
+// The oldest a held track's last detection may be, s: a segment lost twice in a row stalls its
+// connection 0.6 s (TCP's 200 ms minimum timeout, doubled), three times 1.4 s; the aggregator
+// loses a track after 2 s.
+constexpr double kMaxGapS = 1.5;
 constexpr double kClockBoundMs = 2.0;
 
 double EnvOr(const char* name, double fallback) {
