@@ -250,7 +250,7 @@ TEST(LinkOptions, CheckNamesTheOptionAndItsRange) {
   EXPECT_NE(why_of(bad).find("--ping-period: expected 0.01..60 s"), std::string::npos);
   bad = o;
   bad.clock.window = 0;
-  EXPECT_NE(why_of(bad).find("1..1024"), std::string::npos);
+  EXPECT_NE(why_of(bad).find("--clock-window: expected 1..4096"), std::string::npos);
   EXPECT_THROW(AggregatorLink{bad}, std::invalid_argument);
 }
 
