@@ -10,8 +10,8 @@
 #   viewer      birdseye-viewer: + Dear ImGui, GLFW, OpenGL, Xvfb (its tests)
 #   tools       birdseye-calib, -sim, -plan: + OpenCV contrib (aruco); the demo also needs node,aggregator
 #   fuzz        the libFuzzer targets (tests/fuzz/run.sh): clang 14 and its libFuzzer
-#   all         every role, Google Benchmark and the packaging tools (the default; what CI and
-#               quickstart.sh use)
+#   all         every role, Google Benchmark, the packaging tools, iproute2 (the network fault
+#               test's ip and tc); the default, what CI and quickstart.sh use
 # --list prints the packages of the roles, one a line, and installs nothing.
 #
 # Debian's libopencv-dev (the only package with OpenCVConfig.cmake) itself depends on
@@ -34,7 +34,7 @@ aggregator=(libcivetweb-dev nodejs)
 viewer=(libimgui-dev libglfw3-dev libgl-dev xvfb xauth libgl1-mesa-dri)
 tools=(libopencv-contrib-dev)
 fuzz=(clang-14 libfuzzer-14-dev)
-extras=(libbenchmark-dev dpkg-dev file systemd)
+extras=(libbenchmark-dev dpkg-dev file systemd iproute2)
 
 roles="all"
 list=0
