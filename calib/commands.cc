@@ -14,6 +14,7 @@
 #include "core/geometry/camera_io.h"
 #include "core/util/config_error.h"
 #include "core/util/delimited.h"
+#include "core/util/image_header.h"
 #include "core/util/logging.h"
 #include "remote/camera_client.h"
 #include "core/util/number_lists.h"
@@ -50,6 +51,8 @@ std::string Num(double v) {
 
 cv::Mat ReadGray(const std::string& path) {
   if (!fs::is_regular_file(path)) throw util::ConfigError(path, "", "image not found");
+  std::string why;
+  if (!util::CheckImageFile(path, util::kMaxImagePixels, &why)) throw util::ConfigError(path, "", "unreadable image: " + why);
   cv::Mat m = cv::imread(path, cv::IMREAD_GRAYSCALE);
   if (m.empty()) throw util::ConfigError(path, "", "unreadable image (not a decodable image file)");
   return m;
@@ -145,9 +148,12 @@ int RunIntrinsics(const IntrinsicsOptions& o) {
   cv::Size size;
   for (size_t i = 0; i < files.size(); ++i) {
     const std::string name = fs::path(files[i]).filename().string();
-    cv::Mat gray = cv::imread(files[i], cv::IMREAD_GRAYSCALE);
     std::string reason;
-    if (gray.empty()) {
+    const bool decodable = util::CheckImageFile(files[i], util::kMaxImagePixels, &reason);  // size from the header first
+    const cv::Mat gray = decodable ? cv::imread(files[i], cv::IMREAD_GRAYSCALE) : cv::Mat();
+    if (!decodable) {
+      reason = "unreadable image: " + reason;
+    } else if (gray.empty()) {
       reason = "unreadable image";
     } else if (size.area() && gray.size() != size) {
       reason = "image size " + std::to_string(gray.cols) + "x" + std::to_string(gray.rows) + " differs from the first view's";

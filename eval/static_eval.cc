@@ -5,6 +5,7 @@
 #include <map>
 #include <set>
 
+#include "core/field/field_layout.h"
 #include "core/util/config_error.h"
 #include "core/util/delimited.h"
 #include "core/report/figures.h"
@@ -25,10 +26,20 @@ std::vector<SurveyedPosition> LoadPositions(const std::string& path) {
     }
     SurveyedPosition p;
     p.name = c[0];
+    if (p.name.empty() || p.name.size() > field::kMaxNameLength) {
+      throw util::ConfigError(path, row.Where() + " column name",
+                              "expected 1.." + std::to_string(field::kMaxNameLength) + " characters, got " + std::to_string(p.name.size()));
+    }
     auto number = [&](size_t i, const char* column) { return util::NumberCell(file, row, i, column); };
-    p.tag = static_cast<int>(number(1, "tag"));
-    p.x = number(2, "x");
-    p.y = number(3, "y");
+    const double tag = number(1, "tag");
+    if (!(tag >= 0 && tag < field::kTagIds) || tag != std::floor(tag)) {
+      throw util::ConfigError(path, row.Where() + " column tag",
+                              "expected a tag36h11 id (an integer in 0.." + std::to_string(field::kTagIds - 1) + "), got " + c[1]);
+    }
+    p.tag = static_cast<int>(tag);
+    const util::Range coordinate = util::Within(-field::kMaxCoordinate, field::kMaxCoordinate, "m");
+    p.x = util::CheckRange(number(2, "x"), coordinate, path, row.Where() + " column x");
+    p.y = util::CheckRange(number(3, "y"), coordinate, path, row.Where() + " column y");
     if (c.size() >= 5) {
       p.group = c[4];
       if (!p.group.empty() && p.group != "central" && p.group != "dispersed") {
@@ -38,6 +49,9 @@ std::vector<SurveyedPosition> LoadPositions(const std::string& path) {
     if (c.size() == 7) {
       p.t_from = c[5].empty() ? -1e300 : number(5, "t_from");
       p.t_to = c[6].empty() ? 1e300 : number(6, "t_to");
+      if (!(p.t_from <= p.t_to)) {
+        throw util::ConfigError(path, row.Where() + " column t_to", "must not be before t_from (" + c[5] + "), got " + c[6]);
+      }
     }
     out.push_back(p);
   }

@@ -24,7 +24,10 @@ struct SurveyedPosition {
   std::string group;  // central | dispersed
   double t_from = -1e300, t_to = 1e300;
 };
-// Throws util::ConfigError naming the file, line and column.
+// Reads a positions file (name,tag,x,y[,group[,t_from,t_to]], deploy/examples/positions.csv);
+// throws util::ConfigError naming the file, line and column: a name empty or longer than
+// field::kMaxNameLength, a tag outside tag36h11's 0..586 or not an integer, x or y not finite or
+// beyond field::kMaxCoordinate m, t_to before t_from.
 std::vector<SurveyedPosition> LoadPositions(const std::string& path);
 
 struct AxisStats {

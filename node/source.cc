@@ -23,6 +23,7 @@
 
 #include "core/util/clock.h"
 #include "core/util/config_error.h"
+#include "core/util/image_header.h"
 #include "core/util/logging.h"
 #include "node/gst_source.h"
 #include "node/latest_frame.h"
@@ -109,6 +110,15 @@ class ImagesSource : public FrameSource {
     const fs::path& path = files_[next_];
     const uint64_t seq = next_++;
     cv::Mat m;
+    std::string why;
+    // The size from the header first: a huge image is refused before it is decoded.
+    if (!util::CheckImageFile(path.string(), util::kMaxImagePixels, &why)) {
+      r.status = SourceResult::Status::kBadFrame;
+      r.error = path.string() + ": unreadable image: " + why;
+      r.frame.seq = seq;
+      r.frame.source = path.filename().string();
+      return r;
+    }
     try {
       m = cv::imread(path.string(), cv::IMREAD_GRAYSCALE);
     } catch (const cv::Exception& e) {

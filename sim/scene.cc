@@ -20,18 +20,27 @@ bool ZoneSceneOptions::Check(std::string* why) const {
     std::snprintf(text, sizeof(text), ", got %g", v);
     return std::string(text);
   };
-  if (width < 64 || height < 64) {
-    return fail("--width, --height (width, height) must be at least 64 px, got " + std::to_string(width) + "x" + std::to_string(height));
+  if (width < 64 || height < 64 || width > kMaxSimImageSide || height > kMaxSimImageSide) {
+    return fail("--width, --height (width, height) must be within 64.." + std::to_string(kMaxSimImageSide) + " px, got " +
+                std::to_string(width) + "x" + std::to_string(height));
   }
   if (!(hfov_deg > 10 && hfov_deg < 170)) return fail("--hfov (hfov_deg) must be within (10, 170) degrees" + got(hfov_deg));
   if (model == geometry::LensModel::kPinhole && hfov_deg > 120) return fail("--hfov (hfov_deg) of a pinhole lens must be at most 120 degrees" + got(hfov_deg));
-  if (!(camera_height > 0.5)) return fail("--camera-height (camera_height) must exceed 0.5 m" + got(camera_height));
+  if (!(camera_height > 0.5 && camera_height <= kMaxSimCameraHeight)) {
+    return fail("--camera-height (camera_height) must be within (0.5, " + util::FormatNumber(kMaxSimCameraHeight) + "] m" + got(camera_height));
+  }
   if (!(std::abs(tilt_deg) < 90)) return fail("--tilt (tilt_deg) must be within (-90, 90) degrees" + got(tilt_deg));
-  if (!(floor_tag_size > 0)) return fail("--floor-tag (floor_tag_size) must be positive, m" + got(floor_tag_size));
-  if (!(robot_tag_size > 0)) return fail("--robot-tag (robot_tag_size) must be positive, m" + got(robot_tag_size));
+  if (!(floor_tag_size > 0 && floor_tag_size <= field::kMaxTagSize)) {
+    return fail("--floor-tag (floor_tag_size) must be within (0, 2] m" + got(floor_tag_size));
+  }
+  if (!(robot_tag_size > 0 && robot_tag_size <= field::kMaxTagSize)) {
+    return fail("--robot-tag (robot_tag_size) must be within (0, 2] m" + got(robot_tag_size));
+  }
   if (robots < 0 || robots > 20) return fail("--robots (robots) must be within 0..20, got " + std::to_string(robots));
-  if (!(fps > 0)) return fail("--fps (fps) must be positive, Hz" + got(fps));
-  if (!(max_speed >= 0)) return fail("--max-speed (max_speed) must not be negative, m/s" + got(max_speed));
+  if (!(fps > 0 && fps <= kMaxSimFps)) return fail("--fps (fps) must be within (0, " + util::FormatNumber(kMaxSimFps) + "] Hz" + got(fps));
+  if (!(max_speed >= 0 && max_speed <= kMaxSimSpeed)) {
+    return fail("--max-speed (max_speed) must be within [0, " + util::FormatNumber(kMaxSimSpeed) + "] m/s" + got(max_speed));
+  }
   for (size_t i = 0; i < bumps.size(); ++i) {
     const auto& b = bumps[i];
     const std::string at = "bumps[" + std::to_string(i) + "]";
@@ -251,9 +260,9 @@ void EmitRenderOptions(YAML::Emitter* out, const RenderOptions& r) {
 }
 
 RenderOptions ReadRenderOptions(const YAML::Node& n, const std::string& path, RenderOptions r) {
-  r.supersample = util::Optional<int>(n, "supersample", r.supersample, path, "");
-  r.blur_sigma_px = util::Optional<double>(n, "blur_sigma_px", r.blur_sigma_px, path, "");
-  r.noise_sigma = util::Optional<double>(n, "noise_sigma", r.noise_sigma, path, "");
+  r.supersample = static_cast<int>(util::OptionalInteger(n, "supersample", r.supersample, 1, 16, path, ""));
+  r.blur_sigma_px = util::OptionalNumber(n, "blur_sigma_px", r.blur_sigma_px, util::Within(0, 100, "px"), path, "");
+  r.noise_sigma = util::OptionalNumber(n, "noise_sigma", r.noise_sigma, util::Within(0, 255, "grey levels"), path, "");
   return r;
 }
 
@@ -282,27 +291,22 @@ std::vector<CameraBump> ReadBumps(const YAML::Node& n, const std::string& path, 
     const std::string at = "bumps[" + std::to_string(i) + "]";
     const YAML::Node e = list[i];
     if (!e.IsMap()) throw util::ConfigError(path, at, "expected a map {t: s, dx: m, ..., dyaw: degrees}");
-    for (const auto& kv : e) {
-      const std::string key = kv.first.as<std::string>();
-      static const char* const known[] = {"t", "zone", "dx", "dy", "dz", "droll", "dpitch", "dyaw"};
-      if (std::find(std::begin(known), std::end(known), key) == std::end(known) || (key == "zone" && !world)) {
-        throw util::ConfigError(path, at + "." + key,
-                                std::string("unknown key; expected t, ") + (world ? "zone, " : "") + "dx, dy, dz, droll, dpitch, dyaw");
-      }
+    if (world) {
+      util::CheckKeys(e, {"t", "zone", "dx", "dy", "dz", "droll", "dpitch", "dyaw"}, path, at);
+    } else {
+      util::CheckKeys(e, {"t", "dx", "dy", "dz", "droll", "dpitch", "dyaw"}, path, at);
     }
     CameraBump b;
-    b.t_s = util::Require<double>(e, "t", path, at);
-    if (world) b.zone = util::Require<std::string>(e, "zone", path, at);
-    b.dx = util::Optional<double>(e, "dx", 0.0, path, at);
-    b.dy = util::Optional<double>(e, "dy", 0.0, path, at);
-    b.dz = util::Optional<double>(e, "dz", 0.0, path, at);
-    b.droll_deg = util::Optional<double>(e, "droll", 0.0, path, at);
-    b.dpitch_deg = util::Optional<double>(e, "dpitch", 0.0, path, at);
-    b.dyaw_deg = util::Optional<double>(e, "dyaw", 0.0, path, at);
-    if (!(b.t_s >= 0) || !std::isfinite(b.t_s)) throw util::ConfigError(path, at + ".t", "expected a time >= 0 s");
-    for (const double v : {b.dx, b.dy, b.dz, b.droll_deg, b.dpitch_deg, b.dyaw_deg}) {
-      if (!std::isfinite(v)) throw util::ConfigError(path, at, "dx, dy, dz, droll, dpitch, dyaw must be finite");
-    }
+    b.t_s = util::RequireNumber(e, "t", util::Within(0, 1e7, "s"), path, at);
+    if (world) b.zone = util::RequireName(e, "zone", 64, path, at);
+    const util::Range shift = util::Within(-10, 10, "m"), turn = util::Within(-180, 180, "degrees");
+    b.dx = util::OptionalNumber(e, "dx", 0.0, shift, path, at);
+    b.dy = util::OptionalNumber(e, "dy", 0.0, shift, path, at);
+    b.dz = util::OptionalNumber(e, "dz", 0.0, shift, path, at);
+    b.droll_deg = util::OptionalNumber(e, "droll", 0.0, turn, path, at);
+    b.dpitch_deg = util::OptionalNumber(e, "dpitch", 0.0, turn, path, at);
+    b.dyaw_deg = util::OptionalNumber(e, "dyaw", 0.0, turn, path, at);
+    if (bumps.size() >= 10000) throw util::ConfigError(path, "bumps", "at most 10000 bumps");
     bumps.push_back(b);
   }
   return bumps;
@@ -332,23 +336,34 @@ void SaveSceneOptions(const std::string& path, const ZoneSceneOptions& o) {
 
 ZoneSceneOptions LoadSceneOptions(const std::string& path) {
   const YAML::Node n = util::LoadYamlFile(path);
+  util::CheckKeys(n, {"width", "height", "model", "hfov_deg", "camera_height", "tilt_deg", "floor_tag_size", "robot_tag_size", "robots",
+                      "max_speed", "fps", "seed", "supersample", "blur_sigma_px", "noise_sigma", "bumps"},
+                  path, "");
   ZoneSceneOptions o;
-  using util::Optional;
-  o.width = Optional<int>(n, "width", o.width, path, "");
-  o.height = Optional<int>(n, "height", o.height, path, "");
-  const std::string model = Optional<std::string>(n, "model", "pinhole", path, "");
+  using util::OptionalInteger;
+  using util::OptionalNumber;
+  using util::Range;
+  o.width = static_cast<int>(OptionalInteger(n, "width", o.width, 64, kMaxSimImageSide, path, ""));
+  o.height = static_cast<int>(OptionalInteger(n, "height", o.height, 64, kMaxSimImageSide, path, ""));
+  const std::string model = util::Optional<std::string>(n, "model", "pinhole", path, "");
   const auto m = geometry::ParseLensModel(model);
   if (!m) throw util::ConfigError(path, "model", "unknown lens model '" + model + "', expected pinhole or fisheye");
   o.model = *m;
-  o.hfov_deg = Optional<double>(n, "hfov_deg", o.hfov_deg, path, "");
-  o.camera_height = Optional<double>(n, "camera_height", o.camera_height, path, "");
-  o.tilt_deg = Optional<double>(n, "tilt_deg", o.tilt_deg, path, "");
-  o.floor_tag_size = Optional<double>(n, "floor_tag_size", o.floor_tag_size, path, "");
-  o.robot_tag_size = Optional<double>(n, "robot_tag_size", o.robot_tag_size, path, "");
-  o.robots = Optional<int>(n, "robots", o.robots, path, "");
-  o.max_speed = Optional<double>(n, "max_speed", o.max_speed, path, "");
-  o.fps = Optional<double>(n, "fps", o.fps, path, "");
-  o.seed = Optional<uint32_t>(n, "seed", o.seed, path, "");
+  Range hfov = util::Within(10, 170, "degrees");
+  hfov.lo_open = hfov.hi_open = true;
+  o.hfov_deg = OptionalNumber(n, "hfov_deg", o.hfov_deg, hfov, path, "");
+  Range height = util::Within(0.5, kMaxSimCameraHeight, "m");
+  height.lo_open = true;
+  o.camera_height = OptionalNumber(n, "camera_height", o.camera_height, height, path, "");
+  Range tilt = util::Within(-90, 90, "degrees");
+  tilt.lo_open = tilt.hi_open = true;
+  o.tilt_deg = OptionalNumber(n, "tilt_deg", o.tilt_deg, tilt, path, "");
+  o.floor_tag_size = OptionalNumber(n, "floor_tag_size", o.floor_tag_size, util::Positive(field::kMaxTagSize, "m"), path, "");
+  o.robot_tag_size = OptionalNumber(n, "robot_tag_size", o.robot_tag_size, util::Positive(field::kMaxTagSize, "m"), path, "");
+  o.robots = static_cast<int>(OptionalInteger(n, "robots", o.robots, 0, 20, path, ""));
+  o.max_speed = OptionalNumber(n, "max_speed", o.max_speed, util::Within(0, kMaxSimSpeed, "m/s"), path, "");
+  o.fps = OptionalNumber(n, "fps", o.fps, util::Positive(kMaxSimFps, "Hz"), path, "");
+  o.seed = static_cast<uint32_t>(OptionalInteger(n, "seed", o.seed, 0, 4294967295LL, path, ""));
   o.render = ReadRenderOptions(n, path, o.render);
   o.bumps = ReadBumps(n, path, false);
   std::string why;

@@ -37,6 +37,12 @@ geometry::Isometry3 BumpedPose(const geometry::Isometry3& polygon_from_camera, c
 // How many of the bumps of `zone` are at or before t (the renderer changes when this does).
 size_t BumpsBefore(const std::vector<CameraBump>& bumps, double t_s, const std::string& zone = "");
 
+// Upper bounds of scene and world options (flags and files alike).
+inline constexpr int kMaxSimImageSide = 8192;      // width, height, px
+inline constexpr double kMaxSimCameraHeight = 20;  // camera_height, m
+inline constexpr double kMaxSimFps = 1000;         // fps, Hz
+inline constexpr double kMaxSimSpeed = 10;         // max_speed, m/s
+
 struct ZoneSceneOptions {
   int width = 1280;          // image size, px
   int height = 720;
@@ -94,6 +100,8 @@ void EmitBumps(YAML::Emitter* out, const std::vector<CameraBump>& bumps, bool wo
 std::vector<CameraBump> ReadBumps(const YAML::Node& node, const std::string& path, bool world);
 
 // Scene option files (YAML) written by `birdseye-sim zone` and read by the node's sim: source.
+// Load throws util::ConfigError naming the file and key with its range (unknown keys with the
+// nearest known name; every number finite and within Check's ranges).
 void SaveSceneOptions(const std::string& path, const ZoneSceneOptions& options);
 ZoneSceneOptions LoadSceneOptions(const std::string& path);
 

@@ -13,10 +13,26 @@ namespace birdseye::sim {
 
 bool WorldOptions::Check(std::string* why) const {
   auto fail = [why](const std::string& reason) { return util::Reject(why, reason); };
-  if (zones_x < 1 || zones_y < 1 || zones_x * zones_y > 64) return fail("zones must be 1..64 in a grid");
-  if (!(zone_width > 0.5) || !(overlap >= 0 && overlap < zone_width)) return fail("zone_width > 0.5 m and 0 <= overlap < zone_width");
-  if (width < 160 || height < 120) return fail("image at least 160x120");
-  if (!(camera_height > 0.5) || robots < 0 || robots > 20 || !(fps > 0)) return fail("camera_height > 0.5, robots 0..20, fps > 0");
+  if (zones_x < 1 || zones_y < 1 || zones_x > 64 || zones_y > 64 || zones_x * zones_y > 64) {
+    return fail("--zones (zones_x x zones_y) must be 1..64 cameras in a grid, got " + std::to_string(zones_x) + "x" + std::to_string(zones_y));
+  }
+  if (!(zone_width > 0.5 && zone_width <= 100)) return fail("zone_width must be within (0.5, 100] m, got " + util::FormatNumber(zone_width));
+  if (!(overlap >= 0 && overlap < zone_width)) return fail("overlap must be within [0, zone_width) m, got " + util::FormatNumber(overlap));
+  if (width < 160 || height < 120 || width > kMaxSimImageSide || height > kMaxSimImageSide) {
+    return fail("--width, --height (width, height) must be within 160x120..8192x8192 px, got " + std::to_string(width) + "x" +
+                std::to_string(height));
+  }
+  if (!(camera_height > 0.5 && camera_height <= kMaxSimCameraHeight)) {
+    return fail("--camera-height (camera_height) must be within (0.5, 20] m, got " + util::FormatNumber(camera_height));
+  }
+  if (robots < 0 || robots > 20) return fail("--robots (robots) must be within 0..20, got " + std::to_string(robots));
+  if (!(fps > 0 && fps <= kMaxSimFps)) return fail("--fps (fps) must be within (0, 1000] Hz, got " + util::FormatNumber(fps));
+  if (!(floor_tag_size > 0 && floor_tag_size <= field::kMaxTagSize) || !(robot_tag_size > 0 && robot_tag_size <= field::kMaxTagSize)) {
+    return fail("--floor-tag, --robot-tag (floor_tag_size, robot_tag_size) must be within (0, 2] m");
+  }
+  if (!(max_speed >= 0 && max_speed <= kMaxSimSpeed)) {
+    return fail("--max-speed (max_speed) must be within [0, 10] m/s, got " + util::FormatNumber(max_speed));
+  }
   for (size_t i = 0; i < bumps.size(); ++i) {
     const std::string& zone = bumps[i].zone;
     bool known = false;
@@ -166,22 +182,32 @@ void SaveWorldOptions(const std::string& path, const WorldOptions& o) {
 
 WorldOptions LoadWorldOptions(const std::string& path) {
   const YAML::Node n = util::LoadYamlFile(path);
-  using util::Optional;
-  if (Optional<std::string>(n, "kind", "", path, "") != "world") throw util::ConfigError(path, "kind", "expected 'world'");
+  using util::OptionalInteger;
+  using util::OptionalNumber;
+  util::CheckKeys(n, {"kind", "zones_x", "zones_y", "zone_width", "overlap", "width", "height", "camera_height", "floor_tag_size",
+                      "robot_tag_size", "robots", "max_speed", "fps", "seed", "supersample", "blur_sigma_px", "noise_sigma", "bumps"},
+                  path, "");
+  if (util::Optional<std::string>(n, "kind", "", path, "") != "world") throw util::ConfigError(path, "kind", "expected 'world'");
   WorldOptions o;
-  o.zones_x = Optional<int>(n, "zones_x", o.zones_x, path, "");
-  o.zones_y = Optional<int>(n, "zones_y", o.zones_y, path, "");
-  o.zone_width = Optional<double>(n, "zone_width", o.zone_width, path, "");
-  o.overlap = Optional<double>(n, "overlap", o.overlap, path, "");
-  o.width = Optional<int>(n, "width", o.width, path, "");
-  o.height = Optional<int>(n, "height", o.height, path, "");
-  o.camera_height = Optional<double>(n, "camera_height", o.camera_height, path, "");
-  o.floor_tag_size = Optional<double>(n, "floor_tag_size", o.floor_tag_size, path, "");
-  o.robot_tag_size = Optional<double>(n, "robot_tag_size", o.robot_tag_size, path, "");
-  o.robots = Optional<int>(n, "robots", o.robots, path, "");
-  o.max_speed = Optional<double>(n, "max_speed", o.max_speed, path, "");
-  o.fps = Optional<double>(n, "fps", o.fps, path, "");
-  o.seed = Optional<uint32_t>(n, "seed", o.seed, path, "");
+  o.zones_x = static_cast<int>(OptionalInteger(n, "zones_x", o.zones_x, 1, 64, path, ""));
+  o.zones_y = static_cast<int>(OptionalInteger(n, "zones_y", o.zones_y, 1, 64, path, ""));
+  util::Range zone_width = util::Within(0.5, 100, "m");
+  zone_width.lo_open = true;
+  o.zone_width = OptionalNumber(n, "zone_width", o.zone_width, zone_width, path, "");
+  util::Range overlap = util::Within(0, o.zone_width, "m");
+  overlap.hi_open = true;
+  o.overlap = OptionalNumber(n, "overlap", o.overlap, overlap, path, "");
+  o.width = static_cast<int>(OptionalInteger(n, "width", o.width, 160, kMaxSimImageSide, path, ""));
+  o.height = static_cast<int>(OptionalInteger(n, "height", o.height, 120, kMaxSimImageSide, path, ""));
+  util::Range height = util::Within(0.5, kMaxSimCameraHeight, "m");
+  height.lo_open = true;
+  o.camera_height = OptionalNumber(n, "camera_height", o.camera_height, height, path, "");
+  o.floor_tag_size = OptionalNumber(n, "floor_tag_size", o.floor_tag_size, util::Positive(field::kMaxTagSize, "m"), path, "");
+  o.robot_tag_size = OptionalNumber(n, "robot_tag_size", o.robot_tag_size, util::Positive(field::kMaxTagSize, "m"), path, "");
+  o.robots = static_cast<int>(OptionalInteger(n, "robots", o.robots, 0, 20, path, ""));
+  o.max_speed = OptionalNumber(n, "max_speed", o.max_speed, util::Within(0, kMaxSimSpeed, "m/s"), path, "");
+  o.fps = OptionalNumber(n, "fps", o.fps, util::Positive(kMaxSimFps, "Hz"), path, "");
+  o.seed = static_cast<uint32_t>(OptionalInteger(n, "seed", o.seed, 0, 4294967295LL, path, ""));
   o.render = ReadRenderOptions(n, path, o.render);
   o.bumps = ReadBumps(n, path, true);
   std::string why;

@@ -3,8 +3,12 @@
 #include <cfloat>
 #include <cmath>
 #include <cstdio>
+#include <string>
+#include <utility>
 
 #include <Eigen/Eigenvalues>
+
+#include "core/util/config_error.h"
 
 namespace birdseye::viewer {
 
@@ -24,6 +28,14 @@ ImVec2 P(const MapView& v, double x, double y) {
   return ImVec2(static_cast<float>(s.x()), static_cast<float>(s.y()));
 }
 }  // namespace
+
+bool DrawOptions::Check(std::string* why) const {
+  for (const auto& [name, v] : {std::pair<const char*, double>{"label_scale", label_scale}, {"ellipse_sigma", ellipse_sigma},
+                                {"background_aspect", background_aspect}}) {
+    if (!(v > 0 && v < 1e6)) return util::Reject(why, std::string(name) + " must be within (0, 1e6), got " + util::FormatNumber(v));
+  }
+  return true;
+}
 
 void DrawMap(ImDrawList* dl, const Model& model, const MapView& view, const DrawOptions& o, ImVec2 min, ImVec2 max) {
   const auto& layout = model.layout();

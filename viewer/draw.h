@@ -19,6 +19,8 @@ struct DrawOptions {
   double ellipse_sigma = 3.0;          // uncertainty ellipse at this many sigma (inflated to be seen)
   ImTextureID background = nullptr;    // the field's background image as a texture (nullptr: none)
   double background_aspect = 1.0;      // its height / width
+  // False with *why when label_scale, ellipse_sigma or background_aspect is not a finite positive number.
+  bool Check(std::string* why) const;
 };
 
 // The marker colour of robot i (also what tests look for at the robot's pixel).

@@ -57,37 +57,45 @@ std::optional<std::array<Eigen::Vector3d, 4>> FieldLayout::KnownTagCorners(int i
 
 namespace {
 
+using util::CheckKeys;
+using util::CheckRange;
+using util::OptionalNumber;
+using util::RequireNumber;
+
 std::string Index(const std::string& list, size_t i) { return list + "[" + std::to_string(i) + "]"; }
 
+// The ranges of a field file's numbers (documented in field_layout.h).
+const util::Range kCoordinate = util::Within(-kMaxCoordinate, kMaxCoordinate, "m");
+const util::Range kAngle = util::Within(-kMaxAngle, kMaxAngle, "rad");
+const util::Range kTagSize = util::Positive(kMaxTagSize, "m");
+
 double PositiveSize(const YAML::Node& n, const std::string& path, const std::string& field) {
-  const double size = Require<double>(n, "size", path, field);
-  if (!(size > 0)) throw ConfigError(path, field + ".size", "must be positive, got " + std::to_string(size));
-  return size;
+  return RequireNumber(n, "size", kTagSize, path, field);
 }
 
-std::vector<double> FixedList(const YAML::Node& n, const std::string& key, size_t count,
-                              const std::string& path, const std::string& field) {
-  const auto v = Require<std::vector<double>>(n, key, path, field);
-  if (v.size() != count) {
-    throw ConfigError(path, field + "." + key,
-                      "expected " + std::to_string(count) + " numbers, got " + std::to_string(v.size()));
-  }
-  return v;
+int TagId(const YAML::Node& n, const std::string& key, const std::string& path, const std::string& field) {
+  return static_cast<int>(util::RequireInteger(n, key, 0, kTagIds - 1, path, field));
+}
+
+std::string Name(const YAML::Node& n, const std::string& path, const std::string& field) {
+  return util::RequireName(n, "name", kMaxNameLength, path, field);
 }
 
 LandmarkTag ParseLandmark(const YAML::Node& n, const std::string& path, const std::string& field) {
+  CheckKeys(n, {"id", "size", "position", "quaternion", "rpy"}, path, field);
   LandmarkTag l;
-  l.id = Require<int>(n, "id", path, field);
+  l.id = TagId(n, "id", path, field);
   l.size = PositiveSize(n, path, field);
-  const auto p = FixedList(n, "position", 3, path, field);
+  const auto p = util::RequireNumbers(n, "position", 3, kCoordinate, path, field);
   l.polygon_from_tag.translation() = Eigen::Vector3d(p[0], p[1], p[2]);
+  if (n["quaternion"] && n["rpy"]) throw ConfigError(path, field, "give quaternion or rpy, not both");
   if (n["quaternion"]) {
-    const auto q = FixedList(n, "quaternion", 4, path, field);
+    const auto q = util::RequireNumbers(n, "quaternion", 4, util::Within(-2, 2), path, field);
     Eigen::Quaterniond quat(q[0], q[1], q[2], q[3]);
-    if (quat.norm() < 1e-9) throw ConfigError(path, field + ".quaternion", "must not be zero");
+    if (quat.norm() < 1e-6) throw ConfigError(path, field + ".quaternion", "must not be zero");
     l.polygon_from_tag.linear() = quat.normalized().toRotationMatrix();
   } else if (n["rpy"]) {
-    const auto r = FixedList(n, "rpy", 3, path, field);
+    const auto r = util::RequireNumbers(n, "rpy", 3, kAngle, path, field);
     l.polygon_from_tag.linear() = (Eigen::AngleAxisd(r[2], Eigen::Vector3d::UnitZ()) *
                                    Eigen::AngleAxisd(r[1], Eigen::Vector3d::UnitY()) *
                                    Eigen::AngleAxisd(r[0], Eigen::Vector3d::UnitX()))
@@ -103,6 +111,8 @@ LandmarkTag ParseLandmark(const YAML::Node& n, const std::string& path, const st
 FieldLayout LoadFieldLayout(const std::string& path, Unsurveyed unsurveyed) {
   const YAML::Node root = util::LoadYamlFile(path);
   if (!root.IsMap()) throw ConfigError(path, "", "expected a YAML map at the top level");
+  CheckKeys(root, {"units", "tag_family", "polygon", "floor_tags", "landmarks", "lanes", "regions", "lines", "background", "robots"},
+            path, "");
   FieldLayout f;
   const std::string units = Optional<std::string>(root, "units", "m", path, "");
   if (units != "m") throw ConfigError(path, "units", "only 'm' (metres) is supported, got '" + units + "'");
@@ -111,12 +121,12 @@ FieldLayout LoadFieldLayout(const std::string& path, Unsurveyed unsurveyed) {
     throw ConfigError(path, "tag_family", "only tag36h11 is supported, got '" + f.tag_family + "'");
   }
   if (root["polygon"]) {
-    f.width = Require<double>(root["polygon"], "width", path, "polygon");
-    f.length = Require<double>(root["polygon"], "length", path, "polygon");
+    CheckKeys(root["polygon"], {"width", "length"}, path, "polygon");
+    f.width = RequireNumber(root["polygon"], "width", util::Within(0, kMaxCoordinate, "m"), path, "polygon");
+    f.length = RequireNumber(root["polygon"], "length", util::Within(0, kMaxCoordinate, "m"), path, "polygon");
   }
   std::map<int, std::string> seen;  // tag id -> where it was first listed
   auto claim = [&](int id, const std::string& field) {
-    if (id < 0 || id >= 587) throw ConfigError(path, field + ".id", "tag36h11 ids are 0..586, got " + std::to_string(id));
     const auto [it, fresh] = seen.emplace(id, field);
     if (!fresh) {
       throw ConfigError(path, field + ".id",
@@ -125,14 +135,18 @@ FieldLayout LoadFieldLayout(const std::string& path, Unsurveyed unsurveyed) {
   };
   auto list = [&](const char* key) {
     const YAML::Node n = root[key];
-    if (n && !n.IsSequence()) throw ConfigError(path, key, "expected a list");
-    return n;
+    if (n && !n.IsSequence() && !n.IsNull()) throw ConfigError(path, key, "expected a list");
+    if (n && n.size() > kMaxListLength) {
+      throw ConfigError(path, key, "at most " + std::to_string(kMaxListLength) + " entries, got " + std::to_string(n.size()));
+    }
+    return n && n.IsSequence() ? n : YAML::Node();
   };
   if (const auto tags = list("floor_tags")) {
     for (size_t i = 0; i < tags.size(); ++i) {
       const std::string field = Index("floor_tags", i);
+      CheckKeys(tags[i], {"id", "size", "x", "y", "yaw", "surveyed", "anchor", "sigma_mm"}, path, field);
       FloorTag t;
-      t.id = Require<int>(tags[i], "id", path, field);
+      t.id = TagId(tags[i], "id", path, field);
       t.size = PositiveSize(tags[i], path, field);
       t.surveyed = Optional<bool>(tags[i], "surveyed", true, path, field);
       if (!t.surveyed && unsurveyed == Unsurveyed::kRefuse) {
@@ -140,12 +154,11 @@ FieldLayout LoadFieldLayout(const std::string& path, Unsurveyed unsurveyed) {
                           "surveyed: false \u2014 run birdseye-calib survey first");
       }
       // An unsurveyed tag may omit its position; one it gives is kept as a rough hint.
-      t.x = t.surveyed ? Require<double>(tags[i], "x", path, field) : Optional<double>(tags[i], "x", 0.0, path, field);
-      t.y = t.surveyed ? Require<double>(tags[i], "y", path, field) : Optional<double>(tags[i], "y", 0.0, path, field);
-      t.yaw = Optional<double>(tags[i], "yaw", 0.0, path, field);
+      t.x = t.surveyed ? RequireNumber(tags[i], "x", kCoordinate, path, field) : OptionalNumber(tags[i], "x", 0.0, kCoordinate, path, field);
+      t.y = t.surveyed ? RequireNumber(tags[i], "y", kCoordinate, path, field) : OptionalNumber(tags[i], "y", 0.0, kCoordinate, path, field);
+      t.yaw = OptionalNumber(tags[i], "yaw", 0.0, kAngle, path, field);
       t.anchor = Optional<bool>(tags[i], "anchor", false, path, field);
-      t.sigma_mm = Optional<double>(tags[i], "sigma_mm", 0.0, path, field);
-      if (!(t.sigma_mm >= 0)) throw ConfigError(path, field + ".sigma_mm", "must not be negative");
+      t.sigma_mm = OptionalNumber(tags[i], "sigma_mm", 0.0, util::Within(0, 1e6, "mm"), path, field);
       claim(t.id, field);
       f.floor_tags.push_back(t);
     }
@@ -161,14 +174,18 @@ FieldLayout LoadFieldLayout(const std::string& path, Unsurveyed unsurveyed) {
     std::vector<Eigen::Vector2d> out;
     const YAML::Node p = n[key];
     if (!p || !p.IsSequence()) throw ConfigError(path, field + "." + key, "expected a list of [x, y] points");
+    if (p.size() > kMaxListLength) {
+      throw ConfigError(path, field + "." + key, "at most " + std::to_string(kMaxListLength) + " points, got " + std::to_string(p.size()));
+    }
     for (size_t k = 0; k < p.size(); ++k) {
+      const std::string at = field + "." + key + "[" + std::to_string(k) + "]";
       std::vector<double> xy;
       try {
         xy = p[k].as<std::vector<double>>();
       } catch (const YAML::Exception&) {
       }
-      if (xy.size() != 2) throw ConfigError(path, field + "." + key + "[" + std::to_string(k) + "]", "expected [x, y]");
-      out.emplace_back(xy[0], xy[1]);
+      if (xy.size() != 2) throw ConfigError(path, at, "expected [x, y]");
+      out.emplace_back(CheckRange(xy[0], kCoordinate, path, at + "[0]"), CheckRange(xy[1], kCoordinate, path, at + "[1]"));
     }
     if (out.size() < least) {
       throw ConfigError(path, field + "." + key, "needs at least " + std::to_string(least) + " points, got " + std::to_string(out.size()));
@@ -178,10 +195,10 @@ FieldLayout LoadFieldLayout(const std::string& path, Unsurveyed unsurveyed) {
   if (const auto lanes = list("lanes")) {
     for (size_t i = 0; i < lanes.size(); ++i) {
       const std::string field = Index("lanes", i);
+      CheckKeys(lanes[i], {"name", "width", "centre"}, path, field);
       Lane l;
-      l.name = Require<std::string>(lanes[i], "name", path, field);
-      l.width = Require<double>(lanes[i], "width", path, field);
-      if (!(l.width > 0)) throw ConfigError(path, field + ".width", "must be positive");
+      l.name = Name(lanes[i], path, field);
+      l.width = RequireNumber(lanes[i], "width", util::Positive(kMaxCoordinate, "m"), path, field);
       l.centre = points(lanes[i], "centre", 2, field);
       f.lanes.push_back(l);
     }
@@ -189,8 +206,9 @@ FieldLayout LoadFieldLayout(const std::string& path, Unsurveyed unsurveyed) {
   if (const auto regions = list("regions")) {
     for (size_t i = 0; i < regions.size(); ++i) {
       const std::string field = Index("regions", i);
+      CheckKeys(regions[i], {"name", "outline"}, path, field);
       Region r;
-      r.name = Require<std::string>(regions[i], "name", path, field);
+      r.name = Name(regions[i], path, field);
       r.outline = points(regions[i], "outline", 3, field);
       f.regions.push_back(r);
     }
@@ -198,8 +216,9 @@ FieldLayout LoadFieldLayout(const std::string& path, Unsurveyed unsurveyed) {
   if (const auto lines = list("lines")) {
     for (size_t i = 0; i < lines.size(); ++i) {
       const std::string field = Index("lines", i);
+      CheckKeys(lines[i], {"name", "points"}, path, field);
       Line l;
-      l.name = Require<std::string>(lines[i], "name", path, field);
+      l.name = Name(lines[i], path, field);
       const auto ends = points(lines[i], "points", 2, field);
       if (ends.size() != 2) throw ConfigError(path, field + ".points", "a line has exactly 2 points, got " + std::to_string(ends.size()));
       if ((ends[0] - ends[1]).norm() < 1e-6) throw ConfigError(path, field + ".points", "the two points coincide");
@@ -210,27 +229,27 @@ FieldLayout LoadFieldLayout(const std::string& path, Unsurveyed unsurveyed) {
   }
   if (root["background"]) {
     const YAML::Node b = root["background"];
+    CheckKeys(b, {"image", "x", "y", "width"}, path, "background");
     f.background.image = Require<std::string>(b, "image", path, "background");
     if (!f.background.image.empty() && f.background.image[0] != '/') {
       f.background.image = (std::filesystem::path(path).parent_path() / f.background.image).string();
     }
-    f.background.x = Optional<double>(b, "x", 0.0, path, "background");
-    f.background.y = Optional<double>(b, "y", 0.0, path, "background");
-    f.background.width = Require<double>(b, "width", path, "background");
-    if (!(f.background.width > 0)) throw ConfigError(path, "background.width", "must be positive");
+    f.background.x = OptionalNumber(b, "x", 0.0, kCoordinate, path, "background");
+    f.background.y = OptionalNumber(b, "y", 0.0, kCoordinate, path, "background");
+    f.background.width = RequireNumber(b, "width", util::Positive(kMaxCoordinate, "m"), path, "background");
   }
   std::set<std::string> names;
   if (const auto robots = list("robots")) {
     for (size_t i = 0; i < robots.size(); ++i) {
       const std::string field = Index("robots", i);
+      CheckKeys(robots[i], {"name", "tag", "size", "height", "yaw_offset", "radius"}, path, field);
       Robot r;
-      r.name = Require<std::string>(robots[i], "name", path, field);
-      r.tag = Require<int>(robots[i], "tag", path, field);
+      r.name = Name(robots[i], path, field);
+      r.tag = TagId(robots[i], "tag", path, field);
       r.size = PositiveSize(robots[i], path, field);
-      r.height = Require<double>(robots[i], "height", path, field);
-      if (r.height < 0) throw ConfigError(path, field + ".height", "must not be negative");
-      r.yaw_offset = Optional<double>(robots[i], "yaw_offset", 0.0, path, field);
-      r.radius = Optional<double>(robots[i], "radius", 0.0, path, field);
+      r.height = RequireNumber(robots[i], "height", util::Within(0, kMaxRobotHeight, "m"), path, field);
+      r.yaw_offset = OptionalNumber(robots[i], "yaw_offset", 0.0, kAngle, path, field);
+      r.radius = OptionalNumber(robots[i], "radius", 0.0, util::Within(0, kMaxRobotRadius, "m"), path, field);
       if (!names.insert(r.name).second) throw ConfigError(path, field + ".name", "robot name '" + r.name + "' is listed twice");
       const auto [it, fresh] = seen.emplace(r.tag, field);
       if (!fresh) {

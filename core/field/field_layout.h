@@ -7,6 +7,7 @@
 // right edge as printed, y from bottom to top as printed, z out of the printed face. Tag size is
 // the edge of the black square.
 #include <array>
+#include <cstddef>
 #include <optional>
 #include <string>
 #include <vector>
@@ -103,10 +104,23 @@ enum class Unsurveyed {
   kAllow,   // birdseye-calib survey, which solves them
 };
 
+// The ranges LoadFieldLayout accepts (every number must also be finite).
+inline constexpr int kTagIds = 587;                // tag36h11 ids are 0..586 (floor, landmark, robot tags)
+inline constexpr double kMaxCoordinate = 1000;     // |x|, |y|, |z| of tags, points, polygon extent, lane width, m
+inline constexpr double kMaxAngle = 10;            // |yaw|, |yaw_offset|, |roll|, |pitch| (rpy), rad
+inline constexpr double kMaxTagSize = 2;           // tag size (black square edge) in (0, 2] m
+inline constexpr double kMaxRobotHeight = 5;       // robot tag height above the floor in [0, 5] m
+inline constexpr double kMaxRobotRadius = 10;      // robot footprint radius in [0, 10] m
+inline constexpr size_t kMaxNameLength = 64;       // robot, lane, region and line names: 1..64 printable characters
+inline constexpr size_t kMaxListLength = 10000;    // entries of each list, points of each outline
+
 // Loads and checks a field layout YAML file (see deploy/examples/field.yaml). Throws
-// util::ConfigError naming the file and field: missing keys, non-positive sizes, a tag id listed
-// twice (across floor tags, landmarks and robots), a duplicate robot name, an unsupported family,
-// and (with kRefuse) a floor tag written `surveyed: false`, named as "floor_tags[3] (id 7)".
+// util::ConfigError naming the file and field ("robots[2].height") and the accepted range:
+// missing keys, unknown keys (with the nearest known name: "robtos: unknown key, did you mean
+// robots?"), numbers that are not finite or out of the ranges above, a tag id outside 0..586
+// or listed twice (across floor tags, landmarks and robots), a duplicate robot name, an
+// unsupported family, and (with kRefuse) a floor tag written `surveyed: false`, named as
+// "floor_tags[3] (id 7)".
 FieldLayout LoadFieldLayout(const std::string& path, Unsurveyed unsurveyed = Unsurveyed::kRefuse);
 
 // Writes a layout that LoadFieldLayout reads back unchanged (unsurveyed tags without x, y, yaw;

@@ -142,9 +142,9 @@ TEST(FieldLayout, BadInputNamesTheField) {
               "floor_tags[1].id: tag id 3 is listed twice (first at floor_tags[0])");
   ExpectError("floor_tags:\n  - {id: 3, size: 0.1, x: 0, y: 0}\nrobots:\n  - {name: a, tag: 3, size: 0.1, height: 0.1}\n",
               "robots[0].tag: tag id 3 is listed twice");
-  ExpectError("floor_tags:\n  - {id: 3, size: -0.1, x: 0, y: 0}\n", "floor_tags[0].size: must be positive");
+  ExpectError("floor_tags:\n  - {id: 3, size: -0.1, x: 0, y: 0}\n", "floor_tags[0].size: expected a finite number in (0, 2] m, got -0.1");
   ExpectError("floor_tags:\n  - {id: 3, size: 0.1, y: 0}\n", "floor_tags[0].x: missing required key");
-  ExpectError("floor_tags:\n  - {id: 3, size: 0.1, x: 0, y: 0, sigma_mm: -1}\n", "floor_tags[0].sigma_mm: must not be negative");
+  ExpectError("floor_tags:\n  - {id: 3, size: 0.1, x: 0, y: 0, sigma_mm: -1}\n", "floor_tags[0].sigma_mm: expected a finite number in [0, 1e+06] mm, got -1");
   ExpectError("floor_tags:\n  - {id: 3, size: 0.1, x: 0, y: 0, surveyed: maybe}\n", "floor_tags[0].surveyed: has the wrong type");
   ExpectError("robots:\n  - {name: a, tag: 4, size: 0.1, height: high}\n", "robots[0].height: has the wrong type");
   ExpectError("tag_family: tag16h5\n", "tag_family: only tag36h11");
@@ -154,10 +154,28 @@ TEST(FieldLayout, BadInputNamesTheField) {
   ExpectError("floor_tags: {id: 1}\n", "floor_tags: expected a list");
   ExpectError("floor_tags: [\n", "malformed YAML");
   ExpectError("lanes:\n  - {name: a, width: 0.3, centre: [[0, 0]]}\n", "lanes[0].centre: needs at least 2 points");
-  ExpectError("lanes:\n  - {name: a, width: 0, centre: [[0, 0], [1, 1]]}\n", "lanes[0].width: must be positive");
+  ExpectError("lanes:\n  - {name: a, width: 0, centre: [[0, 0], [1, 1]]}\n", "lanes[0].width: expected a finite number in (0, 1000] m, got 0");
   ExpectError("regions:\n  - {name: a, outline: [[0, 0], [1], [1, 1]]}\n", "regions[0].outline[1]: expected [x, y]");
   ExpectError("lines:\n  - {name: a, points: [[0, 0], [1, 1], [2, 2]]}\n", "lines[0].points: a line has exactly 2 points");
   ExpectError("lines:\n  - {name: a, points: [[1, 1], [1, 1]]}\n", "lines[0].points: the two points coincide");
+}
+
+// The attacks on field files, each refused naming the field and its range.
+TEST(FieldLayout, StrictNumbersIdsAndKeys) {
+  ExpectError("robots:\n  - {name: a, tag: 4, size: 0.1, height: .nan}\n", "robots[0].height: expected a finite number in [0, 5] m, got nan");
+  ExpectError("robots:\n  - {name: a, tag: 4, size: 0.1, height: .inf}\n", "robots[0].height: expected a finite number");
+  ExpectError("robots:\n  - {name: a, tag: 4, size: 0.1, height: 1e300}\n", "robots[0].height: expected a finite number in [0, 5] m, got 1e+300");
+  ExpectError("robots:\n  - {name: a, tag: 99999, size: 0.1, height: 0.1}\n", "robots[0].tag: expected an integer in 0..586, got 99999");
+  ExpectError("robots:\n  - {name: a, tag: -1, size: 0.1, height: 0.1}\n", "robots[0].tag: expected an integer in 0..586, got -1");
+  ExpectError("robots:\n  - {name: a, tag: 4, size: 0.1, height: 0.1, radius: -0.2}\n", "robots[0].radius: expected a finite number in [0, 10] m");
+  ExpectError("robtos:\n  - {name: a, tag: 4, size: 0.1, height: 0.1}\n", "robtos: unknown key, did you mean robots?");
+  ExpectError("robots:\n  - {name: a, tag: 4, size: 0.1, hieght: 0.1}\n", "robots[0].hieght: unknown key, did you mean height?");
+  ExpectError("floor_tags:\n  - {id: 3, size: 0.1, x: .nan, y: 0}\n", "floor_tags[0].x: expected a finite number in [-1000, 1000] m");
+  ExpectError("floor_tags:\n  - {id: 3, size: 0.1, x: 0, y: 0, yaw: 1e300}\n", "floor_tags[0].yaw: expected a finite number in [-10, 10] rad");
+  ExpectError("landmarks:\n  - {id: 1, size: 0.1, position: [0, .inf, 1], rpy: [0, 0, 0]}\n", "landmarks[0].position[1]: expected a finite number");
+  ExpectError("regions:\n  - {name: a, outline: [[0, 0], [1, .nan], [1, 1]]}\n", "regions[0].outline[1][1]: expected a finite number");
+  ExpectError("robots:\n  - {name: \"\", tag: 4, size: 0.1, height: 0.1}\n", "robots[0].name: expected a name of 1..64 characters");
+  ExpectError("robots:\n  - 7\n", "robots[0]: expected a map with keys name, tag, size, height, yaw_offset, radius");
 }
 
 }  // namespace

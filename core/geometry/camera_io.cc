@@ -1,5 +1,6 @@
 #include "core/geometry/camera_io.h"
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -14,10 +15,27 @@ namespace {
 
 using util::ConfigError;
 
-CameraModel Checked(const std::string& path, const CameraModel& camera) {
+// camera when CameraModel::Check passes; else the error names the matrix field (image size and
+// intrinsics) or the distortion field.
+CameraModel Checked(const std::string& path, const CameraModel& camera, const std::string& matrix_field,
+                    const std::string& distortion_field) {
   std::string why;
-  if (!camera.Check(&why)) throw ConfigError(path, "", "invalid camera: " + why);
+  CameraModel bare = camera;
+  bare.distortion.clear();
+  if (!bare.Check(&why)) throw ConfigError(path, matrix_field, "invalid camera: " + why);
+  if (!camera.Check(&why)) throw ConfigError(path, distortion_field, "invalid camera: " + why);
   return camera;
+}
+
+// An image side of an OpenCV file: an integer 1..kMaxImageSide (FileNode's int conversion would
+// round 1e300 into anything).
+int OpenCvSide(const cv::FileNode& node, const std::string& path, const std::string& field) {
+  if (!node.isInt() && !node.isReal()) throw ConfigError(path, field, "expected an integer, px");
+  const double v = static_cast<double>(node);
+  if (!(v >= 1 && v <= kMaxImageSide) || v != std::floor(v)) {
+    throw ConfigError(path, field, "expected an integer in 1.." + std::to_string(kMaxImageSide) + " px, got " + util::FormatNumber(v));
+  }
+  return static_cast<int>(v);
 }
 
 CameraModel LoadOpenCv(const std::string& path) {
@@ -30,8 +48,9 @@ CameraModel LoadOpenCv(const std::string& path) {
   if (!fs.isOpened()) throw ConfigError(path, "", "cannot open as OpenCV FileStorage");
   cv::Mat k, d;
   fs["camera_matrix"] >> k;
-  if (k.rows != 3 || k.cols != 3) throw ConfigError(path, "camera_matrix", "expected a 3x3 matrix");
+  if (k.rows != 3 || k.cols != 3 || k.channels() != 1) throw ConfigError(path, "camera_matrix", "expected a 3x3 matrix");
   fs["distortion_coefficients"] >> d;
+  if (!d.empty() && d.rows != 1 && d.cols != 1) throw ConfigError(path, "distortion_coefficients", "expected a 1xN or Nx1 matrix");
   LensModel model = LensModel::kPinhole;
   if (!fs["distortion_model"].empty()) {
     const std::string name = static_cast<std::string>(fs["distortion_model"]);
@@ -44,14 +63,15 @@ CameraModel LoadOpenCv(const std::string& path) {
   }
   if (fs["image_width"].empty()) throw ConfigError(path, "image_width", "missing required key");
   if (fs["image_height"].empty()) throw ConfigError(path, "image_height", "missing required key");
-  const int w = static_cast<int>(fs["image_width"]);
-  const int h = static_cast<int>(fs["image_height"]);
+  const int w = OpenCvSide(fs["image_width"], path, "image_width");
+  const int h = OpenCvSide(fs["image_height"], path, "image_height");
   if (d.empty()) d = cv::Mat(1, 0, CV_64F);
-  return Checked(path, CameraModel::FromOpenCv(model, k, d, w, h));
+  return Checked(path, CameraModel::FromOpenCv(model, k, d, w, h), "camera_matrix", "distortion_coefficients");
 }
 
 std::vector<double> RosMatrix(const YAML::Node& root, const std::string& key,
                               const std::string& path, size_t expected) {
+  if (root[key]) util::CheckKeys(root[key], {"rows", "cols", "data"}, path, key);
   const YAML::Node data = root[key] ? root[key]["data"] : YAML::Node();
   if (!data || !data.IsSequence()) throw ConfigError(path, key + ".data", "missing required list");
   std::vector<double> v;
@@ -59,6 +79,9 @@ std::vector<double> RosMatrix(const YAML::Node& root, const std::string& key,
     v = data.as<std::vector<double>>();
   } catch (const YAML::Exception&) {
     throw ConfigError(path, key + ".data", "expected a list of numbers");
+  }
+  for (size_t i = 0; i < v.size(); ++i) {
+    if (!std::isfinite(v[i])) throw ConfigError(path, key + ".data[" + std::to_string(i) + "]", "expected a finite number, got " + util::FormatNumber(v[i]));
   }
   if (expected && v.size() != expected) {
     throw ConfigError(path, key + ".data",
@@ -70,9 +93,12 @@ std::vector<double> RosMatrix(const YAML::Node& root, const std::string& key,
 
 CameraModel LoadRos(const std::string& path) {
   const YAML::Node root = util::LoadYamlFile(path);
+  util::CheckKeys(root, {"image_width", "image_height", "camera_name", "camera_matrix", "distortion_model", "distortion_coefficients",
+                         "rectification_matrix", "projection_matrix"},
+                  path, "");
   CameraModel c;
-  c.width = util::Require<int>(root, "image_width", path, "");
-  c.height = util::Require<int>(root, "image_height", path, "");
+  c.width = static_cast<int>(util::RequireInteger(root, "image_width", 1, kMaxImageSide, path, ""));
+  c.height = static_cast<int>(util::RequireInteger(root, "image_height", 1, kMaxImageSide, path, ""));
   const auto k = RosMatrix(root, "camera_matrix", path, 9);
   c.fx = k[0];
   c.cx = k[2];
@@ -87,8 +113,11 @@ CameraModel LoadRos(const std::string& path) {
   }
   c.model = *parsed;
   if (root["distortion_coefficients"]) c.distortion = RosMatrix(root, "distortion_coefficients", path, 0);
+  for (const char* key : {"rectification_matrix", "projection_matrix"}) {
+    if (root[key]) RosMatrix(root, key, path, key[0] == 'r' ? 9 : 12);  // not used, but refused when malformed
+  }
   // ROS plumb_bob always lists 5 values; trailing zeros of rational_polynomial are kept.
-  return Checked(path, c);
+  return Checked(path, c, "camera_matrix.data", "distortion_coefficients.data");
 }
 
 }  // namespace

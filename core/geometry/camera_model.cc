@@ -4,7 +4,13 @@
 
 #include <Eigen/Dense>
 
+#include "core/util/config_error.h"
+
 namespace birdseye::geometry {
+
+namespace {
+std::string Text(double v) { return util::FormatNumber(v); }
+}  // namespace
 
 std::string ToString(LensModel model) {
   return model == LensModel::kFisheye ? "fisheye" : "pinhole";
@@ -26,9 +32,18 @@ bool CameraModel::Check(std::string* why) const {
     if (why) *why = reason;
     return false;
   };
-  if (width <= 0 || height <= 0) return fail("image size must be positive");
-  if (!(fx > 0) || !(fy > 0)) return fail("focal lengths fx, fy must be positive");
-  if (!std::isfinite(cx) || !std::isfinite(cy)) return fail("principal point must be finite");
+  if (width <= 0 || height <= 0 || width > kMaxImageSide || height > kMaxImageSide) {
+    return fail("image size must be 1.." + std::to_string(kMaxImageSide) + " px, got " + std::to_string(width) + "x" +
+                std::to_string(height));
+  }
+  if (!(fx > 0 && fx <= kMaxFocal) || !(fy > 0 && fy <= kMaxFocal)) {
+    return fail("focal lengths fx, fy must be in (0, " + std::to_string(static_cast<int>(kMaxFocal)) + "] px, got " +
+                Text(fx) + ", " + Text(fy));
+  }
+  if (!(cx >= -width && cx <= 2.0 * width) || !(cy >= -height && cy <= 2.0 * height)) {
+    return fail("principal point cx, cy must be finite and within [-width, 2 width] x [-height, 2 height] px, got " + Text(cx) +
+                ", " + Text(cy));
+  }
   const size_t n = distortion.size();
   if (model == LensModel::kPinhole && !(n == 0 || n == 4 || n == 5 || n == 8)) {
     return fail("pinhole distortion needs 0, 4, 5 or 8 coefficients, got " + std::to_string(n));
@@ -37,7 +52,9 @@ bool CameraModel::Check(std::string* why) const {
     return fail("fisheye distortion needs 4 coefficients, got " + std::to_string(n));
   }
   for (double d : distortion) {
-    if (!std::isfinite(d)) return fail("distortion coefficients must be finite");
+    if (!(std::abs(d) <= kMaxDistortion)) {
+      return fail("distortion coefficients must be finite and within +-" + Text(kMaxDistortion) + ", got " + Text(d));
+    }
   }
   return true;
 }

@@ -20,6 +20,11 @@ std::string ToString(LensModel model);
 // "equidistant", "kannala_brandt"); nullopt otherwise.
 std::optional<LensModel> ParseLensModel(const std::string& name);
 
+// The ranges CameraModel::Check accepts.
+inline constexpr int kMaxImageSide = 16384;      // image width and height, px
+inline constexpr double kMaxFocal = 1e6;         // fx, fy, px
+inline constexpr double kMaxDistortion = 1000;   // |coefficient|, OpenCV order
+
 // Intrinsics and distortion of one camera. A plain value type; thread-compatible.
 struct CameraModel {
   LensModel model = LensModel::kPinhole;
@@ -30,7 +35,10 @@ struct CameraModel {
   // Fisheye: k1 k2 k3 k4.
   std::vector<double> distortion;
 
-  // True when the fields are usable; otherwise false with the reason in *why.
+  // True when the fields are usable: image 1..kMaxImageSide px a side, fx and fy in
+  // (0, kMaxFocal] px, the principal point within [-width, 2 width] x [-height, 2 height] px,
+  // a distortion count the model takes, each coefficient within +-kMaxDistortion; otherwise
+  // false with the reason in *why.
   bool Check(std::string* why = nullptr) const;
 
   // Normalized undistorted point -> distorted pixel.

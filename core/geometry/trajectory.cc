@@ -28,11 +28,27 @@ std::vector<Pose2> LoadTrajectory(const std::string& path) {
       p.t = number(0, "t");
       p.x = number(1, "x");
       p.y = number(2, "y");
+      util::CheckRange(number(3, "z"), util::Within(-kMaxTrajectoryCoordinate, kMaxTrajectoryCoordinate, "m"), path,
+                       row.Where() + " column z");
       const double qx = number(4, "qx"), qy = number(5, "qy"), qz = number(6, "qz"), qw = number(7, "qw");
+      const double norm = std::sqrt(qx * qx + qy * qy + qz * qz + qw * qw);
+      if (!(norm > 0.5 && norm < 1.5)) {
+        throw util::ConfigError(path, row.Where() + " columns qx qy qz qw",
+                                "expected a unit quaternion (norm within 0.5..1.5), got norm " + util::FormatNumber(norm));
+      }
       p.yaw = std::atan2(2 * (qw * qz + qx * qy), 1 - 2 * (qy * qy + qz * qz));
+    }
+    const std::string at = row.Where() + " column ";
+    util::CheckRange(p.t, util::Within(-kMaxTrajectoryTime, kMaxTrajectoryTime, "s"), path, at + "t");
+    util::CheckRange(p.x, util::Within(-kMaxTrajectoryCoordinate, kMaxTrajectoryCoordinate, "m"), path, at + "x");
+    util::CheckRange(p.y, util::Within(-kMaxTrajectoryCoordinate, kMaxTrajectoryCoordinate, "m"), path, at + "y");
+    util::CheckRange(p.yaw, util::Within(-kMaxTrajectoryYaw, kMaxTrajectoryYaw, "rad"), path, at + "yaw");
+    if (out.size() >= kMaxTrajectoryPoses) {
+      throw util::ConfigError(path, row.Where(), "more than " + std::to_string(kMaxTrajectoryPoses) + " poses");
     }
     out.push_back(p);
   }
+  if (out.empty()) throw util::ConfigError(path, "", "no poses in the trajectory file");
   std::stable_sort(out.begin(), out.end(), [](const Pose2& a, const Pose2& b) { return a.t < b.t; });
   return out;
 }

@@ -1,8 +1,12 @@
 #include "core/geometry/trajectory.h"
 
 #include <cmath>
+#include <fstream>
+#include <string>
 
 #include <gtest/gtest.h>
+
+#include "core/util/config_error.h"
 
 namespace birdseye::geometry {
 namespace {
@@ -50,6 +54,29 @@ TEST(Trajectory, LinearWithoutRatesAndGapsAreNotBridged) {
   EXPECT_NEAR(std::abs(mid->yaw), M_PI, 1e-12);  // across +-pi the short way
   EXPECT_FALSE(Interpolate(a, 1.5, 0.5));
   EXPECT_FALSE(Interpolate(a, 0.5, 2.0));
+}
+
+std::string LoadError(const std::string& name, const std::string& text) {
+  const std::string path = testing::TempDir() + name;
+  std::ofstream(path) << text;
+  try {
+    LoadTrajectory(path);
+  } catch (const util::ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Trajectory, NumbersOutOfRangeAndEmptyFilesAreRefused) {
+  EXPECT_EQ(LoadError("ok.csv", "t,x,y,yaw\n1,0,0,0\n"), "");
+  EXPECT_NE(LoadError("nan.csv", "t,x,y,yaw\n1,nan,0,0\n").find("line 2 column x: expected a number, got 'nan'"), std::string::npos);
+  EXPECT_NE(LoadError("huge.csv", "1,1e300,0,0\n").find("line 1 column x: expected a finite number in [-10000, 10000] m, got 1e+300"),
+            std::string::npos);
+  EXPECT_NE(LoadError("t.csv", "1e300,0,0,0\n").find("line 1 column t: expected a finite number"), std::string::npos);
+  EXPECT_NE(LoadError("q.tum", "1 0 0 0 0 0 0 0\n").find("line 1 columns qx qy qz qw: expected a unit quaternion"), std::string::npos);
+  EXPECT_NE(LoadError("z.tum", "1 0 0 1e9 0 0 0 1\n").find("line 1 column z"), std::string::npos);
+  EXPECT_NE(LoadError("empty.csv", "").find("no poses in the trajectory file"), std::string::npos);
+  EXPECT_NE(LoadError("header.csv", "t,x,y,yaw\n").find("no poses"), std::string::npos);
 }
 
 }  // namespace

@@ -8,7 +8,7 @@ add_custom_target(birdseye_version COMMAND ${CMAKE_COMMAND} ${BIRDSEYE_VERSION_A
   BYPRODUCTS ${BIRDSEYE_VERSION_DIR}/birdseye_version.h VERBATIM)
 
 birdseye_add_library(birdseye_util
-  SOURCES logging.cc config_error.cc yaml_fields.cc rate_limiter.cc number_lists.cc statistics.cc process.cc delimited.cc version.cc
+  SOURCES logging.cc config_error.cc yaml_fields.cc image_header.cc rate_limiter.cc number_lists.cc statistics.cc process.cc delimited.cc version.cc
   DEPS spdlog::spdlog yaml-cpp
   PRIVATE_DEPS Threads::Threads)
 add_dependencies(birdseye_util birdseye_version)
@@ -25,6 +25,7 @@ birdseye_add_test(util/number_lists_test SOURCES number_lists_test.cc DEPS birds
 birdseye_add_test(util/statistics_test SOURCES statistics_test.cc DEPS birdseye_util)
 birdseye_add_test(util/process_test SOURCES process_test.cc DEPS birdseye_util)
 birdseye_add_test(util/delimited_test SOURCES delimited_test.cc DEPS birdseye_util)
+birdseye_add_test(util/image_header_test SOURCES image_header_test.cc DEPS birdseye_util)
 birdseye_add_test(util/logging_test SOURCES logging_test.cc DEPS birdseye_util)
 birdseye_add_test(util/version_test SOURCES version_test.cc DEPS birdseye_util)
 birdseye_add_test(util/service_test SOURCES service_test.cc DEPS birdseye_service)

@@ -2,6 +2,7 @@
 // Start-up errors: bad configuration, calibration or input files. Thrown while loading, caught
 // in main, printed, and turned into a non-zero exit status. Never thrown per frame.
 #include <cstdio>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -33,5 +34,27 @@ inline std::string FormatNumber(double value) {
   std::snprintf(text, sizeof(text), "%g", value);
   return text;
 }
+
+// The accepted values of a number: finite, within [lo, hi] (an open end refuses the bound
+// itself), in `unit`. Describe() reads "[0, 2] m", "(0, 1e+06] px", "any finite value".
+struct Range {
+  double lo = -std::numeric_limits<double>::max();  // smallest accepted value
+  double hi = std::numeric_limits<double>::max();   // largest accepted value
+  bool lo_open = false;                             // true: lo itself is refused (> lo)
+  bool hi_open = false;                             // true: hi itself is refused (< hi)
+  std::string unit;                                 // "m", "rad", "px", "" (none)
+
+  bool Contains(double value) const;
+  std::string Describe() const;
+};
+
+// Common ranges of birdseye's files.
+Range AtLeast(double lo, const std::string& unit = "");        // [lo, max]
+Range Positive(double hi, const std::string& unit = "");       // (0, hi]
+Range Within(double lo, double hi, const std::string& unit = "");  // [lo, hi]
+
+// value when it is finite and in range; else throws ConfigError(file, field, "expected a finite
+// number in RANGE, got VALUE").
+double CheckRange(double value, const Range& range, const std::string& file, const std::string& field);
 
 }  // namespace birdseye::util

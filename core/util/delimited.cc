@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <stdexcept>
 
 #include "core/util/config_error.h"
 
@@ -56,7 +57,15 @@ bool ParseNumber(const std::string& text, double* value) {
   return true;
 }
 
+bool DelimitedOptions::Check(std::string* why) const {
+  if (header_column < -1) return Reject(why, "header_column must be -1 (no header) or a column index >= 0, got " + std::to_string(header_column));
+  if (comment == ' ' || comment == '\t' || comment == '\n' || comment == '\r') return Reject(why, "comment must not be a blank or a line end");
+  return true;
+}
+
 DelimitedFile ReadDelimited(const std::string& path, const DelimitedOptions& o, const std::string& what) {
+  std::string why;
+  if (!o.Check(&why)) throw std::invalid_argument("ReadDelimited: " + why);
   std::ifstream in(path);
   if (!in) throw ConfigError(path, "", what + " not found or unreadable");
   DelimitedFile f;

@@ -20,6 +20,10 @@ struct DelimitedOptions {
   char comment = '#';          // a line whose first non-blank character is this is skipped ('\0': none)
   int header_column = -1;      // the first data row is a header when its cell at this index (0-based)
                                // is missing or not a number (-1: no header row)
+
+  // False with *why when header_column is below -1 or the comment character is a blank or a
+  // line end (it would swallow data lines).
+  bool Check(std::string* why) const;
 };
 
 // One data row: its cells and where it came from.
@@ -39,7 +43,8 @@ struct DelimitedFile {
 };
 
 // Reads path; throws util::ConfigError "PATH: WHAT not found or unreadable" when it cannot be
-// opened (what names the kind of file, e.g. "trajectory file").
+// opened (what names the kind of file, e.g. "trajectory file"), std::invalid_argument when
+// options fail Check.
 DelimitedFile ReadDelimited(const std::string& path, const DelimitedOptions& options, const std::string& what = "file");
 
 // Splits one line as ReadDelimited does.

@@ -1,11 +1,13 @@
 #include "core/vision/zone.h"
 
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
 
 #include <yaml-cpp/yaml.h>
 
+#include "core/field/field_layout.h"
 #include "core/util/yaml_fields.h"
 
 namespace birdseye::vision {
@@ -13,17 +15,6 @@ namespace birdseye::vision {
 using util::ConfigError;
 using util::Require;
 
-namespace {
-std::vector<double> Numbers(const YAML::Node& n, const std::string& key, size_t count,
-                            const std::string& path, const std::string& prefix) {
-  const auto v = Require<std::vector<double>>(n, key, path, prefix);
-  if (v.size() != count) {
-    throw ConfigError(path, prefix.empty() ? key : prefix + "." + key,
-                      "expected " + std::to_string(count) + " numbers, got " + std::to_string(v.size()));
-  }
-  return v;
-}
-}  // namespace
 
 std::string CalibrationId(const Zone& zone) {
   std::ostringstream s;
@@ -63,45 +54,65 @@ Zone ParseZone(const std::string& yaml_text, const std::string& source) {
 
 namespace {
 Zone ZoneFromYaml(const YAML::Node& root, const std::string& path) {
+  using util::Range;
+  using util::RequireNumbers;
+  util::CheckKeys(root, {"name", "calibration_id", "camera", "polygon_from_camera", "polygon_from_image", "tags_used", "residual_px",
+                         "residual_mm"},
+                  path, "");
   Zone z;
-  z.name = util::Optional<std::string>(root, "name", "zone", path, "");
+  z.name = util::OptionalName(root, "name", "zone", field::kMaxNameLength, path, "");
   const YAML::Node cam = root["camera"];
   if (!cam) throw ConfigError(path, "camera", "missing required key");
+  util::CheckKeys(cam, {"model", "image_width", "image_height", "fx_fy_cx_cy", "distortion"}, path, "camera");
   const std::string model = Require<std::string>(cam, "model", path, "camera");
   const auto parsed = geometry::ParseLensModel(model);
   if (!parsed) throw ConfigError(path, "camera.model", "unknown lens model '" + model + "', expected pinhole or fisheye");
   z.camera.model = *parsed;
-  z.camera.width = Require<int>(cam, "image_width", path, "camera");
-  z.camera.height = Require<int>(cam, "image_height", path, "camera");
-  const auto k = Numbers(cam, "fx_fy_cx_cy", 4, path, "camera");
+  z.camera.width = static_cast<int>(util::RequireInteger(cam, "image_width", 1, geometry::kMaxImageSide, path, "camera"));
+  z.camera.height = static_cast<int>(util::RequireInteger(cam, "image_height", 1, geometry::kMaxImageSide, path, "camera"));
+  const auto k = RequireNumbers(cam, "fx_fy_cx_cy", 4, Range(), path, "camera");
   z.camera.fx = k[0];
   z.camera.fy = k[1];
   z.camera.cx = k[2];
   z.camera.cy = k[3];
-  z.camera.distortion = util::Optional<std::vector<double>>(cam, "distortion", {}, path, "camera");
+  if (cam["distortion"]) z.camera.distortion = RequireNumbers(cam, "distortion", 0, util::Within(-geometry::kMaxDistortion, geometry::kMaxDistortion), path, "camera");
   std::string why;
   if (!z.camera.Check(&why)) throw ConfigError(path, "camera", why);
   const YAML::Node pose = root["polygon_from_camera"];
   if (!pose) throw ConfigError(path, "polygon_from_camera", "missing required key");
-  const auto r = Numbers(pose, "rotation", 9, path, "polygon_from_camera");
-  const auto t = Numbers(pose, "translation", 3, path, "polygon_from_camera");
+  util::CheckKeys(pose, {"rotation", "translation"}, path, "polygon_from_camera");
+  const auto r = RequireNumbers(pose, "rotation", 9, util::Within(-1.001, 1.001), path, "polygon_from_camera");
+  const auto t = RequireNumbers(pose, "translation", 3, util::Within(-kMaxCameraCoordinate, kMaxCameraCoordinate, "m"), path,
+                                "polygon_from_camera");
   Eigen::Matrix3d rot;
   for (int i = 0; i < 9; ++i) rot(i / 3, i % 3) = r[i];
-  if ((rot.transpose() * rot - Eigen::Matrix3d::Identity()).norm() > 1e-6 || rot.determinant() < 0) {
-    throw ConfigError(path, "polygon_from_camera.rotation", "is not a rotation matrix");
+  if (!((rot.transpose() * rot - Eigen::Matrix3d::Identity()).norm() <= 1e-6) || !(rot.determinant() > 0)) {
+    throw ConfigError(path, "polygon_from_camera.rotation", "is not a rotation matrix (orthonormal, determinant +1)");
+  }
+  if (!(t[2] >= kMinCameraHeight)) {
+    throw ConfigError(path, "polygon_from_camera.translation[2]",
+                      "the camera must be above the floor: expected z >= " + util::FormatNumber(kMinCameraHeight) + " m, got " +
+                          util::FormatNumber(t[2]));
   }
   z.polygon_from_camera.linear() = rot;
   z.polygon_from_camera.translation() = Eigen::Vector3d(t[0], t[1], t[2]);
   if (root["polygon_from_image"]) {
-    const auto h = Numbers(root, "polygon_from_image", 9, path, "");
+    const auto h = RequireNumbers(root, "polygon_from_image", 9, Range(), path, "");
     Eigen::Matrix3d hm;
     for (int i = 0; i < 9; ++i) hm(i / 3, i % 3) = h[i];
+    const double det = hm.determinant();
+    if (!std::isfinite(det) || std::abs(det) < 1e-300) throw ConfigError(path, "polygon_from_image", "is not an invertible homography");
     z.polygon_from_image = hm;
   }
-  z.tags_used = util::Optional<std::vector<int>>(root, "tags_used", {}, path, "");
-  z.residual_px = util::Optional<double>(root, "residual_px", 0.0, path, "");
-  z.residual_mm = util::Optional<double>(root, "residual_mm", 0.0, path, "");
-  z.calibration_id = util::Optional<std::string>(root, "calibration_id", CalibrationId(z), path, "");
+  if (root["tags_used"]) {
+    for (const double id : RequireNumbers(root, "tags_used", 0, util::Within(0, field::kTagIds - 1), path, "")) {
+      if (id != std::floor(id)) throw ConfigError(path, "tags_used", "expected tag ids (integers), got " + util::FormatNumber(id));
+      z.tags_used.push_back(static_cast<int>(id));
+    }
+  }
+  z.residual_px = util::OptionalNumber(root, "residual_px", 0.0, util::Within(0, 1e6, "px"), path, "");
+  z.residual_mm = util::OptionalNumber(root, "residual_mm", 0.0, util::Within(0, 1e9, "mm"), path, "");
+  z.calibration_id = util::OptionalName(root, "calibration_id", CalibrationId(z), field::kMaxNameLength, path, "");
   return z;
 }
 }  // namespace

@@ -26,7 +26,15 @@ struct Zone {
   std::string calibration_id;  // stable hash of camera and pose; reported by nodes
 };
 
-// Loads and checks a zone file; throws util::ConfigError naming the file and field.
+// The ranges LoadZone accepts besides CameraModel::Check's (every number finite).
+inline constexpr double kMinCameraHeight = 0.05;       // polygon_from_camera.translation z: the camera above the floor, m
+inline constexpr double kMaxCameraCoordinate = 1000;   // |x|, |y|, |z| of the camera, m
+// tags_used: ids within field::kTagIds; name, calibration_id: field::kMaxNameLength characters.
+
+// Loads and checks a zone file; throws util::ConfigError naming the file, the field
+// ("polygon_from_camera.translation[2]") and the accepted range: unknown keys (with the nearest
+// known name), numbers not finite or out of range, a rotation that is not one, a camera
+// below kMinCameraHeight, a homography that is not invertible.
 Zone LoadZone(const std::string& path);
 // The same from a zone file's text (a node's reply, a site file); `source` names it in errors
 // (an endpoint, "zones/zone3.yaml").

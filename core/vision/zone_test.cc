@@ -49,8 +49,41 @@ TEST(ZoneFile, NotARotationIsNamed) {
     LoadZone(path);
     FAIL();
   } catch (const util::ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("polygon_from_camera.rotation: is not a rotation matrix"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("polygon_from_camera.rotation[4]: expected a finite number in [-1.001, 1.001]"), std::string::npos) << e.what();
   }
+}
+
+// The attacks on zone files: each names the field and the range.
+TEST(ZoneFile, StrictNumbersKeysAndACameraAboveTheFloor) {
+  const std::string camera = "camera: {model: pinhole, image_width: 640, image_height: 480, fx_fy_cx_cy: [500, 500, 320, 240]}\n";
+  const std::string pose = "polygon_from_camera: {rotation: [1, 0, 0, 0, -1, 0, 0, 0, -1], translation: [1, 1, 2]}\n";
+  auto error = [](const std::string& text) {
+    try {
+      ParseZone(text, "z.yaml");
+    } catch (const util::ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_EQ(error(camera + pose), "");
+  EXPECT_NE(error(camera + "polygon_from_camera: {rotation: [1, 0, 0, 0, -1, 0, 0, 0, -1], translation: [1, 1, -2]}\n")
+                .find("z.yaml: polygon_from_camera.translation[2]: the camera must be above the floor"),
+            std::string::npos);
+  EXPECT_NE(error(camera + "polygon_from_camera: {rotation: [.nan, 0, 0, 0, -1, 0, 0, 0, -1], translation: [1, 1, 2]}\n")
+                .find("polygon_from_camera.rotation[0]: expected a finite number"),
+            std::string::npos);
+  EXPECT_NE(error("camera: {model: pinhole, image_width: 640, image_height: 480, fx_fy_cx_cy: [.inf, 500, 320, 240]}\n" + pose)
+                .find("camera.fx_fy_cx_cy[0]: expected a finite number"),
+            std::string::npos);
+  EXPECT_NE(error("camera: {model: pinhole, image_width: 640, image_height: 480, fx_fy_cx_cy: [1e300, 500, 320, 240]}\n" + pose)
+                .find("camera: focal lengths fx, fy must be in (0, 1000000] px"),
+            std::string::npos);
+  EXPECT_NE(error("camera: {model: pinhole, image_width: 640, image_height: 480, fx_fy_cx_cy: [500, 500, 320, 240], "
+                  "distortion: [0, .nan, 0, 0, 0]}\n" + pose)
+                .find("camera.distortion[1]: expected a finite number"),
+            std::string::npos);
+  EXPECT_NE(error(camera + pose + "residual_pz: 1\n").find("residual_pz: unknown key, did you mean residual_px?"), std::string::npos);
+  EXPECT_NE(error(camera + pose + "tags_used: [1, 99999]\n").find("tags_used[1]: expected a finite number in [0, 586]"), std::string::npos);
 }
 
 // A zone file's text (a node's reply) parses as the file does; errors name the source given.
