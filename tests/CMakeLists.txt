@@ -59,6 +59,10 @@ if(BIRDSEYE_BUILD_DEMO)
   birdseye_add_test(tests/remote_calib_test SOURCES remote_calib_test.cc shell.cc
     DEPS birdseye_camera_client birdseye_vision birdseye_util LABELS e2e)
   add_dependencies(tests_remote_calib_test birdseye-node birdseye-source-sim birdseye-calib birdseye-sim)
+  # Malformed files of every kind through the programs that read them (about 400 runs).
+  birdseye_add_test(tests/bad_input_test SOURCES bad_input_test.cc shell.cc
+    DEPS birdseye_util opencv_imgcodecs opencv_core LABELS e2e)
+  add_dependencies(tests_bad_input_test birdseye-node birdseye-source-sim birdseye-calib birdseye-eval)
 endif()
 # Camera moved: a bumped simulated zone through birdseye-node into the aggregator's core.
 if(BIRDSEYE_BUILD_NODE AND BIRDSEYE_BUILD_AGGREGATOR AND BIRDSEYE_BUILD_TOOLS)
