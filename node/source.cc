@@ -25,6 +25,7 @@
 
 #include "core/util/clock.h"
 #include "core/util/config_error.h"
+#include "core/util/image_header.h"
 #include "core/util/logging.h"
 #include "node/gst_source.h"
 #include "node/latest_frame.h"
@@ -64,10 +65,20 @@ class ImagesSource : public FrameSource {
     if (next_ >= files_.size()) return r;
     const fs::path& path = files_[next_];
     const uint64_t seq = next_++;
+    cv::Mat m;
+    std::string why;
+    // The size from the header first: a huge image is refused before it is decoded.
+    if (!util::CheckImageFile(path.string(), util::kMaxImagePixels, &why)) {
+      r.status = SourceResult::Status::kBadFrame;
+      r.error = path.string() + ": unreadable image: " + why;
+      r.frame.seq = seq;
+      r.frame.source = path.filename().string();
+      return r;
+    }
     std::ifstream in(path, std::ios::binary);
     std::ostringstream bytes;
     bytes << in.rdbuf();
-    const cv::Mat m = in ? DecodeFrameImage(bytes.str()) : cv::Mat();
+    if (in) m = DecodeFrameImage(bytes.str());
     if (m.empty()) {
       r.status = SourceResult::Status::kBadFrame;
       r.error = path.string() + ": unreadable image (not a decodable image file)";

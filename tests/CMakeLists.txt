@@ -75,6 +75,10 @@ if(BIRDSEYE_BUILD_DEMO)
     DEPS birdseye_demo birdseye_record birdseye_wire birdseye_sim birdseye_vision birdseye_field birdseye_util LABELS e2e TIMEOUT 400)
   add_dependencies(tests_netfault_test birdseye-node birdseye-source-sim birdseye-aggregator birdseye-netfault-proxy)
   set_tests_properties(tests/netfault_test PROPERTIES RUN_SERIAL TRUE)
+  # Malformed files of every kind through the programs that read them (about 400 runs).
+  birdseye_add_test(tests/bad_input_test SOURCES bad_input_test.cc shell.cc
+    DEPS birdseye_util opencv_imgcodecs opencv_core LABELS e2e)
+  add_dependencies(tests_bad_input_test birdseye-node birdseye-source-sim birdseye-calib birdseye-eval)
 endif()
 # Camera moved: a bumped simulated zone through birdseye-node into the aggregator's core.
 if(BIRDSEYE_BUILD_NODE AND BIRDSEYE_BUILD_AGGREGATOR AND BIRDSEYE_BUILD_TOOLS)

@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
 
 #include "core/util/config_error.h"
 
@@ -57,8 +58,16 @@ bool ParseNumber(const std::string& text, double* value) {
   return true;
 }
 
+bool DelimitedOptions::Check(std::string* why) const {
+  if (header_column < -1) return Reject(why, "header_column must be -1 (no header) or a column index >= 0, got " + std::to_string(header_column));
+  if (comment == ' ' || comment == '\t' || comment == '\n' || comment == '\r') return Reject(why, "comment must not be a blank or a line end");
+  return true;
+}
+
 namespace {
 DelimitedFile ParseLines(std::istream& in, const DelimitedOptions& o, const std::string& path) {
+  std::string why;
+  if (!o.Check(&why)) throw std::invalid_argument("ReadDelimited: " + why);
   DelimitedFile f;
   f.path = path;
   std::string line;
