@@ -223,7 +223,7 @@ TEST(ImagesSource, ImageFilesByExtensionOnlyAnyCaseAndEmptyFilesReported) {
   EXPECT_EQ(frames, (std::vector<std::string>{"a.PNG", "b.pgm", "e.png"}));
   EXPECT_EQ(levels, (std::vector<double>{10, 20, 30}));
   ASSERT_EQ(bad.size(), 1u);
-  EXPECT_EQ(bad[0], (dir / "c.jpg").string() + ": unreadable image (not a decodable image file)");
+  EXPECT_EQ(bad[0], (dir / "c.jpg").string() + ": unreadable image: not an image (too short for any header)");
 }
 
 TEST(LatestFrameSlot, KeepsOnlyTheNewestAndCountsDrops) {

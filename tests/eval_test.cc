@@ -114,7 +114,7 @@ TEST_F(Eval, BadInputsAreNamed) {
   auto ex = Shell(Bin("eval", "birdseye-eval") + " static --positions deploy/examples/positions.csv --input " + D("zone1.jsonl"));
   EXPECT_EQ(ex.status, 0) << ex.output;
   EXPECT_NE(ex.output.find("| p3 | 101 |"), std::string::npos) << ex.output;
-  std::ofstream(D("absent.csv")) << "a,999,1,1\n";
+  std::ofstream(D("absent.csv")) << "a,586,1,1\n";
   ex = Shell(Bin("eval", "birdseye-eval") + " static --positions " + D("absent.csv") + " --input " + D("zone1.jsonl"));
   EXPECT_EQ(ex.status, 1) << "no position had a sample: " << ex.output;
   std::ofstream(D("bad_positions.csv")) << "name,tag,x,y\np1,100,1.0,abc\n";
