@@ -117,7 +117,7 @@ int RunAggregator(const AppOptions& o, std::atomic<bool>* stop, AppSummary* summ
   // Who sent a message: the ZAP User-Id, marked revoked when its key left --authorized since.
   auto sender_of = [&authorizer](const zmq::message_t& m) {
     Sender sender{net::UserIdOf(m)};
-    if (authorizer && !sender.identity.empty() && !authorizer->Current(sender.identity)) sender = RevokedSender(sender.identity);
+    if (authorizer && !sender.identity.empty() && !authorizer->Current(sender.identity, net::KeyOf(m))) sender = RevokedSender(sender.identity);
     return sender;
   };
   ingest.set(zmq::sockopt::rcvhwm, 10000);
@@ -135,6 +135,7 @@ int RunAggregator(const AppOptions& o, std::atomic<bool>* stop, AppSummary* summ
     try {
       SiteServerOptions site_options = o.site;
       site_options.curve = curve;
+      site_options.sender_of = sender_of;
       site = std::make_unique<SiteServer>(&context, site_options, o.listen, util::WallNs());
     } catch (const util::ConfigError& e) {
       util::PrintError("birdseye-aggregator", e.what());

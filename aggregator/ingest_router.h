@@ -79,7 +79,8 @@ struct IngestSummary {
   uint64_t world_published = 0;  // world states (ticks)
   uint64_t recorded = 0;         // messages handed to sinks.record
   uint64_t published = 0;        // messages handed to sinks.publish
-  // Well-formed messages refused (not fused, recorded or published), by reason: a short
+  // Well-formed messages refused (not fused, recorded or published; outside_view and
+  // zone_conflict apart: their frames are recorded, only the offending detections go unfused), by reason: a short
   // snake_case word such as "identity_mismatch" or "capture_time" (see Refuse). Exposed as
   // birdseye_refused_messages_total{reason=...}.
   std::map<std::string, uint64_t> refused;

@@ -243,7 +243,7 @@ void SiteServer::HandleRequests() {
       ++stats_.malformed;
       reply.error = "malformed SiteRequest: " + why;
       BE_LOG_DEBUG("site: {} ({} so far)", reply.error, stats_.malformed);
-    } else if (const Sender sender{net::UserIdOf(parts.back())};
+    } else if (const Sender sender = options_.sender_of ? options_.sender_of(parts.back()) : Sender{net::UserIdOf(parts.back())};
                const auto refusal = CheckAccess(sender, "site", request->node_id)) {
       // A node is served only its own zone (keys on): the reply says why, nothing else.
       ++stats_.denied;

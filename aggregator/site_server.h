@@ -8,11 +8,13 @@
 // SiteFolder is the pure part (files, digests, replies; the clock is passed in); SiteServer puts
 // it behind a bound ROUTER socket that the aggregator's poll loop drives.
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "aggregator/ingest_router.h"  // Sender
 #include "core/messages/messages.h"
 #include "core/messages/services.h"
 #include "net/security.h"
@@ -28,6 +30,9 @@ struct SiteServerOptions {
   std::string dir;             // --site: the site folder (field.yaml, zones/<node_id>.yaml); "" serves none
   std::string endpoint;        // --site-endpoint: SiteRequest socket (ROUTER, bound); "" = the --listen port + 3
   double scan_period_s = 1.0;  // seconds between two checks of the folder (0.05..60)
+  // Who sent a request (the receive loop's own rule: the ZAP User-Id, marked revoked when its key
+  // left --authorized or was replaced); empty: net::UserIdOf alone.
+  std::function<Sender(const zmq::message_t&)> sender_of;
   net::Curve curve;            // the aggregator's --secret-key (server; off: anyone may ask for any zone)
   // False with the option as typed (--site, --site-endpoint) and what was expected in *why.
   bool Check(std::string* why = nullptr) const;

@@ -13,6 +13,7 @@
 #include <gtest/gtest.h>
 #include <zmq.hpp>
 
+#include "aggregator/access.h"
 #include "aggregator/aggregator.h"
 #include "core/field/field_layout.h"
 #include "core/vision/zone.h"
@@ -261,6 +262,35 @@ TEST(SiteServer, AnswersRequestsAndCountsMalformedOnesWithoutFailing) {
     EXPECT_EQ(server.stats().malformed, malformed + 1);
   }
   EXPECT_EQ(server.stats().served, 2u);
+}
+
+TEST(SiteServer, RefusesASenderTheReceiveLoopMarksRevoked) {
+  Site site;
+  zmq::context_t context;
+  SiteServerOptions o;
+  o.dir = site.dir.string();
+  o.endpoint = "tcp://127.0.0.1:*";
+  bool revoked = false;
+  // As the aggregator's loop marks a peer whose key left --authorized (or was replaced).
+  o.sender_of = [&revoked](const zmq::message_t&) { return revoked ? RevokedSender("nodes/zone1") : Sender{"nodes/zone1"}; };
+  SiteServer server(&context, o, "tcp://*:5555", 1);
+  zmq::socket_t client(context, zmq::socket_type::dealer);
+  client.set(zmq::sockopt::linger, 0);
+  client.connect(server.endpoint());
+  std::string why;
+  auto ask = [&] {
+    const auto bytes = Ask(&client, wire::Encode(messages::SiteRequest{"zone1", ""}), &server);
+    EXPECT_TRUE(bytes);
+    const auto reply = bytes ? wire::DecodeSiteReply(*bytes, &why) : std::nullopt;
+    EXPECT_TRUE(reply) << why;
+    return reply.value_or(messages::SiteReply{});
+  };
+  EXPECT_EQ(ask().files.size(), 2u);
+  revoked = true;
+  const messages::SiteReply refused = ask();
+  EXPECT_TRUE(refused.files.empty());
+  EXPECT_NE(refused.error.find("refused"), std::string::npos) << refused.error;
+  EXPECT_EQ(server.stats().denied, 1u);
 }
 
 TEST(SiteServer, ReportsFilesRefusedAtStart) {

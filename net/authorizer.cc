@@ -24,6 +24,19 @@ namespace {
 namespace fs = std::filesystem;
 constexpr const char* kRoles[] = {"nodes", "robots", "viewers"};
 
+// The ZAP reply's metadata (ZMTP property list: a 1-byte name length, the name, a 4-byte
+// big-endian value length, the value) carrying the admitted key as "X-Key".
+std::string KeyProperty(const std::string& key_z85) {
+  static const std::string name = "X-Key";
+  std::string m;
+  m += static_cast<char>(name.size());
+  m += name;
+  const uint32_t n = static_cast<uint32_t>(key_z85.size());
+  for (int shift = 24; shift >= 0; shift -= 8) m += static_cast<char>((n >> shift) & 0xff);
+  m += key_z85;
+  return m;
+}
+
 // Names, sizes and change times of everything under dir that a scan reads: equal signatures,
 // equal keys.
 std::string TreeSignature(const std::string& dir) {
@@ -131,9 +144,11 @@ Authorizer::~Authorizer() {
   if (thread_.joinable()) thread_.join();
 }
 
-bool Authorizer::Current(const std::string& identity) const {
+bool Authorizer::Current(const std::string& identity, const std::string& key) const {
   std::lock_guard<std::mutex> lock(mutex_);
-  return identities_.count(identity) > 0;
+  if (key.empty()) return identities_.count(identity) > 0;
+  const auto it = identity_of_key_.find(key);
+  return it != identity_of_key_.end() && it->second == identity;
 }
 
 AuthorizerStats Authorizer::stats() const {
@@ -230,7 +245,7 @@ void Authorizer::Loop() {
       rep.send(zmq::buffer(status), zmq::send_flags::sndmore);
       rep.send(zmq::buffer(text), zmq::send_flags::sndmore);
       rep.send(zmq::buffer(user_id), zmq::send_flags::sndmore);
-      rep.send(zmq::buffer(std::string()), zmq::send_flags::none);
+      rep.send(zmq::buffer(status == "200" ? KeyProperty(key) : std::string()), zmq::send_flags::none);
     } catch (const zmq::error_t& e) {
       BE_LOG_WARN("ZAP reply failed: {}", e.what());
     }

@@ -5,7 +5,8 @@
 //   DIR/nodes/<node_id>.public    -> User-Id "nodes/<node_id>"
 //   DIR/robots/<robot>.public     -> User-Id "robots/<robot>"
 //   DIR/viewers/<name>.public     -> User-Id "viewers/<name>"
-// Every message from that peer then carries the User-Id (zmq_msg_gets(msg, "User-Id")).
+// Every message from that peer then carries the User-Id (zmq_msg_gets(msg, "User-Id")) and, as the
+// ZAP metadata property "X-Key", the Z85 key it was admitted with (net::KeyOf).
 // Unknown keys are denied at the handshake, counted and logged at a limited rate with the key
 // (shortened Z85). The folder is rescanned when a file or folder in it changes (checked every
 // rescan_period_s): new keys are admitted at the next handshake; a removed key is no longer
@@ -56,8 +57,11 @@ class Authorizer {
   Authorizer(const Authorizer&) = delete;
   Authorizer& operator=(const Authorizer&) = delete;
 
-  // True when identity ("nodes/zone3") has a key in the folder as last scanned. Thread-safe.
-  bool Current(const std::string& identity) const;
+  // True when the folder as last scanned still names key (Z85, net::KeyOf of a message) identity
+  // ("nodes/zone3"): a key removed, or replaced by a new key under the same name, is no longer
+  // current, so a peer still connected with the old key is refused. With an empty key (a message
+  // without the handler's X-Key property) only the identity is looked up. Thread-safe.
+  bool Current(const std::string& identity, const std::string& key = "") const;
   AuthorizerStats stats() const;
 
  private:

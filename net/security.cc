@@ -44,6 +44,11 @@ std::string UserIdOf(const zmq::message_t& message) {
   return user ? std::string(user) : std::string();
 }
 
+std::string KeyOf(const zmq::message_t& message) {
+  const char* key = zmq_msg_gets(const_cast<zmq::message_t&>(message).handle(), "X-Key");
+  return key ? std::string(key) : std::string();
+}
+
 bool ClientKeyFiles::Check(std::string* why) const {
   if (!enabled()) return true;
   if (secret_key.empty()) return util::Reject(why, server_flag + ": given without --secret-key (give both or neither)");

@@ -49,6 +49,9 @@ void Secure(zmq::socket_t* socket, SocketKind kind, const Curve& curve = {});
 
 // The ZAP User-Id of a received message ("nodes/zone3"; "" when the socket is not CURVE).
 std::string UserIdOf(const zmq::message_t& message);
+// The Z85 public key the sender's handshake was admitted with (the ZAP handler's "X-Key"
+// property, net/authorizer.h); "" when the socket is not CURVE or no Authorizer admitted it.
+std::string KeyOf(const zmq::message_t& message);
 
 // A client's key files: --secret-key FILE and the server's public key (--aggregator-key FILE,
 // or another flag such as --node-key), both or neither.

@@ -122,6 +122,43 @@ TEST(Authorizer, ReloadsWhenTheFolderChanges) {
   EXPECT_EQ(s.Receive(nullptr, 300), std::nullopt) << "the revoked key's new connection is denied";
 }
 
+TEST(Authorizer, AKeyReplacedUnderTheSameNameIsNoLongerCurrentForItsOpenConnection) {
+  Server s("replaced");
+  const KeyPair old_key = s.Client("zone1", "nodes");
+  s.Start();
+  Client old_client(s.endpoint, ClientOf(old_key, s.keys));
+  // Each message's identity and the key it was admitted with, as the aggregator's loop reads them.
+  auto receive = [&s](std::string* key) -> std::optional<std::string> {
+    zmq::pollitem_t item{s.pull->handle(), 0, ZMQ_POLLIN, 0};
+    zmq::poll(&item, 1, std::chrono::milliseconds(1500));
+    zmq::message_t m;
+    if (!(item.revents & ZMQ_POLLIN) || !s.pull->recv(m, zmq::recv_flags::dontwait)) return std::nullopt;
+    *key = KeyOf(m);
+    return UserIdOf(m);
+  };
+  std::string key;
+  old_client.Send("before");
+  ASSERT_EQ(receive(&key), "nodes/zone1");
+  EXPECT_EQ(key, old_key.public_z85);
+  EXPECT_TRUE(s.authorizer->Current("nodes/zone1", key));
+  // The stolen key is replaced: a new pair under the same name.
+  fs::remove(s.dir / "keys" / "zone1.public");
+  fs::remove(s.dir / "keys" / "zone1.secret");
+  const KeyPair new_key = WriteKeyPair((s.dir / "keys").string(), "zone1");
+  fs::copy_file(s.dir / "keys" / "zone1.public", s.dir / "authorized" / "nodes" / "zone1.public", fs::copy_options::overwrite_existing);
+  for (int i = 0; i < 100 && s.authorizer->Current("nodes/zone1", old_key.public_z85); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  old_client.Send("after");
+  ASSERT_EQ(receive(&key), "nodes/zone1") << "the old connection stays open (its handshake is done)";
+  EXPECT_EQ(key, old_key.public_z85);
+  EXPECT_FALSE(s.authorizer->Current("nodes/zone1", key)) << "the replaced key must be refused";
+  EXPECT_TRUE(s.authorizer->Current("nodes/zone1")) << "the name itself is still authorized";
+  Client new_client(s.endpoint, ClientOf(new_key, s.keys));
+  new_client.Send("new");
+  ASSERT_EQ(receive(&key), "nodes/zone1");
+  EXPECT_EQ(key, new_key.public_z85);
+  EXPECT_TRUE(s.authorizer->Current("nodes/zone1", key));
+}
+
 TEST(Authorizer, SkipsFilesThatAreNotPublicKeys) {
   Server s("scan");
   s.Client("ok", "viewers");
