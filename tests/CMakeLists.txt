@@ -29,14 +29,14 @@ if(BIRDSEYE_BUILD_DEMO)
   birdseye_add_test(tests/cli_test SOURCES cli_test.cc shell.cc
     DEPS birdseye_util nlohmann_json::nlohmann_json opencv_imgcodecs opencv_core LABELS e2e)
   add_dependencies(tests_cli_test birdseye-node birdseye-source-sim birdseye-calib birdseye-sim birdseye-demo birdseye-log birdseye-fleet)
-  birdseye_add_test(tests/loopback_test SOURCES loopback_test.cc
+  birdseye_add_test(tests/loopback_test SOURCES loopback_test.cc shell.cc
     DEPS birdseye_wire birdseye_sim cppzmq nlohmann_json::nlohmann_json LABELS e2e)
   add_dependencies(tests_loopback_test birdseye-demo birdseye-node birdseye-source-sim birdseye-aggregator birdseye-log
     birdseye-belief birdseye-eval)
   set_tests_properties(tests/loopback_test PROPERTIES RUN_SERIAL TRUE)
   birdseye_add_test(tests/eval_test SOURCES eval_test.cc shell.cc DEPS birdseye_util nlohmann_json::nlohmann_json LABELS e2e)
   add_dependencies(tests_eval_test birdseye-sim birdseye-node birdseye-source-sim birdseye-eval birdseye-plan)
-  birdseye_add_test(tests/metrics_test SOURCES metrics_test.cc
+  birdseye_add_test(tests/metrics_test SOURCES metrics_test.cc shell.cc
     DEPS birdseye_metrics_testing birdseye_util cppzmq LABELS e2e)
   add_dependencies(tests_metrics_test birdseye-demo birdseye-node birdseye-source-sim birdseye-aggregator)
   birdseye_add_test(tests/service_test SOURCES service_test.cc shell.cc
@@ -52,7 +52,7 @@ if(BIRDSEYE_BUILD_DEMO)
     DEPS birdseye_sim birdseye_vision birdseye_field birdseye_util nlohmann_json::nlohmann_json LABELS e2e)
   add_dependencies(tests_fleet_test birdseye-fleet birdseye-node birdseye-source-sim birdseye-aggregator)
   set_tests_properties(tests/fleet_test PROPERTIES RUN_SERIAL TRUE)
-  birdseye_add_test(tests/site_test SOURCES site_test.cc
+  birdseye_add_test(tests/site_test SOURCES site_test.cc shell.cc
     DEPS birdseye_sim birdseye_vision birdseye_wire birdseye_util cppzmq LABELS e2e)
   add_dependencies(tests_site_test birdseye-node birdseye-source-sim birdseye-aggregator)
   set_tests_properties(tests/site_test PROPERTIES RUN_SERIAL TRUE)
@@ -82,7 +82,7 @@ if(BIRDSEYE_BUILD_DEMO)
 endif()
 # Camera moved: a bumped simulated zone through birdseye-node into the aggregator's core.
 if(BIRDSEYE_BUILD_NODE AND BIRDSEYE_BUILD_AGGREGATOR AND BIRDSEYE_BUILD_TOOLS)
-  birdseye_add_test(tests/camera_moved_test SOURCES camera_moved_test.cc
+  birdseye_add_test(tests/camera_moved_test SOURCES camera_moved_test.cc shell.cc
     DEPS birdseye_node birdseye_sim birdseye_aggregator birdseye_wire birdseye_util cppzmq nlohmann_json::nlohmann_json LABELS e2e)
   if(BIRDSEYE_BUILD_TESTS)
     add_dependencies(tests_camera_moved_test birdseye-node birdseye-source-sim)

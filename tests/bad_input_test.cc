@@ -27,26 +27,12 @@ namespace birdseye {
 namespace {
 
 namespace fs = std::filesystem;
+using birdseye::testing_util::ReadFile;
 
 using testing_util::Outcome;
 using testing_util::Shell;
 
-std::string Bin(const std::string& name) {
-  const char* dir = std::getenv("BIRDSEYE_BUILD_DIR");
-  const std::string build = dir ? dir : "build";
-  for (const char* sub : {"node", "calib", "sim", "eval"}) {
-    const fs::path p = fs::path(build) / sub / name;
-    if (fs::exists(p)) return p.string();
-  }
-  return name;
-}
-
-std::string Read(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+std::string Bin(const std::string& name) { return testing_util::FindBin(name, {"node", "calib", "sim", "eval"}); }
 
 void Write(const fs::path& path, const std::string& bytes) { std::ofstream(path, std::ios::binary) << bytes; }
 
@@ -119,9 +105,9 @@ class BadInput : public testing::Test {
     fs::remove_all(dir_);
     fs::create_directories(dir_ / "frames");
     // Tests run from the repository root: the shipped examples are the valid bases.
-    field_ = Read("deploy/examples/field.yaml");
-    zone_ = Read("deploy/examples/zone1.yaml");
-    positions_ = Read("deploy/examples/positions.csv");
+    field_ = ReadFile("deploy/examples/field.yaml");
+    zone_ = ReadFile("deploy/examples/zone1.yaml");
+    positions_ = ReadFile("deploy/examples/positions.csv");
     ASSERT_FALSE(field_.empty());
     ASSERT_FALSE(zone_.empty());
     Write(dir_ / "field.yaml", field_);
@@ -616,7 +602,7 @@ std::string Tiff(uint32_t w, uint32_t h, uint32_t ifd = 8) {
 }
 
 TEST_F(BadInput, ImageFiles) {
-  const std::string png = Read(dir_ / "floor.png"), jpg = Read(dir_ / "floor.jpg");
+  const std::string png = ReadFile(dir_ / "floor.png"), jpg = ReadFile(dir_ / "floor.jpg");
   ASSERT_GT(png.size(), 100u);
   std::string corrupt = png;
   for (size_t i = 60; i < corrupt.size(); i += 7) corrupt[i] = static_cast<char>(corrupt[i] ^ 0x5A);

@@ -27,17 +27,14 @@
 #include "node/drift_monitor.h"
 #include "sim/renderer.h"
 #include "sim/scene.h"
+#include "tests/shell.h"
 
 namespace {
 
 namespace fs = std::filesystem;
+using birdseye::testing_util::Bin;
 using namespace birdseye;
 using messages::EventKind;
-
-std::string Bin(const std::string& sub, const std::string& name) {
-  const char* dir = std::getenv("BIRDSEYE_BUILD_DIR");
-  return (fs::path(dir ? dir : "build") / sub / name).string();
-}
 
 constexpr double kBumpS = 20;  // the knock, s from the start
 

@@ -25,15 +25,7 @@ namespace fs = std::filesystem;
 using testing_util::Outcome;
 using testing_util::Shell;
 
-std::string Bin(const std::string& name) {
-  const char* dir = std::getenv("BIRDSEYE_BUILD_DIR");
-  const std::string build = dir ? dir : "build";
-  for (const char* sub : {"node", "calib", "sim", "demo", "logtool", "fleet"}) {
-    const fs::path p = fs::path(build) / sub / name;
-    if (fs::exists(p)) return p.string();
-  }
-  return name;
-}
+std::string Bin(const std::string& name) { return testing_util::FindBin(name, {"node", "calib", "sim", "demo", "logtool", "fleet"}); }
 
 
 void Write(const fs::path& path, const std::string& text) { std::ofstream(path) << text; }

@@ -18,11 +18,7 @@ namespace birdseye {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string Bin(const std::string& sub, const std::string& name) {
-  const char* dir = std::getenv("BIRDSEYE_BUILD_DIR");
-  return (fs::path(dir ? dir : "build") / sub / name).string();
-}
+using birdseye::testing_util::Bin;
 
 using testing_util::Outcome;
 using testing_util::Shell;

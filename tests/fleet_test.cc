@@ -26,15 +26,12 @@ namespace birdseye {
 namespace {
 
 namespace fs = std::filesystem;
+using birdseye::testing_util::Bin;
 using testing_util::Outcome;
 using testing_util::Shell;
 
 constexpr int kBase = 28450;  // ingest; publish kBase + 1, clock kBase + 2
 
-std::string Bin(const std::string& sub, const std::string& name) {
-  const char* dir = std::getenv("BIRDSEYE_BUILD_DIR");
-  return (fs::path(dir ? dir : "build") / sub / name).string();
-}
 std::string Port(int port) { return "tcp://127.0.0.1:" + std::to_string(port); }
 std::string Fleet() { return Bin("fleet", "birdseye-fleet"); }
 

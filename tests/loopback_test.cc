@@ -19,16 +19,13 @@
 #include "core/util/process.h"
 #include "core/wire/wire.h"
 #include "sim/world.h"
+#include "tests/shell.h"
 
 namespace {
 
 namespace fs = std::filesystem;
+using birdseye::testing_util::Bin;
 using nlohmann::json;
-
-std::string Bin(const std::string& sub, const std::string& name) {
-  const char* dir = std::getenv("BIRDSEYE_BUILD_DIR");
-  return (fs::path(dir ? dir : "build") / sub / name).string();
-}
 
 // Starts a program with its output appended to log (several runs share one log).
 pid_t Spawn(const std::vector<std::string>& args, const std::string& log) {

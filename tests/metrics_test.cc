@@ -16,30 +16,21 @@
 #include "aggregator/metrics_testing.h"
 #include "core/util/clock.h"
 #include "core/util/process.h"
+#include "tests/shell.h"
 
 namespace {
 
 namespace fs = std::filesystem;
+using birdseye::testing_util::Bin;
+using birdseye::testing_util::ReadFile;
 using birdseye::aggregator::HttpRequest;
 using birdseye::aggregator::ParsedExposition;
 using birdseye::aggregator::ParseExposition;
-
-std::string Bin(const std::string& sub, const std::string& name) {
-  const char* dir = std::getenv("BIRDSEYE_BUILD_DIR");
-  return (fs::path(dir ? dir : "build") / sub / name).string();
-}
 
 int Wait(pid_t pid, std::chrono::seconds timeout = std::chrono::seconds(120)) {
   if (const auto status = birdseye::util::WaitFor(pid, timeout)) return *status;
   ADD_FAILURE() << "process " << pid << " still running after " << timeout.count() << " s: killed";
   return birdseye::util::Terminate(pid, std::chrono::milliseconds(1000));
-}
-
-std::string ReadFile(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
 }
 
 // The port the aggregator reports binding for --metrics (its log line "... (port N)"); 0 when it

@@ -63,10 +63,7 @@ double EnvOr(const char* name, double fallback) {
   return v && *v ? std::atof(v) : fallback;
 }
 
-std::string Bin(const std::string& sub, const std::string& name) {
-  const char* dir = std::getenv("BIRDSEYE_BUILD_DIR");
-  return fs::absolute(fs::path(dir ? dir : "build") / sub / name).string();
-}
+std::string Bin(const std::string& sub, const std::string& name) { return fs::absolute(testing_util::Bin(sub, name)).string(); }
 
 std::string FindIp() {
   for (const char* p : {"/usr/sbin/ip", "/sbin/ip", "/usr/bin/ip", "/bin/ip"}) {

@@ -25,18 +25,10 @@ namespace birdseye {
 namespace {
 
 namespace fs = std::filesystem;
+using birdseye::testing_util::Bin;
+using birdseye::testing_util::ReadFile;
 using testing_util::Outcome;
 using testing_util::Shell;
-
-std::string Bin(const std::string& sub, const std::string& name) {
-  const char* dir = std::getenv("BIRDSEYE_BUILD_DIR");
-  return (fs::path(dir ? dir : "build") / sub / name).string();
-}
-
-std::string ReadText(const fs::path& path) {
-  std::ifstream in(path);
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
 
 constexpr int kPort = 28560;  // the node's --serve port (the preview takes 28561)
 
@@ -55,7 +47,7 @@ class RemoteCalib : public testing::Test {
   static void TearDownTestSuite() {
     if (node_ > 0) {
       const int status = util::Terminate(node_, std::chrono::milliseconds(5000));
-      EXPECT_EQ(status, 0) << "the node did not stop cleanly: " << ReadText(D("node.log"));
+      EXPECT_EQ(status, 0) << "the node did not stop cleanly: " << ReadFile(D("node.log"));
     }
   }
   static std::string D(const std::string& p) { return (dir_ / p).string(); }
@@ -70,7 +62,7 @@ TEST_F(RemoteCalib, ZoneOverTheNetworkWithinTwoMillimetresOfTheTruth) {
   const Outcome calib = Shell(Bin("calib", "birdseye-calib") + " zone --node " + endpoint() + " --camera " +
                               D("truth/camera.yaml") + " --field " + D("field.yaml") + " --out " + D("zone.yaml") +
                               " --frames 10 --timeout 30 --name zone3");
-  ASSERT_EQ(calib.status, 0) << calib.output << "\nnode log:\n" << ReadText(D("node.log"));
+  ASSERT_EQ(calib.status, 0) << calib.output << "\nnode log:\n" << ReadFile(D("node.log"));
   EXPECT_NE(calib.output.find("[10/10] zone3 frame "), std::string::npos) << calib.output;
   EXPECT_NE(calib.output.find("pooled 10 frames"), std::string::npos) << calib.output;
   EXPECT_NE(calib.output.find("surveyed tags never seen: "), std::string::npos) << calib.output;
@@ -84,7 +76,7 @@ TEST_F(RemoteCalib, ZoneOverTheNetworkWithinTwoMillimetresOfTheTruth) {
   EXPECT_LT(rotation_deg, 0.05);
   EXPECT_EQ(zone.name, "zone3");
   EXPECT_GE(zone.tags_used.size(), 10u) << "of the 12 floor tags (a robot may stand on one)";
-  const std::string log = ReadText(D("node.log"));
+  const std::string log = ReadFile(D("node.log"));
   EXPECT_NE(log.find("camera-only"), std::string::npos) << log;
 }
 
@@ -148,7 +140,7 @@ class RemoteSurvey : public testing::Test {
   static void TearDownTestSuite() {
     for (size_t c = 0; c < nodes_.size(); ++c) {
       const int status = util::Terminate(nodes_[c], std::chrono::milliseconds(5000));
-      EXPECT_EQ(status, 0) << "node " << c << " did not stop cleanly: " << ReadText(D(world_.cameras[c].name + ".log"));
+      EXPECT_EQ(status, 0) << "node " << c << " did not stop cleanly: " << ReadFile(D(world_.cameras[c].name + ".log"));
     }
     nodes_.clear();
   }
@@ -166,7 +158,7 @@ TEST_F(RemoteSurvey, TwoAnchorsPutEveryFloorTagWithinTwoMillimetres) {
   const Outcome survey = Shell(Bin("calib", "birdseye-calib") + " survey --field " + D("field.yaml") + " --zones " +
                                D("zone1.yaml") + "," + D("zone2.yaml") + " --node " + Endpoint(0) + "," + Endpoint(1) +
                                " --frames 3 --timeout 30 --anchors 0,11 --out " + D("surveyed.yaml"));
-  ASSERT_EQ(survey.status, 0) << survey.output << "\nnode log:\n" << ReadText(D("zone1.log"));
+  ASSERT_EQ(survey.status, 0) << survey.output << "\nnode log:\n" << ReadFile(D("zone1.log"));
   EXPECT_NE(survey.output.find("[3/3] zone1 (zone1) frame "), std::string::npos) << survey.output;
   EXPECT_NE(survey.output.find("[3/3] zone2 (zone2) frame "), std::string::npos) << survey.output;
   EXPECT_NE(survey.output.find("zone2: 3 frames"), std::string::npos) << survey.output;

@@ -29,18 +29,10 @@ namespace birdseye {
 namespace {
 
 namespace fs = std::filesystem;
+using birdseye::testing_util::Bin;
+using birdseye::testing_util::ReadFile;
 using testing_util::Outcome;
 using testing_util::Shell;
-
-std::string Bin(const std::string& sub, const std::string& name) {
-  const char* dir = std::getenv("BIRDSEYE_BUILD_DIR");
-  return (fs::path(dir ? dir : "build") / sub / name).string();
-}
-
-std::string ReadText(const fs::path& path) {
-  std::ifstream in(path);
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
 
 constexpr int kPort = 28590;  // the node's --serve port (the preview takes 28591)
 constexpr double kFps = 8;    // the GStreamer loop's frame rate, Hz
@@ -99,7 +91,7 @@ class RemoteCapture : public testing::Test {
   static void TearDownTestSuite() {
     if (node_ > 0) {
       const int status = util::Terminate(node_, std::chrono::milliseconds(5000));
-      EXPECT_EQ(status, 0) << "the node did not stop cleanly: " << ReadText(dir_ / "node.log");
+      EXPECT_EQ(status, 0) << "the node did not stop cleanly: " << ReadFile(dir_ / "node.log");
     }
   }
   static std::string Endpoint() { return "tcp://127.0.0.1:" + std::to_string(kPort); }
@@ -118,7 +110,7 @@ TEST_F(RemoteCapture, HeldViewsFillTheGridAndCalibrateTheCamera) {
   // timeout: a capture that never reaches --count would wait for views for ever.
   const Outcome capture = Shell("timeout 60 " + Bin("calib", "birdseye-calib") + " capture --node " + Endpoint() + kBoardFlags + " --out " +
                                 views + " --count 12 --timeout 20");
-  ASSERT_EQ(capture.status, 0) << capture.output << "\nnode log:\n" << ReadText(dir_ / "node.log");
+  ASSERT_EQ(capture.status, 0) << capture.output << "\nnode log:\n" << ReadFile(dir_ / "node.log");
   // One coverage grid per kept view (stdout is no terminal), then the final one; cells only fill.
   const auto cells = CellCounts(capture.output);
   ASSERT_GE(cells.size(), 12u) << capture.output;
@@ -162,12 +154,12 @@ TEST_F(RemoteCapture, CtrlCStopsKeepingWholeViewsAndExitsZero) {
   };
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
   while (kept() < 4 && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  ASSERT_GE(kept(), 4) << ReadText(log);
+  ASSERT_GE(kept(), 4) << ReadFile(log);
   ASSERT_EQ(::kill(capture, SIGINT), 0);
   const auto status = util::WaitFor(capture, std::chrono::milliseconds(20000));
   if (!status) util::Terminate(capture, std::chrono::milliseconds(100));
-  ASSERT_TRUE(status) << "capture did not stop on SIGINT:\n" << ReadText(log);
-  const std::string output = ReadText(log);
+  ASSERT_TRUE(status) << "capture did not stop on SIGINT:\n" << ReadFile(log);
+  const std::string output = ReadFile(log);
   EXPECT_EQ(*status, 0) << output;
   EXPECT_NE(output.find("interrupted: stopped by Ctrl-C"), std::string::npos) << output;
   const int n = kept();

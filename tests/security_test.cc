@@ -40,19 +40,9 @@ namespace birdseye {
 namespace {
 
 namespace fs = std::filesystem;
+using birdseye::testing_util::Bin;
+using birdseye::testing_util::ReadFile;
 using testing_util::Shell;
-
-std::string Bin(const std::string& sub, const std::string& name) {
-  const char* dir = std::getenv("BIRDSEYE_BUILD_DIR");
-  return (fs::path(dir ? dir : "build") / sub / name).string();
-}
-
-std::string Read(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 constexpr int kBase = 28750;  // ingest; publish +1, clock +2
 std::string Endpoint(int offset) { return "tcp://127.0.0.1:" + std::to_string(kBase + offset); }
@@ -195,9 +185,9 @@ class Security : public testing::Test {
   }
   // Stops both; the aggregator's log (its last line counts denials and refusals).
   std::string Stop() {
-    EXPECT_EQ(util::Terminate(node_, std::chrono::milliseconds(5000)), 0) << Read(dir_ / "node.log");
+    EXPECT_EQ(util::Terminate(node_, std::chrono::milliseconds(5000)), 0) << ReadFile(dir_ / "node.log");
     EXPECT_EQ(util::Terminate(aggregator_, std::chrono::milliseconds(5000)), 0);
-    return Read(dir_ / "aggregator.log");
+    return ReadFile(dir_ / "aggregator.log");
   }
   // The count the aggregator's stop line gives for key ("denied" for handshakes), -1 if none.
   static int64_t Counted(const std::string& log, const std::string& key) {

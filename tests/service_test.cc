@@ -33,20 +33,10 @@
 namespace {
 
 namespace fs = std::filesystem;
+using birdseye::testing_util::Bin;
+using birdseye::testing_util::ReadFile;
 using birdseye::testing_util::Shell;
 using birdseye::util::MonotonicNs;
-
-std::string Bin(const std::string& sub, const std::string& name) {
-  const char* dir = std::getenv("BIRDSEYE_BUILD_DIR");
-  return (fs::path(dir ? dir : "build") / sub / name).string();
-}
-
-std::string ReadText(const fs::path& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 // One sd_notify datagram and when it arrived (MonotonicNs).
 struct Notice {
@@ -162,14 +152,14 @@ TEST_F(Service, NodeAndAggregatorNotifyReadyWatchdogStatusAndStopping) {
                                            "tcp://127.0.0.1:29555", "--publish", "tcp://127.0.0.1:29556", "--clock",
                                            "tcp://127.0.0.1:29557", "--record", rec},
                                           D("aggregator.log"));
-  ASSERT_TRUE(agg_socket.WaitFor("READY=1", std::chrono::seconds(10))) << ReadText(D("aggregator.log"));
+  ASSERT_TRUE(agg_socket.WaitFor("READY=1", std::chrono::seconds(10))) << ReadFile(D("aggregator.log"));
   node_socket.Export(1'000'000);
   const pid_t node = birdseye::util::Spawn({Bin("node", "birdseye-node"), "--zone", D("truth/zone.yaml"), "--field",
                                             D("field.yaml"), "--source", "sim:" + D("scene.yaml") + "?live=1&frames=-1",
                                             "--aggregator", "tcp://127.0.0.1:29555", "--output", "", "--decimate", "2"},
                                            D("node.log"));
   NotifySocket::Unexport();
-  ASSERT_TRUE(node_socket.WaitFor("READY=1", std::chrono::seconds(20))) << ReadText(D("node.log"));
+  ASSERT_TRUE(node_socket.WaitFor("READY=1", std::chrono::seconds(20))) << ReadFile(D("node.log"));
   // Over 3 s: a ping every half of WATCHDOG_USEC (0.5 s) from each, give or take the loops' pace.
   const int64_t t0 = MonotonicNs();
   SleepS(3.0);
@@ -222,7 +212,7 @@ TEST_F(Service, NodeAndAggregatorNotifyReadyWatchdogStatusAndStopping) {
   for (const auto& seg : segments) {
     // Magic (8 bytes), then the Header record: opcode 0x01, uint64 length, profile and library
     // as uint32-length-prefixed strings (MCAP spec).
-    const std::string bytes = ReadText(seg);
+    const std::string bytes = ReadFile(seg);
     ASSERT_GT(bytes.size(), 30u);
     ASSERT_EQ(bytes[8], '\x01') << seg;
     uint32_t profile_len = 0, library_len = 0;
@@ -288,9 +278,9 @@ TEST_F(Service, StalledLiveSourceStopsTheWatchdogAfterStallTimeout) {
        "--output", "", "--decimate", "4", "--stall-timeout", "1.5"},
       D("stall_node.log"));
   NotifySocket::Unexport();
-  ASSERT_TRUE(socket.WaitFor("READY=1", std::chrono::seconds(20))) << ReadText(D("stall_node.log"));
+  ASSERT_TRUE(socket.WaitFor("READY=1", std::chrono::seconds(20))) << ReadFile(D("stall_node.log"));
   SleepS(2.5);
-  EXPECT_GE(socket.Count("WATCHDOG=1"), 3) << socket.Dump() << ReadText(D("stall_node.log"));
+  EXPECT_GE(socket.Count("WATCHDOG=1"), 3) << socket.Dump() << ReadFile(D("stall_node.log"));
 
   // Silence: the pings go on until --stall-timeout has passed, then stop.
   camera.Run(false);
@@ -313,9 +303,9 @@ TEST_F(Service, StalledLiveSourceStopsTheWatchdogAfterStallTimeout) {
   // Stalled again, then SIGTERM: the loop is blocked in the source, the node still stops.
   camera.Run(false);
   SleepS(stall_s + 1.0);
-  EXPECT_EQ(birdseye::util::Terminate(node, std::chrono::milliseconds(6000)), 0) << ReadText(D("stall_node.log"));
+  EXPECT_EQ(birdseye::util::Terminate(node, std::chrono::milliseconds(6000)), 0) << ReadFile(D("stall_node.log"));
   EXPECT_EQ(socket.Count("STOPPING=1"), 1) << socket.Dump();
-  const std::string log = ReadText(D("stall_node.log"));
+  const std::string log = ReadFile(D("stall_node.log"));
   size_t warnings = 0;
   for (size_t at = log.find("stalled;"); at != std::string::npos; at = log.find("stalled;", at + 1)) ++warnings;
   EXPECT_EQ(warnings, 2u) << "one warning per stall: " << log;
@@ -343,15 +333,15 @@ TEST_F(Service, ReopeningSourceKeepsTheWatchdogFed) {
        "--output", "", "--decimate", "4", "--stall-timeout", "1.5"},
       D("reopen_node.log"));
   NotifySocket::Unexport();
-  ASSERT_TRUE(socket.WaitFor("READY=1", std::chrono::seconds(20))) << ReadText(D("reopen_node.log"));
+  ASSERT_TRUE(socket.WaitFor("READY=1", std::chrono::seconds(20))) << ReadFile(D("reopen_node.log"));
   fs::remove(frames);
   const int64_t from = MonotonicNs();
   SleepS(stall_s + 3.5);
   // Pings all through the outage, also in its last seconds, well past the stall timeout.
   EXPECT_GE(socket.Count("WATCHDOG=1", from + static_cast<int64_t>((stall_s + 2.0) * 1e9)), 1) << socket.Dump();
   EXPECT_EQ(socket.Count("STATUS=stalled", 0, INT64_MAX, true), 0) << socket.Dump();
-  EXPECT_EQ(birdseye::util::Terminate(node, std::chrono::milliseconds(6000)), 0) << ReadText(D("reopen_node.log"));
-  const std::string log = ReadText(D("reopen_node.log"));
+  EXPECT_EQ(birdseye::util::Terminate(node, std::chrono::milliseconds(6000)), 0) << ReadFile(D("reopen_node.log"));
+  const std::string log = ReadFile(D("reopen_node.log"));
   EXPECT_EQ(log.find("stalled;"), std::string::npos) << log;
   EXPECT_NE(log.find("reopen"), std::string::npos) << log;
 }

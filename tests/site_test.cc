@@ -22,23 +22,14 @@
 #include "core/vision/zone.h"
 #include "core/wire/wire.h"
 #include "sim/world.h"
+#include "tests/shell.h"
 
 namespace birdseye {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string Bin(const std::string& sub, const std::string& name) {
-  const char* dir = std::getenv("BIRDSEYE_BUILD_DIR");
-  return (fs::path(dir ? dir : "build") / sub / name).string();
-}
-
-std::string Read(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using birdseye::testing_util::Bin;
+using birdseye::testing_util::ReadFile;
 
 // What the test hears: the aggregator's PUB (tracks, events, statuses) and the node's PUB
 // (its zone frames), each decoded and kept with its receipt time.
@@ -205,7 +196,7 @@ TEST_F(SiteTest, ANodeWithOnlyAggregatorAndNodeIdFollowsTheSiteFolder) {
   moved.calibration_id = vision::CalibrationId(moved);
   const std::string moved_text = [&] {
     vision::SaveZone((dir_ / "moved.yaml").string(), moved);
-    return Read(dir_ / "moved.yaml");
+    return ReadFile(dir_ / "moved.yaml");
   }();
   const size_t before = listen.frames.size();
   const int64_t edit_ns = util::WallNs();
@@ -298,7 +289,7 @@ TEST_F(SiteTest, ANodeWithOnlyAggregatorAndNodeIdFollowsTheSiteFolder) {
   });
   EXPECT_GE(cached_frames, 10) << "frames mapped with the cached (moved) zone";
   EXPECT_EQ(util::Terminate(again, std::chrono::milliseconds(5000)), 0);
-  EXPECT_NE(Read(dir_ / "node.log").find("starting from the cached revision " + second.site_revision), std::string::npos);
+  EXPECT_NE(ReadFile(dir_ / "node.log").find("starting from the cached revision " + second.site_revision), std::string::npos);
 }
 
 }  // namespace
