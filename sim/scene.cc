@@ -10,6 +10,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "core/util/yaml_fields.h"
+#include "sim/world.h"  // WorldOptions, for ReadSharedSimKeys
 
 namespace birdseye::sim {
 
@@ -312,6 +313,21 @@ std::vector<CameraBump> ReadBumps(const YAML::Node& n, const std::string& path, 
   return bumps;
 }
 
+template <class O>
+void ReadSharedSimKeys(const YAML::Node& n, const std::string& path, O* o) {
+  using util::OptionalInteger;
+  using util::OptionalNumber;
+  o->floor_tag_size = OptionalNumber(n, "floor_tag_size", o->floor_tag_size, util::Positive(field::kMaxTagSize, "m"), path, "");
+  o->robot_tag_size = OptionalNumber(n, "robot_tag_size", o->robot_tag_size, util::Positive(field::kMaxTagSize, "m"), path, "");
+  o->robots = static_cast<int>(OptionalInteger(n, "robots", o->robots, 0, 20, path, ""));
+  o->max_speed = OptionalNumber(n, "max_speed", o->max_speed, util::Within(0, kMaxSimSpeed, "m/s"), path, "");
+  o->fps = OptionalNumber(n, "fps", o->fps, util::Positive(kMaxSimFps, "Hz"), path, "");
+  o->seed = static_cast<uint32_t>(OptionalInteger(n, "seed", o->seed, 0, 4294967295LL, path, ""));
+  o->render = ReadRenderOptions(n, path, o->render);
+}
+template void ReadSharedSimKeys<ZoneSceneOptions>(const YAML::Node&, const std::string&, ZoneSceneOptions*);
+template void ReadSharedSimKeys<WorldOptions>(const YAML::Node&, const std::string&, WorldOptions*);
+
 void SaveSceneOptions(const std::string& path, const ZoneSceneOptions& o) {
   YAML::Emitter out;
   out << YAML::Precision(17) << YAML::BeginMap;
@@ -358,13 +374,7 @@ ZoneSceneOptions LoadSceneOptions(const std::string& path) {
   Range tilt = util::Within(-90, 90, "degrees");
   tilt.lo_open = tilt.hi_open = true;
   o.tilt_deg = OptionalNumber(n, "tilt_deg", o.tilt_deg, tilt, path, "");
-  o.floor_tag_size = OptionalNumber(n, "floor_tag_size", o.floor_tag_size, util::Positive(field::kMaxTagSize, "m"), path, "");
-  o.robot_tag_size = OptionalNumber(n, "robot_tag_size", o.robot_tag_size, util::Positive(field::kMaxTagSize, "m"), path, "");
-  o.robots = static_cast<int>(OptionalInteger(n, "robots", o.robots, 0, 20, path, ""));
-  o.max_speed = OptionalNumber(n, "max_speed", o.max_speed, util::Within(0, kMaxSimSpeed, "m/s"), path, "");
-  o.fps = OptionalNumber(n, "fps", o.fps, util::Positive(kMaxSimFps, "Hz"), path, "");
-  o.seed = static_cast<uint32_t>(OptionalInteger(n, "seed", o.seed, 0, 4294967295LL, path, ""));
-  o.render = ReadRenderOptions(n, path, o.render);
+  ReadSharedSimKeys(n, path, &o);
   o.bumps = ReadBumps(n, path, false);
   std::string why;
   if (!o.Check(&why)) throw util::ConfigError(path, "", why);

@@ -98,6 +98,12 @@ RenderOptions ReadRenderOptions(const YAML::Node& node, const std::string& path,
 // `world`: entries may (and must) name their zone.
 void EmitBumps(YAML::Emitter* out, const std::vector<CameraBump>& bumps, bool world);
 std::vector<CameraBump> ReadBumps(const YAML::Node& node, const std::string& path, bool world);
+// The keys scene and world files share, read with the same ranges into o's fields of the same
+// names: floor_tag_size, robot_tag_size, robots, max_speed, fps, seed and the render keys (a
+// missing key keeps o's value). O is ZoneSceneOptions or WorldOptions. Throws util::ConfigError
+// naming the file and the key.
+template <class O>
+void ReadSharedSimKeys(const YAML::Node& node, const std::string& path, O* o);
 
 // Scene option files (YAML) written by `birdseye-sim zone` and read by the node's sim: source.
 // Load throws util::ConfigError naming the file and key with its range (unknown keys with the

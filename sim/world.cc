@@ -265,13 +265,7 @@ WorldOptions LoadWorldOptions(const std::string& path) {
   util::Range height = util::Within(0.5, kMaxSimCameraHeight, "m");
   height.lo_open = true;
   o.camera_height = OptionalNumber(n, "camera_height", o.camera_height, height, path, "");
-  o.floor_tag_size = OptionalNumber(n, "floor_tag_size", o.floor_tag_size, util::Positive(field::kMaxTagSize, "m"), path, "");
-  o.robot_tag_size = OptionalNumber(n, "robot_tag_size", o.robot_tag_size, util::Positive(field::kMaxTagSize, "m"), path, "");
-  o.robots = static_cast<int>(OptionalInteger(n, "robots", o.robots, 0, 20, path, ""));
-  o.max_speed = OptionalNumber(n, "max_speed", o.max_speed, util::Within(0, kMaxSimSpeed, "m/s"), path, "");
-  o.fps = OptionalNumber(n, "fps", o.fps, util::Positive(kMaxSimFps, "Hz"), path, "");
-  o.seed = static_cast<uint32_t>(OptionalInteger(n, "seed", o.seed, 0, 4294967295LL, path, ""));
-  o.render = ReadRenderOptions(n, path, o.render);
+  ReadSharedSimKeys(n, path, &o);
   o.bumps = ReadBumps(n, path, true);
   std::string why;
   if (!o.Check(&why)) throw util::ConfigError(path, "", why);
