@@ -67,18 +67,21 @@ class ImagesSource : public FrameSource {
     const uint64_t seq = next_++;
     cv::Mat m;
     std::string why;
-    // The size from the header first: a huge image is refused before it is decoded.
-    if (!util::CheckImageFile(path.string(), util::kMaxImagePixels, &why)) {
+    // The file is read once; the size from its header first: a huge image is refused before it is
+    // decoded.
+    std::ifstream in(path, std::ios::binary);
+    std::ostringstream read;
+    if (in) read << in.rdbuf();
+    const std::string bytes = read.str();
+    const bool decodable = in ? util::CheckImageBytes(bytes, util::kMaxImagePixels, &why) : util::Reject(&why, "cannot open the image file");
+    if (!decodable) {
       r.status = SourceResult::Status::kBadFrame;
       r.error = path.string() + ": unreadable image: " + why;
       r.frame.seq = seq;
       r.frame.source = path.filename().string();
       return r;
     }
-    std::ifstream in(path, std::ios::binary);
-    std::ostringstream bytes;
-    bytes << in.rdbuf();
-    if (in) m = DecodeFrameImage(bytes.str());
+    m = DecodeFrameImage(bytes);
     if (m.empty()) {
       r.status = SourceResult::Status::kBadFrame;
       r.error = path.string() + ": unreadable image (not a decodable image file)";

@@ -4,6 +4,7 @@
 #include <array>
 #include <cctype>
 #include <fstream>
+#include <sstream>
 #include <vector>
 
 #include "core/util/config_error.h"
@@ -13,7 +14,7 @@ namespace birdseye::util {
 namespace {
 
 // Reads n bytes at offset; false when the file is shorter.
-bool ReadAt(std::ifstream& in, uint64_t offset, size_t n, std::vector<uint8_t>* out) {
+bool ReadAt(std::istream& in, uint64_t offset, size_t n, std::vector<uint8_t>* out) {
   out->assign(n, 0);
   in.clear();
   in.seekg(static_cast<std::streamoff>(offset));
@@ -32,7 +33,7 @@ std::optional<ImageHeader> Fail(std::string* why, const std::string& reason) {
   return std::nullopt;
 }
 
-std::optional<ImageHeader> Png(std::ifstream& in, std::string* why) {
+std::optional<ImageHeader> Png(std::istream& in, std::string* why) {
   std::vector<uint8_t> b;
   if (!ReadAt(in, 8, 16, &b) || Be32(b.data()) != 13 || std::string(b.begin() + 4, b.begin() + 8) != "IHDR") {
     return Fail(why, "PNG without an IHDR header");
@@ -40,7 +41,7 @@ std::optional<ImageHeader> Png(std::ifstream& in, std::string* why) {
   return ImageHeader{"PNG", Be32(b.data() + 8), Be32(b.data() + 12)};
 }
 
-std::optional<ImageHeader> Jpeg(std::ifstream& in, std::string* why) {
+std::optional<ImageHeader> Jpeg(std::istream& in, std::string* why) {
   uint64_t at = 2;
   std::vector<uint8_t> b;
   for (int markers = 0; markers < 10000; ++markers) {
@@ -67,7 +68,7 @@ std::optional<ImageHeader> Jpeg(std::ifstream& in, std::string* why) {
   return Fail(why, "JPEG without a frame header (SOF) before its image data");
 }
 
-std::optional<ImageHeader> Bmp(std::ifstream& in, std::string* why) {
+std::optional<ImageHeader> Bmp(std::istream& in, std::string* why) {
   std::vector<uint8_t> b;
   if (!ReadAt(in, 14, 12, &b)) return Fail(why, "truncated BMP header");
   const uint32_t size = Le32(b.data());
@@ -78,7 +79,7 @@ std::optional<ImageHeader> Bmp(std::ifstream& in, std::string* why) {
   return ImageHeader{"BMP", w, h < 0 ? -int64_t{h} : int64_t{h}};
 }
 
-std::optional<ImageHeader> Pnm(std::ifstream& in, std::string* why) {
+std::optional<ImageHeader> Pnm(std::istream& in, std::string* why) {
   std::vector<uint8_t> b;
   ReadAt(in, 0, 1024, &b);  // the header fits; a shorter file leaves zeros
   size_t i = 2;
@@ -101,7 +102,7 @@ std::optional<ImageHeader> Pnm(std::ifstream& in, std::string* why) {
   return ImageHeader{"PNM", values[0], values[1]};
 }
 
-std::optional<ImageHeader> Tiff(std::ifstream& in, bool little, std::string* why) {
+std::optional<ImageHeader> Tiff(std::istream& in, bool little, std::string* why) {
   auto u16 = [little](const uint8_t* p) { return little ? Le16(p) : Be16(p); };
   auto u32 = [little](const uint8_t* p) { return little ? Le32(p) : Be32(p); };
   std::vector<uint8_t> b;
@@ -123,11 +124,8 @@ std::optional<ImageHeader> Tiff(std::ifstream& in, bool little, std::string* why
   return ImageHeader{"TIFF", w, h};
 }
 
-}  // namespace
-
-std::optional<ImageHeader> ReadImageHeader(const std::string& path, std::string* why) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return Fail(why, "cannot open the image file");
+// The header of the image in in (at offset 0).
+std::optional<ImageHeader> ReadHeader(std::istream& in, std::string* why) {
   std::vector<uint8_t> b;
   if (!ReadAt(in, 0, 8, &b)) {
     if (!ReadAt(in, 0, 2, &b)) return Fail(why, "not an image (too short for any header)");
@@ -143,21 +141,43 @@ std::optional<ImageHeader> ReadImageHeader(const std::string& path, std::string*
   return Fail(why, "not a PNG, JPEG, BMP, PNM or TIFF image");
 }
 
-bool CheckImageFile(const std::string& path, int64_t max_pixels, std::string* why) {
-  const auto header = ReadImageHeader(path, why);
-  if (!header) return false;
-  if (header->width < 1 || header->height < 1) {
-    return Reject(why, header->format + " header gives an empty image (" + std::to_string(header->width) + "x" +
-                           std::to_string(header->height) + " px)");
+// True when header gives 1..max_pixels pixels; otherwise false with the reason in *why.
+bool CheckSize(const ImageHeader& header, int64_t max_pixels, std::string* why) {
+  if (header.width < 1 || header.height < 1) {
+    return Reject(why, header.format + " header gives an empty image (" + std::to_string(header.width) + "x" +
+                           std::to_string(header.height) + " px)");
   }
   // Sides of up to 2^32 each: the product is computed only when both are below the limit.
-  const bool small = header->width <= max_pixels && header->height <= max_pixels;
-  if (!small || header->width * header->height > max_pixels) {
-    const std::string pixels = small ? std::to_string(header->width * header->height) : "more than " + std::to_string(max_pixels);
-    return Reject(why, header->format + " of " + std::to_string(header->width) + "x" + std::to_string(header->height) + " px (" + pixels +
+  const bool small = header.width <= max_pixels && header.height <= max_pixels;
+  if (!small || header.width * header.height > max_pixels) {
+    const std::string pixels = small ? std::to_string(header.width * header.height) : "more than " + std::to_string(max_pixels);
+    return Reject(why, header.format + " of " + std::to_string(header.width) + "x" + std::to_string(header.height) + " px (" + pixels +
                            " pixels) exceeds the limit of " + std::to_string(max_pixels) + " pixels; not decoded");
   }
   return true;
+}
+
+}  // namespace
+
+std::optional<ImageHeader> ReadImageHeader(const std::string& path, std::string* why) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return Fail(why, "cannot open the image file");
+  return ReadHeader(in, why);
+}
+
+std::optional<ImageHeader> ReadImageHeaderBytes(const std::string& bytes, std::string* why) {
+  std::istringstream in(bytes, std::ios::binary);
+  return ReadHeader(in, why);
+}
+
+bool CheckImageFile(const std::string& path, int64_t max_pixels, std::string* why) {
+  const auto header = ReadImageHeader(path, why);
+  return header && CheckSize(*header, max_pixels, why);
+}
+
+bool CheckImageBytes(const std::string& bytes, int64_t max_pixels, std::string* why) {
+  const auto header = ReadImageHeaderBytes(bytes, why);
+  return header && CheckSize(*header, max_pixels, why);
 }
 
 }  // namespace birdseye::util

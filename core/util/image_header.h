@@ -22,9 +22,13 @@ struct ImageHeader {
 // first IFD's ImageWidth, ImageLength). nullopt with the reason in *why for an unreadable file,
 // another format, or a truncated or malformed header. Reads only the header (TIFF: its first IFD).
 std::optional<ImageHeader> ReadImageHeader(const std::string& path, std::string* why);
+// The same from an image file's bytes in memory (a file already read, a network reply).
+std::optional<ImageHeader> ReadImageHeaderBytes(const std::string& bytes, std::string* why);
 
 // True when path's header is readable and gives 1..max_pixels pixels; otherwise false with the
 // reason in *why ("20000x20000 px (400000000 pixels) exceeds the 67108864-pixel limit").
 bool CheckImageFile(const std::string& path, int64_t max_pixels, std::string* why);
+// The same for an image file's bytes in memory.
+bool CheckImageBytes(const std::string& bytes, int64_t max_pixels, std::string* why);
 
 }  // namespace birdseye::util

@@ -82,6 +82,21 @@ TEST(ImageHeader, BmpPnmTiff) {
   EXPECT_EQ(h->height, 70000);
 }
 
+TEST(ImageHeader, BytesInMemoryGiveWhatTheFileGives) {
+  for (const auto& [name, bytes] : std::vector<std::pair<std::string, std::vector<uint8_t>>>{
+           {"ok.png", PngHeader(1280, 720)}, {"huge.png", PngHeader(20000, 20000)}, {"zero.png", PngHeader(0, 10)},
+           {"junk.png", {'h', 'e', 'l', 'l', 'o', ' ', 'w', 'o', 'r', 'l', 'd'}}, {"empty.png", {}}}) {
+    const std::string text(bytes.begin(), bytes.end());
+    std::string why_file, why_bytes;
+    EXPECT_EQ(CheckImageFile(WriteBytes(name, bytes), kMaxImagePixels, &why_file), CheckImageBytes(text, kMaxImagePixels, &why_bytes)) << name;
+    EXPECT_EQ(why_file, why_bytes) << name;
+    const auto from_bytes = ReadImageHeaderBytes(text, nullptr);
+    const auto from_file = ReadImageHeader(WriteBytes(name, bytes), nullptr);
+    ASSERT_EQ(from_bytes.has_value(), from_file.has_value()) << name;
+    if (from_bytes) EXPECT_EQ(from_bytes->width * 100000 + from_bytes->height, from_file->width * 100000 + from_file->height) << name;
+  }
+}
+
 TEST(ImageHeader, JunkAndTruncationRefusedWithAReason) {
   std::string why;
   EXPECT_FALSE(ReadImageHeader(WriteBytes("junk.png", {'h', 'e', 'l', 'l', 'o', ' ', 'w', 'o', 'r', 'l', 'd'}), &why));
