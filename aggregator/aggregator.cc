@@ -197,9 +197,12 @@ std::vector<messages::Event> Aggregator::Feed(const messages::ZoneFrame& frame, 
   for (const auto& name : updated) {
     const RobotTrack& track = tracks_.at(name);
     if (track.filter.updates() < static_cast<uint64_t>(options_.confirm_updates)) continue;
+    // A late frame's instant is older than what field events have seen already: events follow
+    // the in-order poses only.
+    if (t < track.filter.last_time_ns()) continue;
     Tracker::Vec x;
     Tracker::Mat cov;
-    track.filter.PredictTo(std::max(t, track.filter.last_time_ns()), &x, &cov);
+    track.filter.PredictTo(t, &x, &cov);
     auto more = field_events_.Observe(name, t, x[0], x[1]);
     stats_.field_events += more.size();
     events.insert(events.end(), more.begin(), more.end());
@@ -265,10 +268,10 @@ void Aggregator::CheckMoved(ZoneInfo* zone, const messages::NodeStatus& s, int64
   }
 }
 
-messages::Track Aggregator::MakeTrack(const RobotTrack& t, int64_t now_ns) const {
+std::optional<messages::Track> Aggregator::MakeTrack(const RobotTrack& t, int64_t now_ns) const {
   Tracker::Vec x;
   Tracker::Mat p;
-  t.filter.PredictTo(std::max(now_ns, t.filter.last_time_ns()), &x, &p);
+  if (!t.filter.StateAt(now_ns, &x, &p)) return std::nullopt;
   messages::Track out;
   out.robot = t.robot;
   out.tag = t.tag;
@@ -300,7 +303,9 @@ int64_t Aggregator::ToAggregatorTime(const std::string& node_id, int64_t node_ns
 bool Aggregator::TrackAt(const std::string& robot, int64_t now_ns, messages::Track* out) const {
   const auto it = tracks_.find(robot);
   if (it == tracks_.end()) return false;
-  *out = MakeTrack(it->second, now_ns);
+  auto track = MakeTrack(it->second, now_ns);
+  if (!track) return false;
+  *out = std::move(*track);
   return true;
 }
 
@@ -310,7 +315,10 @@ messages::WorldState Aggregator::Tick(int64_t now_ns, std::vector<messages::Even
   w.t_ns = now_ns;
   w.seq = seq_++;
   for (auto& [name, t] : tracks_) {
-    w.tracks.push_back(MakeTrack(t, now_ns));
+    // A tick older than every kept state (capture times ahead of this clock by more than the
+    // reorder window) gets the newest state.
+    auto track = MakeTrack(t, now_ns);
+    w.tracks.push_back(track ? std::move(*track) : *MakeTrack(t, t.filter.last_time_ns()));
     if (w.tracks.back().state == messages::TrackState::kLost && !t.lost_reported) {
       t.lost_reported = true;
       if (events) events->push_back({now_ns, messages::EventKind::kTrackLost, name, fmt::format("not seen for {:.1f} s", options_.lost_after_s)});

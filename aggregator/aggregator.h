@@ -5,6 +5,7 @@
 // injected: every call takes the aggregator time it happens at.
 #include <cstdint>
 #include <map>
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
@@ -88,7 +89,9 @@ class Aggregator {
 
   // A node's capture time on the aggregator clock (its known clock offset applied).
   int64_t ToAggregatorTime(const std::string& node_id, int64_t node_ns) const;
-  // One robot's track predicted to now_ns, as in Tick (false when the robot has no track).
+  // One robot's track at now_ns: from the measurements up to now_ns, so a late frame's instant
+  // gets the state of that instant (Tracker::StateAt). False when the robot has no track or
+  // now_ns is older than the filter's reorder window keeps.
   bool TrackAt(const std::string& robot, int64_t now_ns, messages::Track* out) const;
 
   const AggregatorStats& stats() const { return stats_; }
@@ -130,7 +133,8 @@ class Aggregator {
   };
   // The camera-moved check of one status (FeedStatus).
   void CheckMoved(ZoneInfo* zone, const messages::NodeStatus& status, int64_t receive_ns, std::vector<messages::Event>* events);
-  messages::Track MakeTrack(const RobotTrack& t, int64_t now_ns) const;
+  // The track at now_ns (Tracker::StateAt); nullopt when now_ns is older than the filter keeps.
+  std::optional<messages::Track> MakeTrack(const RobotTrack& t, int64_t now_ns) const;
   // Adds a frame's known tags to its zone's view.
   void LearnView(ZoneInfo* zone, const std::vector<int>& known_tags) const;
   // Whether p is in the zone's view grown by the margin (always with views_ off).

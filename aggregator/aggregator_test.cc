@@ -59,6 +59,27 @@ TEST(Aggregator, OneTrackPerRobotAcrossAHandOver) {
   EXPECT_NEAR(t.vx, 1.0, 0.05);
 }
 
+TEST(Aggregator, ALateFramesInstantGetsTheStateOfThatInstant) {
+  // r1 at 1 m/s along x, 30 Hz from zone a; frame 45 arrives after frame 50.
+  Aggregator agg(Layout(), {});
+  auto feed = [&](int i) {
+    const int64_t t = i * 33'333'333;
+    agg.Feed(Frame("a", t, {{100, i / 30.0, 0.5}}), t + 5'000'000);
+  };
+  for (int i = 0; i <= 50; ++i) {
+    if (i != 45) feed(i);
+  }
+  feed(45);
+  EXPECT_EQ(agg.stats().too_late, 0u);
+  messages::Track t;
+  ASSERT_TRUE(agg.TrackAt("r1", 45 * 33'333'333, &t));
+  EXPECT_NEAR(t.x, 1.5, 0.005);  // not the newest, 50/30 = 1.67 m
+  ASSERT_TRUE(agg.TrackAt("r1", 50 * 33'333'333, &t));
+  EXPECT_NEAR(t.x, 50 / 30.0, 0.005);
+  // Past the tracker's reorder window (0.5 s): no state for that instant.
+  EXPECT_FALSE(agg.TrackAt("r1", 20 * 33'333'333, &t));
+}
+
 TEST(Aggregator, ZonesGoStaleAfterTwoSecondsAndComeBack) {
   Aggregator agg(Layout(), {});
   agg.Feed(Frame("a", 0, {}), 0);

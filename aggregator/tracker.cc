@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <vector>
 
 #include <Eigen/Dense>
@@ -47,6 +48,22 @@ void Tracker::PredictTo(int64_t t_ns, Vec* x, Mat* p) const {
   *x = x_;
   *p = p_;
   Predict(options_, (t_ns - t_ns_) * 1e-9, x, p);
+}
+
+bool Tracker::StateAt(int64_t t_ns, Vec* x, Mat* p) const {
+  if (t_ns >= t_ns_) {
+    PredictTo(t_ns, x, p);
+    return true;
+  }
+  // Snapshots are in time order; the last one at or before t_ns.
+  const auto after = std::upper_bound(history_.begin(), history_.end(), t_ns,
+                                      [](int64_t t, const Snapshot& s) { return t < s.t_ns; });
+  if (after == history_.begin()) return false;
+  const Snapshot& base = *std::prev(after);
+  *x = base.x;
+  *p = base.p;
+  Predict(options_, (t_ns - base.t_ns) * 1e-9, x, p);
+  return true;
 }
 
 UpdateResult Tracker::Apply(const Measurement& m) {

@@ -51,6 +51,12 @@ class Tracker {
   UpdateResult Add(const Measurement& m);
   // State and covariance predicted to t_ns (the filter itself is not changed).
   void PredictTo(int64_t t_ns, Vec* x, Mat* p) const;
+  // The filter's estimate at t_ns from the measurements up to t_ns: at or after the newest
+  // measurement the prediction to t_ns; earlier, the state saved after the last measurement at
+  // or before t_ns, predicted to t_ns (so a late frame's instant gets the state of that instant,
+  // not a newer one). False, with *x and *p unchanged, when t_ns is older than the reorder
+  // window keeps.
+  bool StateAt(int64_t t_ns, Vec* x, Mat* p) const;
 
   bool initialised() const { return initialised_; }
   int64_t last_time_ns() const { return t_ns_; }

@@ -100,6 +100,32 @@ TEST(Tracker, LateMeasurementsWithinTheWindowGiveTheInOrderResult) {
   EXPECT_EQ(shuffled.Add(M(0, 5, 5, 0, 0.003)), UpdateResult::kTooLate);
 }
 
+TEST(Tracker, StateAtAPastInstantIsTheStateOfThatInstant) {
+  // 1 m/s along x, 50 Hz, exact measurements; a filter fed only up to an instant must agree
+  // with the full filter's state at that instant.
+  Tracker full, upto;
+  for (int i = 0; i < 40; ++i) {
+    const Measurement m = M(i * 20'000'000, 0.02 * i, 0.5, 0, 0.001);
+    full.Add(m);
+    if (i <= 25) upto.Add(m);
+  }
+  Tracker::Vec past, expected;
+  Tracker::Mat p_past, p_expected;
+  ASSERT_TRUE(full.StateAt(25 * 20'000'000, &past, &p_past));
+  upto.PredictTo(25 * 20'000'000, &expected, &p_expected);
+  EXPECT_LT((past - expected).norm(), 1e-12);
+  EXPECT_NEAR(past[0], 0.5, 0.002);  // not the newest x (0.78 m)
+  // Between two measurements: the earlier one's state predicted on.
+  ASSERT_TRUE(full.StateAt(25 * 20'000'000 + 10'000'000, &past, &p_past));
+  EXPECT_NEAR(past[0], 0.51, 0.002);
+  // At or after the newest: the prediction, as PredictTo.
+  full.PredictTo(45 * 20'000'000, &expected, &p_expected);
+  ASSERT_TRUE(full.StateAt(45 * 20'000'000, &past, &p_past));
+  EXPECT_EQ(past, expected);
+  // Older than the reorder window (0.5 s before the newest 0.78 s): not known.
+  EXPECT_FALSE(full.StateAt(5 * 20'000'000, &past, &p_past));
+}
+
 TEST(Tracker, YawWrapsAcrossPi) {
   Tracker t;
   for (int i = 0; i < 30; ++i) {
