@@ -61,7 +61,8 @@ class CameraLink {
   // timeout; nullopt with *why when the node does not answer.
   virtual std::optional<std::string> ZoneYaml(std::string* why) = 0;
 };
-// Opens a link to a node's --serve endpoint (tcp://HOST:5560).
+// Opens a link to a node's --serve endpoint (tcp://HOST:5560). Called on the UI thread and on
+// the zone fetch's worker threads, at the same time: it must be thread-safe.
 using CameraLinkFactory = std::function<std::unique_ptr<CameraLink>(const std::string& endpoint)>;
 
 // The factory over the camera client library (remote/camera_client.h).

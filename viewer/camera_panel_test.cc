@@ -1,6 +1,8 @@
 #include "viewer/camera_panel.h"
 
 #include <fstream>
+#include <map>
+#include <mutex>
 #include <sstream>
 
 #include <gtest/gtest.h>
@@ -70,8 +72,10 @@ TEST(ProjectFloor, SurveyedTagsLandOnTheirRenderedPixels) {
   EXPECT_LT(nearest, 1e-6);
 }
 
-// A made-up node: previews from a queue, a zone text (or a failure).
+// A made-up node: previews from a queue, a zone text (or a failure). The model calls its link
+// factory on the UI thread and on the zone fetch's worker threads at once: every use locks.
 struct FakeNode {
+  std::mutex mutex;
   std::vector<PanelFrame> previews;
   std::optional<std::string> zone_yaml;
   std::string zone_why = "tcp://pi:5560: no reply within 5 s";
@@ -82,12 +86,14 @@ class FakeLink : public CameraLink {
  public:
   explicit FakeLink(FakeNode* node) : node_(node) {}
   std::optional<PanelFrame> Poll(std::string*) override {
+    std::lock_guard<std::mutex> lock(node_->mutex);
     if (node_->previews.empty()) return std::nullopt;
     PanelFrame f = node_->previews.front();
     node_->previews.erase(node_->previews.begin());
     return f;
   }
   std::optional<std::string> ZoneYaml(std::string* why) override {
+    std::lock_guard<std::mutex> lock(node_->mutex);
     if (!node_->zone_yaml) *why = node_->zone_why;
     return node_->zone_yaml;
   }
@@ -121,6 +127,7 @@ TEST(CameraPanelModel, ShowsTheNewestPreviewAndTheZoneOverlay) {
   FakeNode node;
   node.zone_yaml = ZoneText(TrueZone(scene));
   CameraPanelModel m({"tcp://pi:5560"}, scene.layout, [&](const std::string&) {
+    std::lock_guard<std::mutex> lock(node.mutex);
     ++node.links;
     return std::make_unique<FakeLink>(&node);
   });
@@ -163,6 +170,7 @@ TEST(CameraPanelModel, NodesHeardOnTheFeedAreOffered) {
   FakeNode node;
   std::vector<std::string> opened;
   CameraPanelModel m({}, scene.layout, [&](const std::string& e) {
+    std::lock_guard<std::mutex> lock(node.mutex);
     opened.push_back(e);
     return std::make_unique<FakeLink>(&node);
   });
