@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <zmq.hpp>
 
 #include "core/util/clock.h"
@@ -208,6 +209,65 @@ TEST(CameraClient, ATimeoutRecoversWhenTheNodeComesLater) {
   for (int i = 0; i < 5 && !f; ++i) f = client.Grab(0, &why);
   ASSERT_TRUE(f) << why;
   EXPECT_EQ(cv::norm(f->gray, NoiseFrame(f->seq), cv::NORM_INF), 0);
+}
+
+// A REP socket on a free loopback port answering each request with the next of `replies`.
+class FakeCameraNode {
+ public:
+  explicit FakeCameraNode(std::vector<messages::CameraReply> replies) : socket_(context_, zmq::socket_type::rep) {
+    socket_.set(zmq::sockopt::linger, 0);
+    socket_.bind("tcp://127.0.0.1:*");
+    endpoint_ = socket_.get(zmq::sockopt::last_endpoint);
+    thread_ = std::thread([this, replies] {
+      for (const auto& r : replies) {
+        zmq::message_t request;
+        if (!socket_.recv(request, zmq::recv_flags::none)) return;
+        socket_.send(zmq::buffer(wire::Encode(r)), zmq::send_flags::none);
+      }
+    });
+  }
+  ~FakeCameraNode() {
+    context_.shutdown();
+    thread_.join();
+  }
+  const std::string& endpoint() const { return endpoint_; }
+
+ private:
+  zmq::context_t context_;
+  zmq::socket_t socket_;
+  std::string endpoint_;
+  std::thread thread_;
+};
+
+TEST(CameraClient, AReplysPngIsCheckedFromItsHeaderBeforeDecoding) {
+  // A PNG over util::kMaxImagePixels (8200 x 8200, valid: OpenCV would decode it), and a small
+  // one whose header disagrees with the reply's size: both refused without decoding.
+  std::vector<uint8_t> big, small;
+  ASSERT_TRUE(cv::imencode(".png", cv::Mat(8200, 8200, CV_8UC1, cv::Scalar(3)), big));
+  ASSERT_TRUE(cv::imencode(".png", NoiseFrame(1), small));
+  messages::CameraReply over, lying, fine;
+  over.node_id = lying.node_id = fine.node_id = "zone7";
+  over.seq = 1;
+  over.image_width = over.image_height = 8200;
+  over.png.assign(big.begin(), big.end());
+  lying.seq = 2;
+  lying.image_width = 640;
+  lying.image_height = 480;
+  lying.png.assign(small.begin(), small.end());
+  fine = lying;
+  fine.seq = 3;
+  fine.image_width = 320;
+  fine.image_height = 240;
+  FakeCameraNode node({over, lying, fine});
+  remote::CameraClient client({node.endpoint(), 5.0});
+  std::string why;
+  EXPECT_FALSE(client.Grab(0, &why));
+  EXPECT_NE(why.find("frame 1: PNG of 8200x8200 px (67240000 pixels) exceeds the limit"), std::string::npos) << why;
+  EXPECT_FALSE(client.Grab(0, &why));
+  EXPECT_NE(why.find("frame 2: the PNG is 320x240 but the reply says 640x480"), std::string::npos) << why;
+  const auto f = client.Grab(0, &why);
+  ASSERT_TRUE(f) << why;
+  EXPECT_EQ(cv::norm(f->gray, NoiseFrame(1), cv::NORM_INF), 0);
 }
 
 TEST(CameraServer, GarbageGetsAnErrorReplyAndServingGoesOn) {

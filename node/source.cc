@@ -198,6 +198,8 @@ class LiveSource : public FrameSource {
 
 cv::Mat DecodeFrameImage(const std::string& bytes) {
   if (bytes.empty() || bytes.size() > static_cast<size_t>(std::numeric_limits<int>::max())) return {};
+  // The size from the header first: no decoder allocates more than util::kMaxImagePixels.
+  if (!util::CheckImageBytes(bytes, util::kMaxImagePixels, nullptr)) return {};
   try {
     const cv::Mat raw(1, static_cast<int>(bytes.size()), CV_8UC1, const_cast<char*>(bytes.data()));
     return cv::imdecode(raw, cv::IMREAD_GRAYSCALE);

@@ -48,7 +48,7 @@ struct SourceOptions {
 };
 
 // An image file's bytes (png jpg bmp pgm ppm tif: what images: reads) decoded to 8-bit gray;
-// an empty Mat when they do not decode. Never throws; thread-safe.
+// an empty Mat when they do not decode or their header gives more than util::kMaxImagePixels. Never throws; thread-safe.
 cv::Mat DecodeFrameImage(const std::string& bytes);
 
 // What Next() produced.

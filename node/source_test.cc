@@ -86,6 +86,19 @@ TEST(DecodeFrameImage, EveryFormatToEightBitGrayAndGarbageToEmpty) {
   EXPECT_TRUE(DecodeFrameImage(std::string("\x89PNG\r\n\x1a\n", 8) + "truncated").empty());
 }
 
+TEST(DecodeFrameImage, AnImageOverThePixelLimitIsRefusedFromItsHeader) {
+  // 8200 x 8200 = 67.24 Mpx, just over util::kMaxImagePixels (64 Mi): a valid PNG OpenCV would
+  // decode (a 67 MB Mat); 8183 rows (67.10 Mpx, under the limit) decode.
+  std::vector<uint8_t> bytes;
+  ASSERT_TRUE(cv::imencode(".png", cv::Mat(8200, 8200, CV_8UC1, cv::Scalar(7)), bytes));
+  const std::string over(bytes.begin(), bytes.end());
+  EXPECT_TRUE(DecodeFrameImage(over).empty());
+  const cv::Mat raw(1, static_cast<int>(bytes.size()), CV_8UC1, bytes.data());
+  EXPECT_EQ(cv::imdecode(raw, cv::IMREAD_GRAYSCALE).cols, 8200) << "OpenCV alone decodes it: the check is ours";
+  ASSERT_TRUE(cv::imencode(".png", cv::Mat(8183, 8200, CV_8UC1, cv::Scalar(7)), bytes));  // 67 100 600 px
+  EXPECT_EQ(DecodeFrameImage(std::string(bytes.begin(), bytes.end())).rows, 8183);
+}
+
 TEST(OpenSource, BadSpecsNameTheSource) {
   auto expect = [](const std::string& spec, const std::string& needle) {
     try {

@@ -11,6 +11,7 @@
 
 #include "core/util/config_error.h"
 #include "core/util/clock.h"
+#include "core/util/image_header.h"
 #include "core/wire/wire.h"
 #include "net/security.h"
 
@@ -130,6 +131,21 @@ std::optional<RemoteFrame> CameraClient::Grab(uint64_t after_seq, std::string* w
   if (after_seq != 0 && reply->seq <= after_seq) {
     return fail("reply carries frame " + std::to_string(reply->seq) + ", not one after " + std::to_string(after_seq));
   }
+  // The size from the PNG's header first: a node (or anyone answering for it) cannot make us
+  // allocate more than the reply says, nor more than util::kMaxImagePixels.
+  std::string header_why;
+  const auto header = util::ReadImageHeaderBytes(reply->png, &header_why);
+  if (!header || header->format != "PNG") {
+    return fail("frame " + std::to_string(reply->seq) + ": not a PNG" + (header ? " (" + header->format + ")" : ": " + header_why));
+  }
+  if (header->width != reply->image_width || header->height != reply->image_height) {
+    return fail("frame " + std::to_string(reply->seq) + ": the PNG is " + std::to_string(header->width) + "x" +
+                std::to_string(header->height) + " but the reply says " + std::to_string(reply->image_width) + "x" +
+                std::to_string(reply->image_height));
+  }
+  if (!util::CheckImageBytes(reply->png, util::kMaxImagePixels, &header_why)) {
+    return fail("frame " + std::to_string(reply->seq) + ": " + header_why);
+  }
   cv::Mat gray;
   try {
     gray = cv::imdecode(cv::Mat(1, static_cast<int>(reply->png.size()), CV_8UC1, const_cast<char*>(reply->png.data())),
@@ -208,6 +224,11 @@ std::optional<PreviewFrame> PreviewSubscriber::Next(int timeout_ms, std::string*
     return fail("malformed preview: " + decode_why);
   }
   PreviewFrame frame;
+  std::string header_why;
+  if (!util::CheckImageBytes(preview->jpeg, util::kMaxImagePixels, &header_why)) {
+    ++malformed_;
+    return fail("preview " + std::to_string(preview->seq) + ": " + header_why);
+  }
   try {
     frame.image = cv::imdecode(cv::Mat(1, static_cast<int>(preview->jpeg.size()), CV_8UC1, const_cast<char*>(preview->jpeg.data())),
                                cv::IMREAD_GRAYSCALE);

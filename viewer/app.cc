@@ -16,6 +16,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/util/config_error.h"
+#include "core/util/image_header.h"
 #include "core/util/journal.h"
 #include "core/util/logging.h"
 #include "viewer/camera_panel.h"
@@ -96,6 +97,11 @@ class Window {
   // and no background when it cannot be read.
   void LoadBackground(const field::FieldLayout& layout, DrawOptions* draw) {
     if (layout.background.image.empty()) return;
+    std::string why;
+    if (!util::CheckImageFile(layout.background.image, util::kMaxImagePixels, &why)) {  // the size from the header first
+      BE_LOG_WARN("birdseye-viewer: {}: field background image not readable ({}); drawing without it", layout.background.image, why);
+      return;
+    }
     const cv::Mat img = cv::imread(layout.background.image, cv::IMREAD_COLOR);
     if (img.empty()) {
       BE_LOG_WARN("birdseye-viewer: {}: field background image not readable; drawing without it", layout.background.image);
