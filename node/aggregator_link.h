@@ -21,7 +21,7 @@ struct LinkOptions {
   std::string clock_endpoint;  // --clock-endpoint: aggregator clock ROUTER, e.g. tcp://127.0.0.1:5557 ("": none)
   std::string node_id;         // --node-id: the node's name on the wire
   size_t queue_limit = 64;     // --queue-limit: messages waiting before the oldest is dropped (1..100000)
-  double ping_period_s = 0.125;  // --ping-period: seconds between clock pings (0.01..60; --clock-window of them kept)
+  double ping_period_s = 0.05;   // --ping-period: seconds between clock pings (0.01..60; --clock-window of them kept)
   ClockEstimatorOptions clock; // the clock estimate over the pings
   net::Curve curve;            // --secret-key, --aggregator-key: CURVE client on both sockets (off: plain)
 

@@ -10,7 +10,7 @@
 // exceeds the least delay (the least-delay exchange's interval holds both). Averaging many
 // exchanges removes per-direction jitter that one exchange cannot: with 50 +- 20 ms each way
 // (independent) the least-delay exchange of 8 is off by up to ~19 ms, the default window's
-// estimate by < 2 ms (clock_estimator_test).
+// (1200 exchanges, 60 s at 20 pings a second) estimate by < 1.2 ms (clock_estimator_test).
 // A clock step (chrony stepping, or slewing faster than the window follows) shows as exchanges
 // whose interval excludes the estimate by more than step_tolerance_ns: after step_confirm such
 // exchanges in a row the window restarts from them. Steps smaller than half the round trip do
@@ -24,7 +24,7 @@
 namespace birdseye::node {
 
 struct ClockEstimatorOptions {
-  int window = 480;                     // --clock-window: exchanges kept (1..4096; 60 s at --ping-period 0.125)
+  int window = 1200;                    // --clock-window: exchanges kept (1..4096; 60 s at --ping-period 0.05)
   double best_fraction = 0.25;          // --clock-best: fraction of the window, least delay first, averaged ((0, 1])
   int64_t step_tolerance_ns = 1'000'000;  // an exchange contradicts the estimate when it excludes it by more, ns (0..1 s)
   int step_confirm = 3;                 // contradicting exchanges in a row that restart the window (1..64)

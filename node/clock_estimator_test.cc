@@ -15,6 +15,7 @@ namespace birdseye::node {
 namespace {
 
 constexpr int64_t kMs = 1'000'000;
+constexpr int64_t kPeriodNs = 50 * kMs;  // the default --ping-period, 0.05 s (node/aggregator_link.h)
 
 // One synthetic exchange: the node sends at t1 (node clock), the ping takes `up_ns` to arrive,
 // the aggregator answers after `hold_ns`, the reply takes `down_ns`; aggregator = node + offset.
@@ -60,7 +61,7 @@ TEST(ClockEstimator, ExactWithSymmetricDelays) {
 }
 
 // One-way delays of 50 +- 20 ms (uniform), each direction on its own, and one segment in twenty
-// retransmitted 200 ms later (5 % loss under TCP), at --ping-period 0.125: what
+// retransmitted 200 ms later (5 % loss under TCP), at the default --ping-period: what
 // tests/netfault_test makes with its proxy and BPF loss.
 struct Jitter {
   std::mt19937_64 rng;
@@ -89,7 +90,7 @@ Errors RunJitter(const ClockEstimatorOptions& options, bool gaussian, uint64_t s
   Errors e;
   int n = 0;
   for (int i = 0; i < exchanges; ++i) {
-    EXPECT_TRUE(Add(&c, jitter.Next(1'780'000'000'000'000'000 + i * 125 * kMs, offset)));
+    EXPECT_TRUE(Add(&c, jitter.Next(1'780'000'000'000'000'000 + i * kPeriodNs, offset)));
     const double error_ms = std::abs(static_cast<double>(c.offset_ns() - offset)) / kMs;
     EXPECT_LE(error_ms * kMs, c.delay_ns() + 2.0) << "the least delay bounds the error";
     if (error_ms > 2.0) e.settled_after = -1;
@@ -105,20 +106,20 @@ Errors RunJitter(const ClockEstimatorOptions& options, bool gaussian, uint64_t s
 
 TEST(ClockEstimator, WithinTwoMillisecondsAtFiftyPlusMinusTwentyMillisecondsJitterEachWay) {
   // Five minutes of pings after the window (60 s) filled, three seeds, uniform and normal jitter.
-  const ClockEstimatorOptions options;  // the defaults: 480 exchanges, the least-delay quarter
+  const ClockEstimatorOptions options;  // the defaults: 1200 exchanges, the least-delay quarter
   ClockEstimatorOptions before;         // the estimator before issue 12: least delay of 8
   before.window = 8;
   before.best_fraction = 0.125;
   for (const bool gaussian : {false, true}) {
     for (const uint64_t seed : {1u, 2u, 3u}) {
-      const Errors now = RunJitter(options, gaussian, seed, options.window + 2400);
-      const Errors old = RunJitter(before, gaussian, seed, options.window + 2400);
+      const Errors now = RunJitter(options, gaussian, seed, options.window + 6000);
+      const Errors old = RunJitter(before, gaussian, seed, options.window + 6000);
       std::printf("%s jitter, seed %d: |error| mean %.2f ms, worst %.2f ms, within 2 ms after %d exchanges (%.1f s); "
                   "least delay of 8: mean %.2f ms, worst %.2f ms\n",
                   gaussian ? "normal" : "uniform", static_cast<int>(seed), now.mean_ms, now.worst_ms, now.settled_after,
-                  now.settled_after * 0.125, old.mean_ms, old.worst_ms);
-      // The issue's bound for the proxy's uniform jitter; normal jitter's tails leave a little more.
-      EXPECT_LE(now.worst_ms, gaussian ? 2.5 : 2.0) << "seed " << seed;
+                  now.settled_after * kPeriodNs * 1e-9, old.mean_ms, old.worst_ms);
+      // The issue's bound (at the defaults, worst 0.68-1.19 ms over the six runs).
+      EXPECT_LE(now.worst_ms, 2.0) << "seed " << seed;
       EXPECT_LT(now.mean_ms, 1.0) << "seed " << seed;
       EXPECT_GT(now.settled_after, 0);
       EXPECT_LE(now.settled_after, options.window) << "settled within the window";
@@ -143,7 +144,7 @@ TEST(ClockEstimator, LeastDelayBeatsTheMeanUnderAsymmetricJitter) {
   double estimate_error = 0, mean_error = 0, worst_error = 0;
   int n = 0;
   for (int i = 0; i < 1200; ++i) {
-    const Exchange e = Make(i * 125 * kMs, offset, floor_ns + up_queue(rng), hold(rng), floor_ns + down_queue(rng));
+    const Exchange e = Make(i * kPeriodNs, offset, floor_ns + up_queue(rng), hold(rng), floor_ns + down_queue(rng));
     ASSERT_TRUE(Add(&c, e));
     window_offsets.push_back(((e.t2 - e.t1) + (e.t3 - e.t4)) / 2);
     if (window_offsets.size() > 240) window_offsets.pop_front();
@@ -204,7 +205,7 @@ TEST(ClockEstimator, AStepBeyondHalfTheRoundTripIsFollowedAfterThreeExchanges) {
     std::uniform_int_distribution<int64_t> lan_delay(200'000, 600'000);
     Jitter jitter{std::mt19937_64(8)};
     auto exchange = [&](int i, int64_t offset) {
-      return lan ? Make(i * 125 * kMs, offset, lan_delay(rng), 50'000, lan_delay(rng)) : jitter.Next(i * 125 * kMs, offset);
+      return lan ? Make(i * kPeriodNs, offset, lan_delay(rng), 50'000, lan_delay(rng)) : jitter.Next(i * kPeriodNs, offset);
     };
     ClockEstimator c;
     int i = 0;
@@ -233,18 +234,18 @@ TEST(ClockEstimator, ASmallStepUnderJitterIsFollowedWithinTheWindow) {
   Jitter jitter{std::mt19937_64(11)};
   const int64_t before = 0, after = 10 * kMs;
   int i = 0;
-  for (; i < options.window; ++i) ASSERT_TRUE(Add(&c, jitter.Next(i * 125 * kMs, before)));
+  for (; i < options.window; ++i) ASSERT_TRUE(Add(&c, jitter.Next(i * kPeriodNs, before)));
   int settled_after = -1;
   double worst_between = 0;
   for (int k = 1; k <= 2 * options.window; ++k, ++i) {
-    ASSERT_TRUE(Add(&c, jitter.Next(i * 125 * kMs, after)));
+    ASSERT_TRUE(Add(&c, jitter.Next(i * kPeriodNs, after)));
     const double error = std::abs(static_cast<double>(c.offset_ns() - after));
     worst_between = std::max(worst_between, error);
     if (error > 2.0 * kMs) settled_after = -1;
     else if (settled_after < 0) settled_after = k;
   }
-  std::printf("a 10 ms step under jitter: within 2 ms after %d exchanges (%.1f s at 8 Hz), never off by more than %.2f ms\n",
-              settled_after, settled_after * 0.125, worst_between / kMs);
+  std::printf("a 10 ms step under jitter: within 2 ms after %d exchanges (%.1f s at 20 Hz), never off by more than %.2f ms\n",
+              settled_after, settled_after * kPeriodNs * 1e-9, worst_between / kMs);
   EXPECT_GT(settled_after, 0);
   EXPECT_LE(settled_after, options.window);
   EXPECT_LE(worst_between, 10.0 * kMs + 2.0 * kMs) << "in between, never beyond the step";

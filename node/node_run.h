@@ -29,8 +29,8 @@ struct NodeOptions {
   bool realtime = false;           // --realtime: pace file and sim sources at their frame times, stamp wall time
   std::string publish;             // --publish: also publish zone frames on a PUB socket bound here (viewers), "" none
   size_t queue_limit = 64;         // --queue-limit: messages waiting for the aggregator before the oldest is dropped
-  double ping_period_s = 0.125;    // --ping-period: seconds between clock pings to the aggregator
-  int clock_window = 480;          // --clock-window: pings kept for the clock offset (60 s at 8 Hz)
+  double ping_period_s = 0.05;     // --ping-period: seconds between clock pings to the aggregator
+  int clock_window = 1200;         // --clock-window: pings kept for the clock offset (60 s at 20 Hz)
   double clock_best = 0.25;        // --clock-best: fraction of them, least delay first, averaged (clock_estimator.h)
   std::string site_endpoint;       // --site-endpoint: the aggregator's site socket without --zone/--field ("": the --aggregator port + 3)
   std::string cache_dir;           // --cache-dir: the last good site configuration ("": site_client.h's DefaultCacheDir)

@@ -132,7 +132,7 @@ TEST(NodeOptions, ToStringNamesEveryFlag) {
   const std::string s = ToString(Good());
   for (const char* flag : {"zone=zone.yaml", "field=field.yaml", "source=images:frames", "output=jsonl:-", "max-frames=-1",
                            "aggregator=(none)", "clock-endpoint=", "node-id=", "publish=", "realtime=false", "queue-limit=64",
-                           "ping-period=0.125s", "clock-window=480", "clock-best=0.25", "mapping=ray", "decimate=1", "threads=1", "blur=0px", "max-hamming=1",
+                           "ping-period=0.05s", "clock-window=1200", "clock-best=0.25", "mapping=ray", "decimate=1", "threads=1", "blur=0px", "max-hamming=1",
                            "min-margin=20", "refine=true", "corner-sigma=0.1px", "file-fps=30Hz"}) {
     EXPECT_NE(s.find(flag), std::string::npos) << flag << " in " << s;
   }

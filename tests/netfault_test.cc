@@ -6,8 +6,7 @@
 // show every robot's track continuous (its one track confirmed or coasting in every world state,
 // its last detection never older than kMaxGapS, no track_lost), no phantom, positions within a
 // bound of the simulator's truth, and the nodes' clock offsets (one real clock: truth 0, the
-// proxy is symmetric) within kClockWorstMs once the estimate has settled (those beyond the
-// issue's 2 ms counted). Skips where namespaces or tc's BPF are
+// proxy is symmetric) within the 2 ms once the estimate has settled. Skips where namespaces or tc's BPF are
 // not permitted (not root, no ip/tc, a kernel without them).
 //
 // BIRDSEYE_NETFAULT_SECONDS, _LOSS (percent) and _JITTER (ms) change the run, and
@@ -52,11 +51,11 @@ constexpr double kWarmUpS = 20;   // the clock estimate's settling time allowed 
 // connection 0.6 s (TCP's 200 ms minimum timeout, doubled), three times 1.4 s; the aggregator
 // loses a track after 2 s.
 constexpr double kMaxGapS = 1.5;
-// The bound on the clock offset's error, ms (counted and printed), and the bound every
-// status must hold here: in four 60 s runs and a 300 s one the worst was 0.96, 1.88, 2.11 and
-// 1.71 ms, with a bias of up to 1.4 ms on one node in some runs (the estimate alone, with
-// independent uniform jitter, stays within 1.3 ms: clock_estimator_test).
-constexpr double kClockBoundMs = 2.0, kClockWorstMs = 3.0;
+// The bound on the clock offset's error, ms, which every status after kWarmUpS must
+// hold. At 20 pings a second (1200 in the 60 s window) three runs gave worst 0.60, 1.29 and
+// 1.43 ms; at 8 a second (480) five gave up to 2.11 ms. The estimate alone, with independent
+// uniform jitter, stays within 1.2 ms (clock_estimator_test).
+constexpr double kClockBoundMs = 2.0;
 
 double EnvOr(const char* name, double fallback) {
   const char* v = std::getenv(name);
@@ -336,17 +335,19 @@ TEST(NetFault, TracksContinuousAndClockOffsetBoundedUnderLossAndJitter) {
   EXPECT_NEAR(std::stod(m[2]), delay_ms, 3.0);
   for (const auto& r : score.robots) {
     EXPECT_GT(r.samples, static_cast<size_t>(5 * seconds)) << r.robot;
-    // The track updates of a frame that arrived late (a retransmission; put in order by the
-    // tracker's reorder window) carry the newest state under the late capture time, some
-    // 0.2-0.6 m off the truth at that time: they weigh on the mean and the max, not the p95.
-    EXPECT_LT(r.mean_mm, 20.0) << r.robot;
-    EXPECT_LT(r.p95_mm, 10.0) << r.robot;
+    // A frame that arrived late (a retransmission; put in order by the tracker's reorder
+    // window) gets the state of its own capture instant (Tracker::StateAt). Three runs: mean
+    // 0.76-1.09 mm, p95 1.60-2.21 mm, max 2.3-7.2 mm (before, the newest state went out under
+    // the late instant: 0.2-0.6 m off).
+    EXPECT_LT(r.mean_mm, 3.0) << r.robot;
+    EXPECT_LT(r.p95_mm, 5.0) << r.robot;
+    EXPECT_LT(r.max_mm, 25.0) << r.robot;
     EXPECT_LE(worst_gap_s[r.robot], kMaxGapS) << r.robot;
   }
   ASSERT_EQ(offsets_ms.size(), 2u) << "statuses of both nodes";
   for (const auto& [node, v] : offsets_ms) {
     EXPECT_GE(v.size(), static_cast<size_t>((seconds + lead_s - kWarmUpS) * 0.8)) << node;
-    EXPECT_LE(Spread(v).max_abs, kClockWorstMs) << node;
+    EXPECT_LE(Spread(v).max_abs, kClockBoundMs) << node;
   }
   EXPECT_GT(statuses, 0u);
 }
