@@ -88,6 +88,16 @@ TEST(LoadCamera, ClearErrors) {
               "focal");
 }
 
+TEST(LoadCamera, AnOpenCvFileWithoutDistortionLoadsAsDistortionFree) {
+  // OpenCV's reshape threw on the empty distortion matrix (a cv::Exception, not a named error).
+  const CameraModel c = LoadCamera(Write("no_dist_cv.yaml", "%YAML:1.0\n---\nimage_width: 640\nimage_height: 480\n"
+                                                            "camera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n"
+                                                            "   data: [ 500., 0., 320., 0., 500., 240., 0., 0., 1. ]\n"));
+  EXPECT_TRUE(c.distortion.empty());
+  EXPECT_DOUBLE_EQ(c.fx, 500);
+  EXPECT_DOUBLE_EQ(c.cy, 240);
+}
+
 // Found by tests/fuzz (fuzz_camera): OpenCV allocates the rows x cols an !!opencv-matrix header
 // states before reading its data; these asked for 48 GB and 80 GB and ran out of memory.
 TEST(LoadCamera, AMatrixHeaderAskingForGigabytesIsRefusedBeforeReading) {

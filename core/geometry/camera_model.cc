@@ -175,6 +175,7 @@ CameraModel CameraModel::FromOpenCv(LensModel model, const cv::Mat& k, const cv:
   c.fy = k64.at<double>(1, 1);
   c.cx = k64.at<double>(0, 2);
   c.cy = k64.at<double>(1, 2);
+  if (dist.empty()) return c;  // no distortion (reshape refuses an empty matrix)
   cv::Mat d64;
   dist.convertTo(d64, CV_64F);
   d64 = d64.reshape(1, 1);
