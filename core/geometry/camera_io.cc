@@ -89,7 +89,16 @@ CameraModel LoadOpenCv(const std::string& path) {
   const int w = OpenCvSide(fs["image_width"], path, "image_width");
   const int h = OpenCvSide(fs["image_height"], path, "image_height");
   if (d.empty()) d = cv::Mat(1, 0, CV_64F);
-  return Checked(path, CameraModel::FromOpenCv(model, k, d, w, h), "camera_matrix", "distortion_coefficients");
+  CameraModel camera = CameraModel::FromOpenCv(model, k, d, w, h);
+  if (!fs["readout_time"].empty()) {
+    const cv::FileNode node = fs["readout_time"];
+    if (!node.isReal() && !node.isInt()) throw ConfigError(path, "readout_time", "expected a number of seconds");
+    camera.readout_time_s = static_cast<double>(node);
+    if (!(camera.readout_time_s >= 0 && camera.readout_time_s <= 1)) {
+      throw ConfigError(path, "readout_time", "expected 0..1 s (0: global shutter), got " + util::FormatNumber(camera.readout_time_s));
+    }
+  }
+  return Checked(path, camera, "camera_matrix", "distortion_coefficients");
 }
 
 std::vector<double> RosMatrix(const YAML::Node& root, const std::string& key,
@@ -117,7 +126,7 @@ std::vector<double> RosMatrix(const YAML::Node& root, const std::string& key,
 CameraModel LoadRos(const std::string& path) {
   const YAML::Node root = util::LoadYamlFile(path);
   util::CheckKeys(root, {"image_width", "image_height", "camera_name", "camera_matrix", "distortion_model", "distortion_coefficients",
-                         "rectification_matrix", "projection_matrix"},
+                         "rectification_matrix", "projection_matrix", "readout_time"},
                   path, "");
   CameraModel c;
   c.width = static_cast<int>(util::RequireInteger(root, "image_width", 1, kMaxImageSide, path, ""));
@@ -136,6 +145,7 @@ CameraModel LoadRos(const std::string& path) {
   }
   c.model = *parsed;
   if (root["distortion_coefficients"]) c.distortion = RosMatrix(root, "distortion_coefficients", path, 0);
+  c.readout_time_s = util::OptionalNumber(root, "readout_time", 0.0, util::Range{0.0, 1.0, false, false, "s"}, path, "");
   for (const char* key : {"rectification_matrix", "projection_matrix"}) {
     if (root[key]) RosMatrix(root, key, path, key[0] == 'r' ? 9 : 12);  // not used, but refused when malformed
   }
@@ -166,6 +176,7 @@ void SaveCamera(const std::string& path, const CameraModel& camera, CameraFileFo
     fs << "distortion_model" << ToString(camera.model);
     fs << "camera_matrix" << camera.CameraMatrix();
     fs << "distortion_coefficients" << camera.DistCoeffs();
+    if (camera.readout_time_s > 0) fs << "readout_time" << camera.readout_time_s;
     return;
   }
   YAML::Emitter out;
@@ -190,6 +201,7 @@ void SaveCamera(const std::string& path, const CameraModel& camera, CameraFileFo
   matrix("distortion_coefficients", 1, static_cast<int>(d.size()), d);
   matrix("rectification_matrix", 3, 3, {1, 0, 0, 0, 1, 0, 0, 0, 1});
   matrix("projection_matrix", 3, 4, {camera.fx, 0, camera.cx, 0, 0, camera.fy, camera.cy, 0, 0, 0, 1, 0});
+  if (camera.readout_time_s > 0) out << YAML::Key << "readout_time" << YAML::Value << camera.readout_time_s;  // s, rolling shutter
   out << YAML::EndMap;
   std::ofstream file(path);
   if (!file) throw ConfigError(path, "", "cannot open for writing");

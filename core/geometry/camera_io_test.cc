@@ -33,6 +33,7 @@ void ExpectSame(const CameraModel& a, const CameraModel& b) {
   EXPECT_DOUBLE_EQ(a.cy, b.cy);
   ASSERT_EQ(a.distortion.size(), b.distortion.size());
   for (size_t i = 0; i < a.distortion.size(); ++i) EXPECT_DOUBLE_EQ(a.distortion[i], b.distortion[i]);
+  EXPECT_DOUBLE_EQ(a.readout_time_s, b.readout_time_s);
 }
 
 class CameraFileRoundTrip
@@ -42,7 +43,10 @@ TEST_P(CameraFileRoundTrip, WritesAndReadsTheSameModel) {
   const auto [model, format] = GetParam();
   const std::string path = testing::TempDir() + "cam_" + std::to_string(int(model)) +
                            std::to_string(int(format)) + ".yaml";
-  const CameraModel c = Sample(model);
+  CameraModel c = Sample(model);
+  SaveCamera(path, c, format);
+  ExpectSame(LoadCamera(path), c);
+  c.readout_time_s = 0.0251;  // a rolling shutter's readout, s
   SaveCamera(path, c, format);
   ExpectSame(LoadCamera(path), c);
 }
@@ -86,6 +90,13 @@ TEST(LoadCamera, ClearErrors) {
                     "image_width: 640\nimage_height: 480\ncamera_matrix: {rows: 3, cols: 3, data: "
                     "[-5, 0, 320, 0, 500, 240, 0, 0, 1]}\n"),
               "focal");
+  const std::string ros = "image_width: 640\nimage_height: 480\ncamera_matrix: {rows: 3, cols: 3, data: [500, 0, 320, 0, 500, 240, 0, 0, 1]}\n";
+  ExpectError(Write("readout_neg.yaml", ros + "readout_time: -0.01\n"), "readout_time");
+  ExpectError(Write("readout_big.yaml", ros + "readout_time: 3\n"), "readout_time");
+  ExpectError(Write("readout_cv.yaml", "%YAML:1.0\n---\nimage_width: 640\nimage_height: 480\ncamera_matrix: !!opencv-matrix\n"
+                                       "   rows: 3\n   cols: 3\n   dt: d\n   data: [ 500., 0., 320., 0., 500., 240., 0., 0., 1. ]\n"
+                                       "readout_time: 2.5\n"),
+              "readout_time");
 }
 
 TEST(LoadCamera, AnOpenCvFileWithoutDistortionLoadsAsDistortionFree) {

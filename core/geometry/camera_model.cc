@@ -44,6 +44,9 @@ bool CameraModel::Check(std::string* why) const {
     return fail("principal point cx, cy must be finite and within [-width, 2 width] x [-height, 2 height] px, got " + Text(cx) +
                 ", " + Text(cy));
   }
+  if (!(readout_time_s >= 0 && readout_time_s <= 1)) {
+    return fail("readout_time must be 0..1 s (0: global shutter), got " + Text(readout_time_s));
+  }
   const size_t n = distortion.size();
   if (model == LensModel::kPinhole && !(n == 0 || n == 4 || n == 5 || n == 8)) {
     return fail("pinhole distortion needs 0, 4, 5 or 8 coefficients, got " + std::to_string(n));

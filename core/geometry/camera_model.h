@@ -34,6 +34,9 @@ struct CameraModel {
   // Pinhole: k1 k2 p1 p2 [k3 [k4 k5 k6]] (OpenCV order; 4, 5 or 8 values, or empty).
   // Fisheye: k1 k2 k3 k4.
   std::vector<double> distortion;
+  // Rolling shutter: from the start of the first row's exposure to the start of the last row's,
+  // s (0: a global shutter). Row r starts r / (height - 1) x readout_time_s after row 0.
+  double readout_time_s = 0;
 
   // True when the fields are usable: image 1..kMaxImageSide px a side, fx and fy in
   // (0, kMaxFocal] px, the principal point within [-width, 2 width] x [-height, 2 height] px,

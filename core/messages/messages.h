@@ -28,6 +28,9 @@ struct Detection {
   Eigen::Matrix2d cov_xy = Eigen::Matrix2d::Zero();  // m^2
   double yaw_var = 0;                          // rad^2
   double tag_height = 0;                       // m
+  // This detection's own capture instant, node clock (ns): the frame's t_capture_ns + the tag
+  // centre's row / (rows - 1) x readout time + exposure / 2; 0: the frame's (see proto).
+  int64_t t_capture_ns = 0;
 
   // Field by field; exact (no tolerance), as a codec round trip must be.
   bool operator==(const Detection&) const = default;
@@ -37,7 +40,7 @@ struct Detection {
 struct ZoneFrame {
   std::string node_id;
   uint64_t seq = 0;
-  int64_t t_capture_ns = 0;  // node clock
+  int64_t t_capture_ns = 0;  // node clock: the start of row 0's exposure
   int64_t t_sent_ns = 0;     // node clock
   uint32_t image_width = 0, image_height = 0;
   std::vector<Detection> detections;
@@ -78,6 +81,8 @@ struct NodeStatus {
   double uptime_s = 0;           // since the node started, s
   std::string serve_endpoint;    // --serve with the host name filled in; "" none
   uint64_t bad_frames = 0;       // unreadable frames skipped since start
+  double floor_sigma_mm = 0;        // registration uncertainty on the floor, 1 sigma, zone centre, mm; 0 unknown
+  double floor_sigma_worst_mm = 0;  // the same at the zone's worst corner, mm; 0 unknown
   // Field by field, exact; a NaN field (unknown) never compares equal.
   bool operator==(const NodeStatus&) const = default;
 };

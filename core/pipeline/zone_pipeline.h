@@ -20,8 +20,10 @@ namespace birdseye::pipeline {
 struct Frame {
   cv::Mat gray;
   uint64_t seq = 0;          // sequence number from the source, starts at 0
-  int64_t t_capture_ns = 0;  // capture time, ns (source clock: wall clock for live cameras)
+  int64_t t_capture_ns = 0;  // capture time, ns (source clock: wall clock for live cameras): the
+                             // start of row 0's exposure (libcamera's SensorTimestamp convention)
   std::string source;        // file name, device or "sim"
+  double exposure_s = 0;     // this frame's exposure time, s, from the source's metadata; 0: not known
 };
 
 struct RobotDetection {

@@ -22,6 +22,7 @@ std::string CalibrationId(const Zone& zone) {
   const auto& c = zone.camera;
   s << static_cast<int>(c.model) << c.width << c.height << c.fx << c.fy << c.cx << c.cy;
   for (double d : c.distortion) s << d;
+  if (c.readout_time_s > 0) s << "r" << c.readout_time_s;  // a global shutter's ids stay as they were
   for (int i = 0; i < 16; ++i) s << zone.polygon_from_camera.matrix().data()[i];
   // FNV-1a, 64 bit.
   uint64_t h = 1469598103934665603ull;
@@ -63,7 +64,7 @@ Zone ZoneFromYaml(const YAML::Node& root, const std::string& path) {
   z.name = util::OptionalName(root, "name", "zone", field::kMaxNameLength, path, "");
   const YAML::Node cam = root["camera"];
   if (!cam) throw ConfigError(path, "camera", "missing required key");
-  util::CheckKeys(cam, {"model", "image_width", "image_height", "fx_fy_cx_cy", "distortion"}, path, "camera");
+  util::CheckKeys(cam, {"model", "image_width", "image_height", "fx_fy_cx_cy", "distortion", "readout_time"}, path, "camera");
   const std::string model = Require<std::string>(cam, "model", path, "camera");
   const auto parsed = geometry::ParseLensModel(model);
   if (!parsed) throw ConfigError(path, "camera.model", "unknown lens model '" + model + "', expected pinhole or fisheye");
@@ -76,6 +77,7 @@ Zone ZoneFromYaml(const YAML::Node& root, const std::string& path) {
   z.camera.cx = k[2];
   z.camera.cy = k[3];
   if (cam["distortion"]) z.camera.distortion = RequireNumbers(cam, "distortion", 0, util::Within(-geometry::kMaxDistortion, geometry::kMaxDistortion), path, "camera");
+  z.camera.readout_time_s = util::OptionalNumber(cam, "readout_time", 0.0, util::Range{0.0, 1.0, false, false, "s"}, path, "camera");
   std::string why;
   if (!z.camera.Check(&why)) throw ConfigError(path, "camera", why);
   const YAML::Node pose = root["polygon_from_camera"];
@@ -129,6 +131,7 @@ void SaveZone(const std::string& path, const Zone& z) {
   out << YAML::Key << "fx_fy_cx_cy" << YAML::Value << YAML::Flow
       << std::vector<double>{z.camera.fx, z.camera.fy, z.camera.cx, z.camera.cy};
   out << YAML::Key << "distortion" << YAML::Value << YAML::Flow << z.camera.distortion;
+  if (z.camera.readout_time_s > 0) out << YAML::Key << "readout_time" << YAML::Value << z.camera.readout_time_s;  // s, rolling shutter
   out << YAML::EndMap;
   out << YAML::Key << "polygon_from_camera" << YAML::Value << YAML::BeginMap;
   std::vector<double> r(9);

@@ -39,6 +39,14 @@ TEST(ZoneFile, RoundTripKeepsEveryNumber) {
   EXPECT_EQ(g.tags_used, z.tags_used);
   EXPECT_EQ(g.calibration_id, CalibrationId(z));
   EXPECT_EQ(g.calibration_id.size(), 16u);
+  EXPECT_EQ(g.camera.readout_time_s, 0);
+  // A rolling shutter's readout time is kept and makes another calibration.
+  z.camera.readout_time_s = 0.0312;
+  SaveZone(path, z);
+  const Zone r = LoadZone(path);
+  EXPECT_DOUBLE_EQ(r.camera.readout_time_s, 0.0312);
+  EXPECT_EQ(r.calibration_id, CalibrationId(z));
+  EXPECT_NE(r.calibration_id, g.calibration_id);
 }
 
 TEST(ZoneFile, NotARotationIsNamed) {

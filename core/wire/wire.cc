@@ -89,6 +89,7 @@ std::string Encode(const messages::ZoneFrame& m) {
     PutCov(d.cov_xy, q->mutable_cov_xy());
     q->set_yaw_var(d.yaw_var);
     q->set_tag_height(d.tag_height);
+    q->set_t_capture_ns(d.t_capture_ns);
   }
   return p.SerializeAsString();
 }
@@ -130,6 +131,7 @@ std::optional<messages::ZoneFrame> DecodeZoneFrame(const std::string& bytes, std
     }
     d.yaw_var = q.yaw_var();
     d.tag_height = q.tag_height();
+    d.t_capture_ns = q.t_capture_ns();
     if (!std::isfinite(d.x) || !std::isfinite(d.y) || !std::isfinite(d.yaw)) {
       if (why) *why = "detection of tag " + std::to_string(q.tag_id()) + " has a non-finite pose";
       return std::nullopt;
@@ -172,6 +174,8 @@ std::string Encode(const messages::NodeStatus& m) {
   p.set_uptime_s(m.uptime_s);
   p.set_serve_endpoint(m.serve_endpoint);
   p.set_bad_frames(m.bad_frames);
+  p.set_floor_sigma_mm(m.floor_sigma_mm);
+  p.set_floor_sigma_worst_mm(m.floor_sigma_worst_mm);
   return p.SerializeAsString();
 }
 
@@ -210,6 +214,8 @@ std::optional<messages::NodeStatus> DecodeNodeStatus(const std::string& bytes, s
   m.uptime_s = p->uptime_s();
   m.serve_endpoint = p->serve_endpoint();
   m.bad_frames = p->bad_frames();
+  m.floor_sigma_mm = p->floor_sigma_mm();
+  m.floor_sigma_worst_mm = p->floor_sigma_worst_mm();
   return m;
 }
 

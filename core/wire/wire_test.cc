@@ -65,6 +65,7 @@ messages::Detection SampleDetection(int tag) {
   d.cov_xy << 1e-8, 2e-9, 5e-9, 3e-8;  // not symmetric: a transposed matrix fails
   d.yaw_var = 4e-6;
   d.tag_height = 0.12;
+  d.t_capture_ns = 1'700'000'000'012'345'678;
   return d;
 }
 
@@ -117,6 +118,8 @@ messages::NodeStatus SampleStatus() {
   s.uptime_s = 86400.5;
   s.serve_endpoint = "tcp://pi-zone1:5560";
   s.bad_frames = 4;
+  s.floor_sigma_mm = 0.21;
+  s.floor_sigma_worst_mm = 0.64;
   return s;
 }
 
