@@ -38,7 +38,7 @@ TEST(Aggregator, OneTrackPerRobotAcrossAHandOver) {
   // r1 drives along x at 1 m/s from zone a (x < 1.2) to zone b (x > 0.8); both see 0.8..1.2.
   int handover_events = 0;
   for (int i = 0; i <= 60; ++i) {
-    const int64_t t = i * 33'333'333;
+    const int64_t t = i * int64_t{33'333'333};
     const double x = 0.0 + i / 30.0;
     for (const char* zone : {"a", "b"}) {
       const bool sees = zone[0] == 'a' ? x < 1.2 : x > 0.8;
@@ -53,7 +53,7 @@ TEST(Aggregator, OneTrackPerRobotAcrossAHandOver) {
   EXPECT_EQ(agg.stats().handovers, 1u);
   EXPECT_EQ(handover_events, 1);
   messages::Track t;
-  ASSERT_TRUE(agg.TrackAt("r1", 60 * 33'333'333, &t));
+  ASSERT_TRUE(agg.TrackAt("r1", 60 * int64_t{33'333'333}, &t));
   EXPECT_EQ(t.zones, std::vector<std::string>{"b"});
   EXPECT_EQ(t.state, messages::TrackState::kConfirmed);
   EXPECT_NEAR(t.vx, 1.0, 0.05);
@@ -63,7 +63,7 @@ TEST(Aggregator, ALateFramesInstantGetsTheStateOfThatInstant) {
   // r1 at 1 m/s along x, 30 Hz from zone a; frame 45 arrives after frame 50.
   Aggregator agg(Layout(), {});
   auto feed = [&](int i) {
-    const int64_t t = i * 33'333'333;
+    const int64_t t = i * int64_t{33'333'333};
     agg.Feed(Frame("a", t, {{100, i / 30.0, 0.5}}), t + 5'000'000);
   };
   for (int i = 0; i <= 50; ++i) {
@@ -72,12 +72,12 @@ TEST(Aggregator, ALateFramesInstantGetsTheStateOfThatInstant) {
   feed(45);
   EXPECT_EQ(agg.stats().too_late, 0u);
   messages::Track t;
-  ASSERT_TRUE(agg.TrackAt("r1", 45 * 33'333'333, &t));
+  ASSERT_TRUE(agg.TrackAt("r1", 45 * int64_t{33'333'333}, &t));
   EXPECT_NEAR(t.x, 1.5, 0.005);  // not the newest, 50/30 = 1.67 m
-  ASSERT_TRUE(agg.TrackAt("r1", 50 * 33'333'333, &t));
+  ASSERT_TRUE(agg.TrackAt("r1", 50 * int64_t{33'333'333}, &t));
   EXPECT_NEAR(t.x, 50 / 30.0, 0.005);
   // Past the tracker's reorder window (0.5 s): no state for that instant.
-  EXPECT_FALSE(agg.TrackAt("r1", 20 * 33'333'333, &t));
+  EXPECT_FALSE(agg.TrackAt("r1", 20 * int64_t{33'333'333}, &t));
 }
 
 TEST(Aggregator, ZonesGoStaleAfterTwoSecondsAndComeBack) {
@@ -139,7 +139,7 @@ TEST(Aggregator, FieldEventsComeFromFusedPosesAtCaptureTime) {
   // r1 drives along x at 1 m/s through the parking (1..2 m) and over the finish (2.5 m) at 30 Hz.
   std::vector<messages::Event> all;
   for (int64_t i = 0; i <= 90; ++i) {
-    const int64_t t = i * 33'333'333;
+    const int64_t t = i * int64_t{33'333'333};
     auto e = agg.Feed(Frame("a", t, {{100, i / 30.0, 0.0}}), t + 1'000'000);
     all.insert(all.end(), e.begin(), e.end());
   }
@@ -163,7 +163,7 @@ namespace {
 
 // Everything a step of the fixed scenario produces, as text for exact comparison.
 std::vector<std::string> DriveStep(Aggregator* agg, int i) {
-  const int64_t t = i * 33'333'333;
+  const int64_t t = i * int64_t{33'333'333};
   std::vector<messages::Event> events;
   // r1 along x from zone a into zone b (hand-over) and through the parking; r2 swings by r1.
   const double x1 = i / 30.0, x2 = x1 + 0.3 * std::sin(0.2 * i);
@@ -203,7 +203,7 @@ TEST(Aggregator, ACopyOrAMoveOutlivesItsSourceAndMatchesAnUntouchedInstance) {
   for (int i = 0; i < 20; ++i) ASSERT_EQ(DriveStep(&reference, i), DriveStep(source.get(), i));
   Aggregator copy = *source;
   Aggregator moved = std::move(*std::make_unique<Aggregator>(*source));
-  for (int i = 20; i < 25; ++i) source->Feed(Frame("a", i * 33'333'333, {{100, 5, 5}}), i * 33'333'333);
+  for (int i = 20; i < 25; ++i) source->Feed(Frame("a", i * int64_t{33'333'333}, {{100, 5, 5}}), i * int64_t{33'333'333});
   source.reset();
   field::FieldLayout other;
   for (int r = 0; r < 8; ++r) other.robots.push_back({"zz" + std::to_string(r), 100 + r, 0.1, 0.1, 0, 0.2});

@@ -211,12 +211,12 @@ TEST(IngestRouter, TickPublishesTheWorldAndRecordsTheFoxgloveTopics) {
   ro.scene_rate_hz = 5;  // one /map per 0.2 s
   IngestRouter router(Layout(), {}, ro, c.Sinks());
   for (int i = 0; i < 4; ++i) {
-    const int64_t t = i * 33'333'333;
+    const int64_t t = i * int64_t{33'333'333};
     router.Handle(wire::kTopicFrame, FrameBytes("a", t, 0.1 * i, 0), t + 1'000'000);
     router.Handle(wire::kTopicFrame, FrameBytes("a", t, 2, 0.1 * i, 101, "r2"), t + 1'000'000);
   }
   const int64_t t0 = 200'000'000;
-  for (int k = 0; k < 8; ++k) router.Tick(t0 + k * 33'333'333);  // 0.2 .. 0.433 s
+  for (int k = 0; k < 8; ++k) router.Tick(t0 + k * int64_t{33'333'333});  // 0.2 .. 0.433 s
   const auto sent = c.Sent(wire::kTopicWorld);
   ASSERT_EQ(sent.size(), 8u);
   const auto w = World(sent[0]);
@@ -240,7 +240,7 @@ TEST(IngestRouter, TickPublishesTheWorldAndRecordsTheFoxgloveTopics) {
   const auto scenes = c.On("/map");
   ASSERT_EQ(scenes.size(), 2u);
   EXPECT_EQ(scenes[0].log_ns, t0);
-  EXPECT_EQ(scenes[1].log_ns, t0 + 7 * 33'333'333);
+  EXPECT_EQ(scenes[1].log_ns, t0 + 7 * int64_t{33'333'333});
   EXPECT_EQ(scenes[0].schema, "SceneUpdate");
   // Nothing Foxglove-only goes to subscribers.
   EXPECT_TRUE(c.Sent("/tf").empty());
