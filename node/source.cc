@@ -110,7 +110,11 @@ class VideoSource : public FrameSource {
  public:
   VideoSource(const std::string& path, const SourceOptions& o) : path_(path) {
     if (!fs::is_regular_file(path)) throw ConfigError(path, "", "video: file not found");
-    if (!cap_.open(path)) throw ConfigError(path, "", "video: cannot open (unsupported or corrupt video)");
+    // FFmpeg, then GStreamer. Not CAP_ANY: past those OpenCV goes on to gphoto2, which scans
+    // the USB buses for cameras (about 1 s per try, and libgphoto2 leaks on every scan).
+    if (!cap_.open(path, cv::CAP_FFMPEG) && !cap_.open(path, cv::CAP_GSTREAMER)) {
+      throw ConfigError(path, "", "video: cannot open (unsupported or corrupt video)");
+    }
     const double fps = cap_.get(cv::CAP_PROP_FPS);
     period_ns_ = 1e9 / (fps > 0 ? fps : o.file_fps);
   }
