@@ -12,3 +12,4 @@ birdseye_add_test(calib/view_selector_test SOURCES view_selector_test.cc DEPS bi
 birdseye_add_test(calib/capture_test SOURCES capture_test.cc DEPS birdseye_calib birdseye_sim)
 birdseye_add_test(calib/zone_calib_test SOURCES zone_calib_test.cc DEPS birdseye_calib birdseye_sim)
 birdseye_add_test(calib/survey_test SOURCES survey_test.cc DEPS birdseye_calib)
+birdseye_add_test(calib/lens_refinement_test SOURCES lens_refinement_test.cc DEPS birdseye_calib birdseye_sim LABELS golden)

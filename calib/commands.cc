@@ -197,6 +197,15 @@ bool ZoneOptions::Check(std::string* why) const {
   if (!(calib.detector.decimate >= 1 && calib.detector.decimate <= 16)) {
     return fail("--decimate must be within [1, 16] (1: full resolution), got " + Num(calib.detector.decimate));
   }
+  if (refine_lens != "auto" && refine_lens != "on" && refine_lens != "off") {
+    return fail("--refine-lens must be auto, on or off, got '" + refine_lens + "'");
+  }
+  if (!(calib.lens.focal_sigma >= 0 && calib.lens.focal_sigma <= 1)) {
+    return fail("--focal-sigma must be within [0, 1] (a fraction of the focal length; 0 holds it), got " + Num(calib.lens.focal_sigma));
+  }
+  if (!(calib.lens.centre_sigma_px >= 0 && calib.lens.centre_sigma_px <= 10000)) {
+    return fail("--centre-sigma must be within [0, 10000] px (0 holds the principal point), got " + Num(calib.lens.centre_sigma_px));
+  }
   return calib.Check(why);
 }
 
@@ -210,7 +219,8 @@ std::string ToString(const ZoneOptions& o) {
   }
   s << " out=" << o.out
     << " overlay=" << (o.overlay.empty() ? "(none)" : o.overlay) << " name=" << o.calib.name
-    << " inlier-px=" << o.calib.registration.inlier_px << " decimate=" << o.calib.detector.decimate;
+    << " inlier-px=" << o.calib.registration.inlier_px << " decimate=" << o.calib.detector.decimate
+    << " refine-lens=" << o.refine_lens << " focal-sigma=" << o.calib.lens.focal_sigma << " centre-sigma=" << o.calib.lens.centre_sigma_px;
   return s.str();
 }
 
@@ -230,6 +240,22 @@ std::string ZoneReport(const ZoneCalibResult& r) {
   Appendf(&s, "camera at (%.4f, %.4f, %.4f) m in the polygon; %zu tags used, RMS %.4f px, %.3f mm; calibration %s\n", t.x(),
           t.y(), t.z(), z.tags_used.size(), z.residual_px, z.residual_mm, z.calibration_id.c_str());
   if (!z.polygon_from_image) Appendf(&s, "note: fewer than 4 floor tags: no floor homography for --mapping homography\n");
+  if (!r.lens.reason.empty()) Appendf(&s, "%s\n", r.lens.reason.c_str());
+  if (r.lens.tried) {
+    Appendf(&s, "%-4s %16s %16s %12s %12s %12s  %s\n", "lens", "camera_file", "refined", "moved", "prior_sigma", "post_sigma", "");
+    for (const auto& p : r.lens.parameters) {
+      const bool big = p.prior_sigma > 0 && std::abs(p.after - p.before) > p.prior_sigma;
+      Appendf(&s, "%-4s %16.8g %16.8g %12.4g %12.4g %12.4g  %s\n", p.name.c_str(), p.before, p.after, p.after - p.before, p.prior_sigma,
+              p.posterior_sigma, big ? "moved more than its prior sigma" : "");
+    }
+    const auto& h = r.lens.held_out;
+    Appendf(&s, "held out: %d tags, each scored by a fit to the other folds: camera file's lens %.4f px %.3f mm, refined lens %.4f px %.3f mm\n",
+            h.tags, h.prior_px, h.prior_mm, h.refined_px, h.refined_mm);
+  }
+  if (z.floor_sigma_mm > 0) {
+    Appendf(&s, "floor uncertainty (1 sigma, from the %s): %.3f mm at the view's centre, %.3f mm at its worst corner\n",
+            r.lens.applied ? "pose and lens fit" : "pose fit, lens as given", z.floor_sigma_mm, z.floor_sigma_worst_mm);
+  }
   if (r.frames > 1) {
     Appendf(&s, "pooled %d frames", r.frames);
     std::string partial;
@@ -289,7 +315,11 @@ int RunZone(const ZoneOptions& o) {
       std::fflush(stdout);
     }
   }
-  const auto r = CalibrateZoneFromFrames(camera, layout, frames, o.calib, &why);
+  ZoneCalibOptions calib = o.calib;
+  calib.refine_lens = o.refine_lens == "off"  ? ZoneCalibOptions::RefineLens::kOff
+                      : o.refine_lens == "on" ? ZoneCalibOptions::RefineLens::kOn
+                                              : ZoneCalibOptions::RefineLens::kAuto;
+  const auto r = CalibrateZoneFromFrames(camera, layout, frames, calib, &why);
   if (!r) throw util::ConfigError(o.node.empty() ? o.image : o.node, "", "zone registration failed: " + why);
   std::fputs(ZoneReport(*r).c_str(), stdout);
   vision::SaveZone(o.out, r->zone);

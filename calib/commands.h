@@ -62,7 +62,8 @@ struct ZoneOptions {
   double timeout_s = 5;  // --timeout: longest wait for one frame from --node, s (0.1..600)
   std::string out;       // --out: zone file to write
   std::string overlay;   // --overlay: also write an overlay image here ("": none)
-  ZoneCalibOptions calib;  // --name, --inlier-px (px), --decimate; the rest at their defaults
+  ZoneCalibOptions calib;  // --name, --inlier-px (px), --decimate, --focal-sigma, --centre-sigma (px); the rest at their defaults
+  std::string refine_lens = "auto";  // --refine-lens: auto (when held-out tags gain), on, off
   // False with *why naming the option as typed (--inlier-px, ...) and its accepted range.
   bool Check(std::string* why) const;
 };
@@ -71,7 +72,8 @@ struct ZoneOptions {
 std::string ToString(const ZoneOptions& options);
 
 // What `zone` prints: per-tag residuals, ignored tags, the camera's position and the fit, the
-// tags seen on only some of the pooled frames, and the surveyed tags never seen. Pure.
+// lens refinement (rule, parameters moved, held-out residuals), the floor uncertainty, the tags
+// seen on only some of the pooled frames, and the surveyed tags never seen. Pure.
 std::string ZoneReport(const ZoneCalibResult& result);
 
 // Runs `zone`: 0 when the zone file (and the overlay) were written. With --node, grabs --frames

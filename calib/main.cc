@@ -54,6 +54,10 @@ int main(int argc, char** argv) {
   zone->add_option("--name", zo.calib.name, "zone name")->capture_default_str();
   zone->add_option("--inlier-px", zo.calib.registration.inlier_px, "tag inlier threshold, px")->capture_default_str();
   zone->add_option("--decimate", zo.calib.detector.decimate, "libapriltag quad_decimate")->capture_default_str();
+  zone->add_option("--refine-lens", zo.refine_lens, "refine the lens with the pose from the tags: auto (when held-out tags gain), on, off")
+      ->capture_default_str();
+  zone->add_option("--focal-sigma", zo.calib.lens.focal_sigma, "prior 1 sigma of fx, fy, fraction of f (0: held)")->capture_default_str();
+  zone->add_option("--centre-sigma", zo.calib.lens.centre_sigma_px, "prior 1 sigma of cx, cy, px (0: held)")->capture_default_str();
 
   calib::SurveyCommandOptions so;
   auto* survey = app.add_subcommand("survey", "solve every floor tag and camera pose from the zones' views and a few surveyed tags");

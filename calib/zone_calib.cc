@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include <opencv2/imgproc.hpp>
 
@@ -11,7 +12,7 @@ namespace birdseye::calib {
 bool ZoneCalibOptions::Check(std::string* why) const {
   auto fail = [why](const std::string& reason) { return util::Reject(why, reason); };
   if (name.empty()) return fail("zone name must not be empty");
-  return detector.Check(why) && refiner.Check(why) && registration.Check(why);
+  return detector.Check(why) && refiner.Check(why) && registration.Check(why) && lens.Check(why);
 }
 
 FrameObservation ObserveFrame(const geometry::CameraModel& camera, const field::FieldLayout& layout, const cv::Mat& gray,
@@ -102,6 +103,88 @@ UnseenTags NeverSeen(const vision::Zone& zone, const field::FieldLayout& layout,
   return unseen;
 }
 
+namespace {
+
+// The inlier tags of a registration (every known tag observed when all_observed) with their
+// surveyed corners and pixels, sorted by id.
+std::vector<vision::TagCorrespondence> InlierCorners(const field::FieldLayout& layout, const std::vector<vision::ObservedTag>& observed,
+                                                     const vision::Registration& registration, bool all_observed = false) {
+  std::vector<vision::TagCorrespondence> tags;
+  for (const auto& o : observed) {
+    const auto known = layout.KnownTagCorners(o.id);
+    const bool inlier = all_observed || std::any_of(registration.tags.begin(), registration.tags.end(),
+                                                    [&](const vision::TagResidual& t) { return t.id == o.id && t.inlier; });
+    if (!known || !inlier) continue;
+    vision::TagCorrespondence t;
+    t.id = o.id;
+    t.corners = *known;
+    t.pixels = o.corners.pixels;
+    tags.push_back(t);
+  }
+  return tags;
+}
+
+// Decides on the lens refinement (options.refine_lens, the held-out rule) from the observed
+// tags and the pose fitted with the given lens, and fills *report; the joint fit when it is to
+// be applied.
+std::optional<vision::PoseLensFit> DecideLens(const geometry::CameraModel& camera, std::vector<vision::TagCorrespondence> tags,
+                                              const vision::PoseLensFit& pose_only, const ZoneCalibOptions& options, LensReport* report) {
+  using Mode = ZoneCalibOptions::RefineLens;
+  if (options.refine_lens == Mode::kOff) {
+    report->reason = "lens refinement off: the camera file's lens kept";
+    return std::nullopt;
+  }
+  // Tags the given lens calls outliers may be the ones at the edges that lens gets wrong: the
+  // lens is fitted to every observed tag, then the tags still off by inlier_px under the fitted
+  // lens are dropped and it is fitted again, until none is.
+  for (int round = 0; round < 5 && static_cast<int>(tags.size()) >= options.lens.min_tags; ++round) {
+    const vision::PoseLensFit trial = vision::FitPoseAndLens(camera, tags, pose_only.camera_from_polygon, options.lens, true);
+    std::vector<vision::TagCorrespondence> keep;
+    for (const auto& t : tags) {
+      if (vision::TagReprojectionPx(trial.camera, trial.camera_from_polygon, t, nullptr) < options.registration.inlier_px) keep.push_back(t);
+    }
+    if (keep.size() == tags.size()) break;
+    tags = keep;
+  }
+  if (static_cast<int>(tags.size()) < options.lens.min_tags) {
+    report->reason = "lens not refined: " + std::to_string(tags.size()) + " inlier tags, a refinement needs " +
+                     std::to_string(options.lens.min_tags) + " (to hold some out)";
+    return std::nullopt;
+  }
+  report->tried = true;
+  report->held_out = vision::HeldOut(camera, tags, pose_only.camera_from_polygon, options.lens);
+  const vision::PoseLensFit joint = vision::FitPoseAndLens(camera, tags, pose_only.camera_from_polygon, options.lens, true);
+  const auto names = vision::IntrinsicNames(camera);
+  const Eigen::VectorXd before = (Eigen::VectorXd(4) << camera.fx, camera.fy, camera.cx, camera.cy).finished();
+  for (size_t k = 0; k < joint.free.size(); ++k) {
+    const int i = joint.free[k];
+    LensReport::Parameter p;
+    p.name = names[i];
+    auto value = [i](const geometry::CameraModel& c) {
+      return i == 0 ? c.fx : i == 1 ? c.fy : i == 2 ? c.cx : i == 3 ? c.cy : c.distortion[i - 4];
+    };
+    p.before = value(camera);
+    p.after = value(joint.camera);
+    p.prior_sigma = i < 2 ? options.lens.focal_sigma * before[i] : i < 4 ? options.lens.centre_sigma_px : options.lens.distortion_sigma;
+    p.posterior_sigma = std::sqrt(std::max(0.0, joint.covariance(6 + k, 6 + k)));
+    report->parameters.push_back(p);
+  }
+  const auto& h = report->held_out;
+  const bool gains = h.refined_px < (1 - options.lens.min_gain) * h.prior_px;
+  char line[200];
+  std::snprintf(line, sizeof(line), "held-out RMS %.4f px -> %.4f px (needs below %.4f px, %.0f%% less)", h.prior_px, h.refined_px,
+                (1 - options.lens.min_gain) * h.prior_px, 100 * options.lens.min_gain);
+  if (options.refine_lens == Mode::kOn) {
+    report->reason = std::string("lens refined (--refine-lens on); ") + line;
+  } else {
+    report->reason = std::string(gains ? "lens refined: " : "lens kept (the floor does not predict unseen tags better): ") + line;
+    if (!gains) return std::nullopt;
+  }
+  return joint;
+}
+
+}  // namespace
+
 std::optional<ZoneCalibResult> CalibrateZoneFromFrames(const geometry::CameraModel& camera, const field::FieldLayout& layout,
                                                        const std::vector<FrameObservation>& frames, const ZoneCalibOptions& options,
                                                        std::string* why) {
@@ -122,7 +205,31 @@ std::optional<ZoneCalibResult> CalibrateZoneFromFrames(const geometry::CameraMod
   vision::Zone base;
   base.name = options.name;
   base.camera = camera;
-  result.zone = vision::WithRegistration(base, *reg);
+  const auto tags = InlierCorners(layout, result.observed, *reg);
+  vision::PoseLensFit fit = vision::FitPoseAndLens(camera, tags, reg->polygon_from_camera.inverse(), options.lens, false);
+  if (const auto joint = DecideLens(camera, InlierCorners(layout, result.observed, *reg, true), fit, options, &result.lens)) {
+    // The tags' normalized corners under the refined lens, registered again with it.
+    std::vector<vision::ObservedTag> observed = result.observed;
+    for (auto& o : observed) {
+      for (int k = 0; k < 4; ++k) {
+        if (const auto n = joint->camera.Undistort(o.corners.pixels[k])) o.corners.normalized[k] = *n;
+      }
+    }
+    std::string again;
+    if (const auto refined = vision::RegisterCamera(joint->camera, layout, observed, options.registration, &again)) {
+      result.lens.applied = true;
+      result.observed = observed;
+      result.registration = *refined;
+      base.camera = joint->camera;
+      fit = *joint;
+    } else {
+      result.lens.reason = "lens kept: the registration with the refined lens failed: " + again;
+    }
+  }
+  result.zone = vision::WithRegistration(base, result.registration);
+  result.floor_sigma = vision::PropagateToFloor(fit);
+  result.zone.floor_sigma_mm = result.floor_sigma.centre_mm;
+  result.zone.floor_sigma_worst_mm = result.floor_sigma.worst_mm;
   const auto& z = result.zone;
   std::vector<int> seen;
   for (const auto& o : result.observed) seen.push_back(o.id);

@@ -13,6 +13,7 @@
 
 #include "core/field/field_layout.h"
 #include "core/vision/corner_refiner.h"
+#include "core/vision/lens_refinement.h"
 #include "core/vision/registration.h"
 #include "core/vision/tag_detector.h"
 #include "core/vision/zone.h"
@@ -24,7 +25,12 @@ struct ZoneCalibOptions {
   vision::CornerRefinerOptions refiner;       // corners refined on undistorted edges
   vision::RegistrationOptions registration;   // pose solve, inlier threshold in px
   std::string name = "zone";                  // the zone's name in the zone file
-  // False with *why naming the part out of range (name, detector, refiner, registration).
+  // The lens refined with the pose from the tags' corners: kAuto when the held-out tags say the
+  // refined lens predicts them better (held-out RMS px down by more than lens.min_gain), kOn
+  // always (given lens.min_tags inlier tags), kOff never.
+  enum class RefineLens { kOff, kAuto, kOn } refine_lens = RefineLens::kAuto;
+  vision::LensRefinementOptions lens;         // priors (from the given camera), folds, the rule's gain
+  // False with *why naming the part out of range (name, detector, refiner, registration, lens).
   bool Check(std::string* why) const;
 };
 
@@ -35,6 +41,21 @@ struct UnseenTags {
   std::vector<int> out_of_view;  // sorted by id (also tags behind the camera)
 };
 
+// What the lens refinement did: whether it was tried and applied and why, each intrinsic before
+// and after with its prior and posterior 1 sigma, the held-out scores with both lenses.
+struct LensReport {
+  bool tried = false;
+  bool applied = false;
+  std::string reason;  // one line: the rule's outcome, or why it was not tried
+  struct Parameter {
+    std::string name;       // fx, fy, cx, cy, k1, ...
+    double before = 0, after = 0;  // the given camera's value, the refined one
+    double prior_sigma = 0, posterior_sigma = 0;
+  };
+  std::vector<Parameter> parameters;  // the freed intrinsics, IntrinsicNames order
+  vision::HeldOutScores held_out;
+};
+
 struct ZoneCalibResult {
   vision::Zone zone;
   vision::Registration registration;
@@ -43,6 +64,8 @@ struct ZoneCalibResult {
   int frames = 1;                             // frames pooled
   std::map<int, int> frames_seen;             // per observed tag: frames it was seen in
   UnseenTags unseen;                          // surveyed tags seen in none of the frames
+  LensReport lens;                            // the lens refinement (zone.camera is the refined lens when applied)
+  vision::FloorSigma floor_sigma;             // also in zone.floor_sigma_mm, floor_sigma_worst_mm
 };
 
 // The floor and landmark tags of one frame, detected and refined.
@@ -68,7 +91,8 @@ std::vector<vision::ObservedTag> PoolObservations(const std::vector<FrameObserva
 UnseenTags NeverSeen(const vision::Zone& zone, const field::FieldLayout& layout, const std::vector<int>& seen);
 
 // Registers the camera from the known tags pooled over frames (a tag hidden on some frames
-// still counts). nullopt with *why for options out of range, no frames, or a failed
+// still counts), refines the lens as options.refine_lens says (camera is the prior), and
+// propagates the fit's covariance to the floor. nullopt with *why for options out of range, no frames, or a failed
 // registration (too few tags, no inliers).
 std::optional<ZoneCalibResult> CalibrateZoneFromFrames(const geometry::CameraModel& camera, const field::FieldLayout& layout,
                                                        const std::vector<FrameObservation>& frames, const ZoneCalibOptions& options,

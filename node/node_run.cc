@@ -411,6 +411,8 @@ int Run(const NodeOptions& o, NodeSummary* summary_out) {
     st.source_error = health.error;
     st.calibration_id = zone.calibration_id;
     st.calibration_residual_px = zone.residual_px;
+    st.floor_sigma_mm = zone.floor_sigma_mm;              // from the zone file (0: unknown)
+    st.floor_sigma_worst_mm = zone.floor_sigma_worst_mm;
     st.clock_offset_ns = link->clock_known() ? link->clock_offset_ns() : 0;
     st.clock_rtt_ms = link->clock_rtt_ms();
     st.version = version;

@@ -21,18 +21,19 @@ bool RegistrationOptions::Check(std::string* why) const {
   return true;
 }
 
-namespace {
-
-using geometry::Isometry3;
-
-// Small rotation-vector update applied on the left.
-Isometry3 Perturb(const Isometry3& t, const Eigen::Matrix<double, 6, 1>& d) {
-  Isometry3 out = t;
+geometry::Isometry3 PerturbPose(const geometry::Isometry3& t, const Eigen::Matrix<double, 6, 1>& d) {
+  geometry::Isometry3 out = t;
   const Eigen::Vector3d w = d.head<3>();
   if (w.norm() > 0) out.linear() = Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix() * t.linear();
   out.translation() = t.translation() + d.tail<3>();
   return out;
 }
+
+namespace {
+
+using geometry::Isometry3;
+
+Isometry3 Perturb(const Isometry3& t, const Eigen::Matrix<double, 6, 1>& d) { return PerturbPose(t, d); }
 
 Eigen::VectorXd Residuals(const geometry::CameraModel& camera, const std::vector<Eigen::Vector3d>& pts,
                           const std::vector<Eigen::Vector2d>& px, const Isometry3& camera_from_points) {

@@ -56,6 +56,10 @@ std::vector<geometry::Isometry3> SingleTagPoses(const std::array<Eigen::Vector3d
 // calibration id recomputed (name and camera unchanged).
 Zone WithRegistration(Zone zone, const Registration& registration);
 
+// t with a small update d on the left: rotation vector d[0..2] turns it, d[3..5] is added to its
+// translation (m). The parameterisation of RefinePose and of the lens refinement. Pure.
+geometry::Isometry3 PerturbPose(const geometry::Isometry3& t, const Eigen::Matrix<double, 6, 1>& d);
+
 // Camera pose from 3D points and their raw pixels by Levenberg-Marquardt from `initial`
 // (camera_from_points). Exposed for tests and intrinsics work.
 geometry::Isometry3 RefinePose(const geometry::CameraModel& camera,

@@ -58,7 +58,7 @@ Zone ZoneFromYaml(const YAML::Node& root, const std::string& path) {
   using util::Range;
   using util::RequireNumbers;
   util::CheckKeys(root, {"name", "calibration_id", "camera", "polygon_from_camera", "polygon_from_image", "tags_used", "residual_px",
-                         "residual_mm"},
+                         "residual_mm", "floor_sigma_mm", "floor_sigma_worst_mm"},
                   path, "");
   Zone z;
   z.name = util::OptionalName(root, "name", "zone", field::kMaxNameLength, path, "");
@@ -114,6 +114,8 @@ Zone ZoneFromYaml(const YAML::Node& root, const std::string& path) {
   }
   z.residual_px = util::OptionalNumber(root, "residual_px", 0.0, util::Within(0, 1e6, "px"), path, "");
   z.residual_mm = util::OptionalNumber(root, "residual_mm", 0.0, util::Within(0, 1e9, "mm"), path, "");
+  z.floor_sigma_mm = util::OptionalNumber(root, "floor_sigma_mm", 0.0, util::Within(0, 1e9, "mm"), path, "");
+  z.floor_sigma_worst_mm = util::OptionalNumber(root, "floor_sigma_worst_mm", 0.0, util::Within(0, 1e9, "mm"), path, "");
   z.calibration_id = util::OptionalName(root, "calibration_id", CalibrationId(z), field::kMaxNameLength, path, "");
   return z;
 }
@@ -148,6 +150,8 @@ void SaveZone(const std::string& path, const Zone& z) {
   out << YAML::Key << "tags_used" << YAML::Value << YAML::Flow << z.tags_used;
   out << YAML::Key << "residual_px" << YAML::Value << z.residual_px;
   out << YAML::Key << "residual_mm" << YAML::Value << z.residual_mm;
+  if (z.floor_sigma_mm > 0) out << YAML::Key << "floor_sigma_mm" << YAML::Value << z.floor_sigma_mm;  // 1 sigma, view centre
+  if (z.floor_sigma_worst_mm > 0) out << YAML::Key << "floor_sigma_worst_mm" << YAML::Value << z.floor_sigma_worst_mm;
   out << YAML::EndMap;
   std::ofstream file(path);
   if (!file) throw ConfigError(path, "", "cannot open for writing");

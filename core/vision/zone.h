@@ -23,6 +23,11 @@ struct Zone {
   std::vector<int> tags_used;
   double residual_px = 0;  // RMS reprojection residual over the tags used, px
   double residual_mm = 0;  // RMS corner residual on the tags' planes, mm
+  // The registration's (and lens refinement's) uncertainty propagated to the floor, 1 sigma of
+  // the floor position error's length (sqrt of the 2x2 covariance's trace), at the view's
+  // centre and at its worst corner, mm; 0 = unknown. Not part of calibration_id.
+  double floor_sigma_mm = 0;
+  double floor_sigma_worst_mm = 0;
   std::string calibration_id;  // stable hash of camera and pose; reported by nodes
 };
 

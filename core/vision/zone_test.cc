@@ -94,6 +94,37 @@ TEST(ZoneFile, StrictNumbersKeysAndACameraAboveTheFloor) {
   EXPECT_NE(error(camera + pose + "tags_used: [1, 99999]\n").find("tags_used[1]: expected a finite number in [0, 586]"), std::string::npos);
 }
 
+// The floor uncertainty keys: optional (0 = unknown, not written), kept exactly, outside the
+// calibration id, and strict like the rest.
+TEST(ZoneFile, FloorSigmaKeysRoundTripAndAreChecked) {
+  const std::string camera = "camera: {model: pinhole, image_width: 640, image_height: 480, fx_fy_cx_cy: [500, 500, 320, 240]}\n";
+  const std::string pose = "polygon_from_camera: {rotation: [1, 0, 0, 0, -1, 0, 0, 0, -1], translation: [1, 1, 2]}\n";
+  const Zone plain = ParseZone(camera + pose, "z.yaml");
+  EXPECT_EQ(plain.floor_sigma_mm, 0);
+  EXPECT_EQ(plain.floor_sigma_worst_mm, 0);
+  Zone z = plain;
+  z.floor_sigma_mm = 0.123456789;
+  z.floor_sigma_worst_mm = 1.5;
+  const std::string path = testing::TempDir() + "zone_sigma.yaml";
+  SaveZone(path, z);
+  const Zone g = LoadZone(path);
+  EXPECT_DOUBLE_EQ(g.floor_sigma_mm, 0.123456789);
+  EXPECT_DOUBLE_EQ(g.floor_sigma_worst_mm, 1.5);
+  EXPECT_EQ(g.calibration_id, plain.calibration_id);
+  try {
+    ParseZone(camera + pose + "floor_sigma_mm: -1\n", "z.yaml");
+    FAIL();
+  } catch (const util::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("z.yaml: floor_sigma_mm: expected a finite number in [0, "), std::string::npos) << e.what();
+  }
+  try {
+    ParseZone(camera + pose + "floor_sigma_worst: 1\n", "z.yaml");
+    FAIL();
+  } catch (const util::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("did you mean floor_sigma_worst_mm?"), std::string::npos) << e.what();
+  }
+}
+
 // A zone file's text (a node's reply) parses as the file does; errors name the source given.
 TEST(ZoneFile, ParseZoneReadsTheTextAndNamesTheSource) {
   Zone z;
