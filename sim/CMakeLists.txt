@@ -3,13 +3,18 @@ find_package(OpenCV 4 REQUIRED COMPONENTS aruco)
 birdseye_add_library(birdseye_sim
   SOURCES renderer.cc scene.cc world.cc
   DEPS birdseye_field birdseye_geometry opencv_core yaml-cpp
-  PRIVATE_DEPS birdseye_vision birdseye_util opencv_imgproc opencv_aruco)
+  PRIVATE_DEPS birdseye_vision birdseye_util opencv_imgproc opencv_imgcodecs opencv_aruco)
 birdseye_add_library(birdseye_sweep SOURCES sweep.cc DEPS birdseye_sim birdseye_pipeline PRIVATE_DEPS birdseye_report birdseye_util)
 birdseye_add_test(sim/sweep_test SOURCES sweep_test.cc DEPS birdseye_sweep)
 add_executable(birdseye-sim main.cc sim_tool.cc)
 target_link_libraries(birdseye-sim PRIVATE birdseye_util birdseye_sim birdseye_sweep birdseye_report birdseye_pipeline CLI11::CLI11 nlohmann_json::nlohmann_json opencv_imgcodecs)
 birdseye_add_test(sim/scene_test SOURCES scene_test.cc DEPS birdseye_sim birdseye_util)
 birdseye_add_test(sim/renderer_test SOURCES renderer_test.cc DEPS birdseye_sim birdseye_pipeline opencv_imgcodecs)
+if(BIRDSEYE_BUILD_BENCHMARKS)
+  # The real-camera effects' rendering cost against the ideal camera (renderer_benchmark.cc).
+  add_executable(sim_renderer_benchmark renderer_benchmark.cc)
+  target_link_libraries(sim_renderer_benchmark PRIVATE birdseye_sim birdseye_util)
+endif()
 
 # The node's sim: source as a plugin (node/source.h SourcePluginV1), so that birdseye-node does
 # not link the renderer: birdseye-source-sim.so in the build tree's plugin folder, where the

@@ -42,6 +42,7 @@ bool ZoneSceneOptions::Check(std::string* why) const {
   if (!(max_speed >= 0 && max_speed <= kMaxSimSpeed)) {
     return fail("--max-speed (max_speed) must be within [0, " + util::FormatNumber(kMaxSimSpeed) + "] m/s" + got(max_speed));
   }
+  if (!(readout_time_s >= 0 && readout_time_s <= 1)) return fail("--readout-time (readout_time) must be within [0, 1] s" + got(readout_time_s));
   for (size_t i = 0; i < bumps.size(); ++i) {
     const auto& b = bumps[i];
     const std::string at = "bumps[" + std::to_string(i) + "]";
@@ -86,6 +87,7 @@ geometry::Isometry3 TruePoseAt(const ZoneScene& scene, double t_s) {
 ZoneScene MakeZoneScene(const ZoneSceneOptions& o) {
   ZoneScene s;
   s.options = o;
+  s.options.render.survey_seed = o.seed;
   auto& c = s.camera;
   c.model = o.model;
   c.width = o.width;
@@ -101,6 +103,7 @@ ZoneScene MakeZoneScene(const ZoneSceneOptions& o) {
   c.fx *= 1.0015;  // slightly non-square pixels and an off-centre principal point, as real lenses
   c.cx = o.width / 2.0 - 0.5 + 3.7;
   c.cy = o.height / 2.0 - 0.5 - 2.9;
+  c.readout_time_s = o.readout_time_s;
 
   // Ground footprint of the view at nadir, used to place tags and lanes.
   const double view_w = 2 * o.camera_height * std::tan(std::min(half, 0.9));
@@ -258,12 +261,40 @@ void EmitRenderOptions(YAML::Emitter* out, const RenderOptions& r) {
   *out << YAML::Key << "supersample" << YAML::Value << r.supersample;
   *out << YAML::Key << "blur_sigma_px" << YAML::Value << r.blur_sigma_px;
   *out << YAML::Key << "noise_sigma" << YAML::Value << r.noise_sigma;
+  *out << YAML::Key << "exposure" << YAML::Value << r.exposure_s;
+  *out << YAML::Key << "exposure_samples" << YAML::Value << r.exposure_samples;
+  *out << YAML::Key << "jpeg_quality" << YAML::Value << r.jpeg_quality;
+  *out << YAML::Key << "gain" << YAML::Value << r.gain;
+  *out << YAML::Key << "read_noise" << YAML::Value << r.read_noise;
+  *out << YAML::Key << "full_well" << YAML::Value << r.full_well;
+  *out << YAML::Key << "defocus_px" << YAML::Value << r.defocus_px;
+  *out << YAML::Key << "vignetting" << YAML::Value << r.vignetting;
+  *out << YAML::Key << "tag_scale" << YAML::Value << r.tag_scale;
+  *out << YAML::Key << "tag_height_error" << YAML::Value << r.tag_height_error;
+  *out << YAML::Key << "tag_tilt_deg" << YAML::Value << r.tag_tilt_deg;
+  *out << YAML::Key << "survey_sigma" << YAML::Value << r.survey_sigma;
 }
 
 RenderOptions ReadRenderOptions(const YAML::Node& n, const std::string& path, RenderOptions r) {
   r.supersample = static_cast<int>(util::OptionalInteger(n, "supersample", r.supersample, 1, 16, path, ""));
   r.blur_sigma_px = util::OptionalNumber(n, "blur_sigma_px", r.blur_sigma_px, util::Within(0, 100, "px"), path, "");
   r.noise_sigma = util::OptionalNumber(n, "noise_sigma", r.noise_sigma, util::Within(0, 255, "grey levels"), path, "");
+  using util::OptionalInteger;
+  using util::OptionalNumber;
+  using util::Within;
+  r.exposure_s = OptionalNumber(n, "exposure", r.exposure_s, Within(0, 1, "s"), path, "");
+  r.exposure_samples = static_cast<int>(OptionalInteger(n, "exposure_samples", r.exposure_samples, 0, 256, path, ""));
+  r.jpeg_quality = static_cast<int>(OptionalInteger(n, "jpeg_quality", r.jpeg_quality, 0, 100, path, ""));
+  r.gain = OptionalNumber(n, "gain", r.gain, Within(0, 64, "(0: no gain noise, else 1..64)"), path, "");
+  if (r.gain > 0 && r.gain < 1) throw util::ConfigError(path, "gain", "expected 0 (no gain noise) or 1..64, got " + util::FormatNumber(r.gain));
+  r.read_noise = OptionalNumber(n, "read_noise", r.read_noise, Within(0, 50, "grey levels"), path, "");
+  r.full_well = OptionalNumber(n, "full_well", r.full_well, Within(100, 1e6, "electrons"), path, "");
+  r.defocus_px = OptionalNumber(n, "defocus_px", r.defocus_px, Within(0, 20, "px"), path, "");
+  r.vignetting = OptionalNumber(n, "vignetting", r.vignetting, Within(0, 1, ""), path, "");
+  r.tag_scale = OptionalNumber(n, "tag_scale", r.tag_scale, Within(0.5, 2, ""), path, "");
+  r.tag_height_error = OptionalNumber(n, "tag_height_error", r.tag_height_error, Within(-0.5, 0.5, "m"), path, "");
+  r.tag_tilt_deg = OptionalNumber(n, "tag_tilt_deg", r.tag_tilt_deg, Within(-30, 30, "degrees"), path, "");
+  r.survey_sigma = OptionalNumber(n, "survey_sigma", r.survey_sigma, Within(0, 0.1, "m"), path, "");
   return r;
 }
 
@@ -323,6 +354,7 @@ void ReadSharedSimKeys(const YAML::Node& n, const std::string& path, O* o) {
   o->max_speed = OptionalNumber(n, "max_speed", o->max_speed, util::Within(0, kMaxSimSpeed, "m/s"), path, "");
   o->fps = OptionalNumber(n, "fps", o->fps, util::Positive(kMaxSimFps, "Hz"), path, "");
   o->seed = static_cast<uint32_t>(OptionalInteger(n, "seed", o->seed, 0, 4294967295LL, path, ""));
+  o->readout_time_s = OptionalNumber(n, "readout_time", o->readout_time_s, util::Within(0, 1, "s"), path, "");
   o->render = ReadRenderOptions(n, path, o->render);
 }
 template void ReadSharedSimKeys<ZoneSceneOptions>(const YAML::Node&, const std::string&, ZoneSceneOptions*);
@@ -342,6 +374,7 @@ void SaveSceneOptions(const std::string& path, const ZoneSceneOptions& o) {
   out << YAML::Key << "max_speed" << YAML::Value << o.max_speed;
   out << YAML::Key << "fps" << YAML::Value << o.fps;
   out << YAML::Key << "seed" << YAML::Value << o.seed;
+  out << YAML::Key << "readout_time" << YAML::Value << o.readout_time_s;
   EmitRenderOptions(&out, o.render);
   EmitBumps(&out, o.bumps, false);
   out << YAML::EndMap;
@@ -353,7 +386,9 @@ void SaveSceneOptions(const std::string& path, const ZoneSceneOptions& o) {
 ZoneSceneOptions LoadSceneOptions(const std::string& path) {
   const YAML::Node n = util::LoadYamlFile(path);
   util::CheckKeys(n, {"width", "height", "model", "hfov_deg", "camera_height", "tilt_deg", "floor_tag_size", "robot_tag_size", "robots",
-                      "max_speed", "fps", "seed", "supersample", "blur_sigma_px", "noise_sigma", "bumps"},
+                      "max_speed", "fps", "seed", "supersample", "blur_sigma_px", "noise_sigma", "bumps", "readout_time", "exposure",
+                      "exposure_samples", "jpeg_quality", "gain", "read_noise", "full_well", "defocus_px", "vignetting", "tag_scale",
+                      "tag_height_error", "tag_tilt_deg", "survey_sigma"},
                   path, "");
   ZoneSceneOptions o;
   using util::OptionalInteger;

@@ -56,7 +56,8 @@ struct ZoneSceneOptions {
   double max_speed = 1.0;    // fastest robot's speed, m/s
   double fps = 30;           // frame rate of trajectories, Hz
   uint32_t seed = 1;         // camera mounting jitter, noise
-  RenderOptions render;      // supersampling, blur, noise of frames
+  double readout_time_s = 0;  // rolling shutter (file key readout_time): row 0's exposure start to the last row's, s, 0..1; 0: global shutter; the true camera's readout_time_s
+  RenderOptions render;      // supersampling, blur, noise, exposure, JPEG... of frames
   std::vector<CameraBump> bumps;  // the camera knocked mid-run (file key `bumps`), none by default
 
   bool Check(std::string* why) const;
@@ -89,7 +90,10 @@ bool TagInView(const ZoneScene& scene, const RobotState& state);
 std::vector<geometry::Isometry3> BoardPoses(const geometry::CameraModel& camera, const BoardSpec& board,
                                             int n, uint32_t seed);
 
-// The render keys (supersample, blur_sigma_px, noise_sigma) of scene and world files.
+// The render keys of scene and world files: supersample, blur_sigma_px, noise_sigma and the
+// real-camera ones (exposure, exposure_samples, jpeg_quality, gain, read_noise, full_well,
+// defocus_px, vignetting, tag_scale, tag_height_error, tag_tilt_deg, survey_sigma; see
+// RenderOptions). Read: a missing key keeps the default's value; ranges as RenderOptions::Check.
 void EmitRenderOptions(YAML::Emitter* out, const RenderOptions& render);
 RenderOptions ReadRenderOptions(const YAML::Node& node, const std::string& path, RenderOptions defaults);
 // The `bumps` key of scene and world files (nothing is written when there are none). Read: a
@@ -99,7 +103,8 @@ RenderOptions ReadRenderOptions(const YAML::Node& node, const std::string& path,
 void EmitBumps(YAML::Emitter* out, const std::vector<CameraBump>& bumps, bool world);
 std::vector<CameraBump> ReadBumps(const YAML::Node& node, const std::string& path, bool world);
 // The keys scene and world files share, read with the same ranges into o's fields of the same
-// names: floor_tag_size, robot_tag_size, robots, max_speed, fps, seed and the render keys (a
+// names: floor_tag_size, robot_tag_size, robots, max_speed, fps, seed, readout_time
+// (readout_time_s) and the render keys (a
 // missing key keeps o's value). O is ZoneSceneOptions or WorldOptions. Throws util::ConfigError
 // naming the file and the key.
 template <class O>

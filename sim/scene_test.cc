@@ -109,5 +109,71 @@ TEST(SceneBumps, WorldBumpsNameTheirCamera) {
             std::string::npos);
 }
 
+// The real-camera keys round-trip through scene and world files, and a bad value is refused
+// with the file and key named.
+TEST(SceneCamera, RealCameraKeysReadBackAsWritten) {
+  ZoneSceneOptions o;
+  o.readout_time_s = 0.025;
+  o.render.exposure_s = 0.004;
+  o.render.exposure_samples = 12;
+  o.render.jpeg_quality = 85;
+  o.render.gain = 3;
+  o.render.read_noise = 0.9;
+  o.render.full_well = 6000;
+  o.render.defocus_px = 0.8;
+  o.render.vignetting = 0.25;
+  o.render.tag_scale = 1.01;
+  o.render.tag_height_error = -0.004;
+  o.render.tag_tilt_deg = 2;
+  o.render.survey_sigma = 0.001;
+  const std::string path = (fs::path(testing::TempDir()) / "camera_scene.yaml").string();
+  SaveSceneOptions(path, o);
+  const ZoneSceneOptions b = LoadSceneOptions(path);
+  EXPECT_EQ(b.readout_time_s, 0.025);
+  EXPECT_EQ(MakeZoneScene(b).camera.readout_time_s, 0.025);
+  const RenderOptions& r = b.render;
+  EXPECT_EQ(r.exposure_s, 0.004);
+  EXPECT_EQ(r.exposure_samples, 12);
+  EXPECT_EQ(r.jpeg_quality, 85);
+  EXPECT_EQ(r.gain, 3);
+  EXPECT_EQ(r.read_noise, 0.9);
+  EXPECT_EQ(r.full_well, 6000);
+  EXPECT_EQ(r.defocus_px, 0.8);
+  EXPECT_EQ(r.vignetting, 0.25);
+  EXPECT_EQ(r.tag_scale, 1.01);
+  EXPECT_EQ(r.tag_height_error, -0.004);
+  EXPECT_EQ(r.tag_tilt_deg, 2);
+  EXPECT_EQ(r.survey_sigma, 0.001);
+
+  WorldOptions w;
+  w.readout_time_s = 0.03;
+  w.render.jpeg_quality = 70;
+  const std::string world_path = (fs::path(testing::TempDir()) / "camera_world.yaml").string();
+  SaveWorldOptions(world_path, w);
+  const World world = MakeWorld(LoadWorldOptions(world_path));
+  EXPECT_EQ(world.options.render.jpeg_quality, 70);
+  for (const auto& cam : world.cameras) EXPECT_EQ(cam.camera.readout_time_s, 0.03);
+  EXPECT_EQ(CameraScene(world, 1).options.readout_time_s, 0.03);
+  EXPECT_EQ(CameraScene(world, 0).options.render.survey_seed, CameraScene(world, 1).options.render.survey_seed);
+}
+
+TEST(SceneCamera, BadRealCameraValuesAreRefusedByName) {
+  const auto load = [](const std::string& p) { LoadSceneOptions(p); };
+  const std::pair<const char*, const char*> cases[] = {{"jpeg_quality: 101\n", "jpeg_quality"}, {"gain: 0.5\n", "gain"},
+                                                       {"readout_time: 2\n", "readout_time"},  {"exposure: -0.1\n", "exposure"},
+                                                       {"vignetting: 1.5\n", "vignetting"},    {"tag_scale: 3\n", "tag_scale"},
+                                                       {"survey_sigma: .nan\n", "survey_sigma"}, {"exposure_samples: 300\n", "exposure_samples"},
+                                                       {"exposur: 0.01\n", "exposure"}};
+  for (const auto& [text, key] : cases) {
+    const std::string path = Write("bad_camera.yaml", text);
+    const std::string what = ErrorOf(load, path);
+    EXPECT_NE(what.find(path), std::string::npos) << text << what;
+    EXPECT_NE(what.find(key), std::string::npos) << text << what;
+  }
+  const auto load_world = [](const std::string& p) { LoadWorldOptions(p); };
+  const std::string what = ErrorOf(load_world, Write("bad_world.yaml", "kind: world\njpeg_quality: -1\n"));
+  EXPECT_NE(what.find("jpeg_quality"), std::string::npos) << what;
+}
+
 }  // namespace
 }  // namespace birdseye::sim

@@ -49,7 +49,9 @@ class SimSource : public FrameSource {
       seq_ = slot;
       if (frames_ >= 0 && static_cast<int>(seq_) >= frames_) return r;
       t = seq_ * period;
-      const int64_t due = start_ns_ + static_cast<int64_t>(t * 1e9);
+      // A camera hands a frame over once its last row is read out, after its exposure.
+      const double read_s = scene_.camera.readout_time_s + scene_.options.render.exposure_s;
+      const int64_t due = start_ns_ + static_cast<int64_t>((t + read_s) * 1e9);
       const int64_t wait = due - util::WallNs();
       if (wait > 0) std::this_thread::sleep_for(std::chrono::nanoseconds(wait));
     }
@@ -62,9 +64,12 @@ class SimSource : public FrameSource {
       renderer_ = std::make_unique<ZoneRenderer>(scene_.camera, pose, scene_.layout, scene_.options.render);
     }
     r.status = SourceResult::Status::kFrame;
-    r.frame.gray = renderer_->Render(robots_(t), seq_);
+    // The timing contract: t is the start of row 0's exposure; later rows (a rolling shutter) and
+    // the exposure are rendered at their own instants.
+    r.frame.gray = renderer_->Render(robots_, t, seq_);
     r.frame.seq = seq_;
     r.frame.t_capture_ns = live_ ? start_ns_ + static_cast<int64_t>(t * 1e9) : static_cast<int64_t>(t * 1e9);
+    r.frame.exposure_s = scene_.options.render.exposure_s;
     r.frame.source = "sim#" + std::to_string(seq_);
     ++seq_;
     return r;

@@ -198,5 +198,35 @@ TEST(SimFileKind, ReadFromTheKindKeyNotFromTheText) {
   EXPECT_EQ(r.frame.gray.cols, 160);
 }
 
+// A rolling-shutter scene with an exposure: frames stamped at the start of row 0's exposure
+// (k / fps), carrying the exposure, each row rendered at its own instants, as the renderer does.
+TEST(SimSource, StampsFramesByTheTimingContractAndGivesTheExposure) {
+  const fs::path dir = MakeDir("sim_rolling");
+  ZoneSceneOptions o;
+  o.width = 320;
+  o.height = 180;
+  o.fps = 10;
+  o.max_speed = 1.8;
+  o.readout_time_s = 0.025;
+  o.render.supersample = 1;
+  o.render.exposure_s = 0.004;
+  o.render.exposure_samples = 4;
+  SaveSceneOptions((dir / "scene.yaml").string(), o);
+  auto source = OpenSource("sim:" + (dir / "scene.yaml").string() + "?frames=3", {});
+  const ZoneScene scene = MakeZoneScene(o);
+  EXPECT_EQ(scene.camera.readout_time_s, 0.025);
+  const ZoneRenderer truth(scene.camera, scene.polygon_from_camera, scene.layout, scene.options.render);
+  for (int k = 0; k < 3; ++k) {
+    const SourceResult r = source->Next();
+    ASSERT_EQ(r.status, SourceResult::Status::kFrame);
+    EXPECT_EQ(r.frame.t_capture_ns, k * 100'000'000);
+    EXPECT_EQ(r.frame.exposure_s, 0.004);
+    const double t = k / o.fps;
+    EXPECT_EQ(cv::norm(truth.Render([&](double at) { return RobotsAt(scene, at); }, t, k), r.frame.gray, cv::NORM_L1), 0);
+    // The robots moved within the frame: not the frame of robots frozen at its timestamp.
+    EXPECT_GT(cv::norm(truth.Render(RobotsAt(scene, t), k), r.frame.gray, cv::NORM_L1), 0);
+  }
+}
+
 }  // namespace
 }  // namespace birdseye::sim

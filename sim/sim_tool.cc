@@ -26,6 +26,7 @@
 #include "core/vision/zone.h"
 #include "sim/scene.h"
 #include "sim/sweep.h"
+#include "sim/world.h"
 
 namespace birdseye::sim {
 namespace {
@@ -54,6 +55,35 @@ struct ZoneArgs {
   }
 };
 
+// The real-camera flags of `zone` and `world` (RenderOptions and the camera's readout time).
+void AddCameraFlags(CLI::App* app, double* readout_time_s, RenderOptions* r) {
+  app->add_option("--readout-time", *readout_time_s, "rolling shutter: row 0's exposure start to the last row's, s (0: global shutter)")
+      ->capture_default_str();
+  app->add_option("--exposure", r->exposure_s, "exposure time of every row, s (motion blur; 0: an instant)")->capture_default_str();
+  app->add_option("--exposure-samples", r->exposure_samples, "instants averaged over a row's exposure (0: auto, 0.1 px steps)")
+      ->capture_default_str();
+  app->add_option("--jpeg", r->jpeg_quality, "JPEG quality of the frames, 1..100 (0: lossless)")->capture_default_str();
+  app->add_option("--gain", r->gain, "analogue gain, 1..64: read and shot noise grow with it (0: no gain noise)")->capture_default_str();
+  app->add_option("--read-noise", r->read_noise, "read noise at gain 1, grey levels")->capture_default_str();
+  app->add_option("--full-well", r->full_well, "electrons at grey level 255 at gain 1 (shot noise)")->capture_default_str();
+  app->add_option("--defocus", r->defocus_px, "defocus: disc PSF radius, px")->capture_default_str();
+  app->add_option("--vignetting", r->vignetting, "cos^4 vignetting strength, 0..1")->capture_default_str();
+  app->add_option("--tag-scale", r->tag_scale, "robots' tags printed at this factor of the field file's size")->capture_default_str();
+  app->add_option("--tag-height-error", r->tag_height_error, "robots' tags this much higher than the field file says, m")
+      ->capture_default_str();
+  app->add_option("--tag-tilt", r->tag_tilt_deg, "robots' tags tilted about their x axis, degrees")->capture_default_str();
+  app->add_option("--survey-sigma", r->survey_sigma, "floor tags drawn off their field-file positions by this sigma per axis, m")
+      ->capture_default_str();
+}
+
+// The real-camera settings on one line, for the start-up echo.
+std::string CameraEcho(double readout_time_s, const RenderOptions& r) {
+  return report::Format("readout_time=%g exposure=%g exposure_samples=%d jpeg=%d gain=%g read_noise=%g full_well=%g defocus=%g "
+                        "vignetting=%g tag_scale=%g tag_height_error=%g tag_tilt=%g survey_sigma=%g",
+                        readout_time_s, r.exposure_s, r.exposure_samples, r.jpeg_quality, r.gain, r.read_noise, r.full_well,
+                        r.defocus_px, r.vignetting, r.tag_scale, r.tag_height_error, r.tag_tilt_deg, r.survey_sigma);
+}
+
 void WriteImage(const fs::path& path, const cv::Mat& image) {
   if (!cv::imwrite(path.string(), image)) throw util::ConfigError(path.string(), "", "cannot write image");
 }
@@ -70,6 +100,7 @@ int RunZone(ZoneArgs a) {
               a.scene.robot_tag_size, a.scene.floor_tag_size, a.scene.max_speed, a.scene.fps, a.frames, a.views, a.board, a.board_cols,
               a.board_rows, a.board_square, a.scene.seed, a.scene.render.noise_sigma, a.scene.render.blur_sigma_px,
               a.scene.render.supersample);
+  BE_LOG_INFO("birdseye-sim: zone camera {}", CameraEcho(a.scene.readout_time_s, a.scene.render));
   const fs::path out(a.out);
   fs::create_directories(out / "truth");
   fs::create_directories(out / "calib");
@@ -100,15 +131,16 @@ int RunZone(ZoneArgs a) {
     std::fflush(stdout);
   }
   std::printf("\n");
-  const ZoneRenderer renderer(scene.camera, scene.polygon_from_camera, scene.layout, a.scene.render);
-  WriteImage(out / "floor.png", renderer.Render({}, 999));
+  const ZoneRenderer renderer(scene.camera, scene.polygon_from_camera, scene.layout, scene.options.render);
+  WriteImage(out / "floor.png", renderer.Render(std::vector<RobotState>{}, 999));
   std::ofstream truth(out / "truth" / "robots.jsonl");
   for (int f = 0; f < a.frames; ++f) {
     const double t = f / a.scene.fps;
     const auto robots = RobotsAt(scene, t);
     char name[64];
     std::snprintf(name, sizeof(name), "frame_%05d.png", f);
-    WriteImage(out / "frames" / name, renderer.Render(robots, f));
+    // t is the start of row 0's exposure (the timing contract); the truth is at t.
+    WriteImage(out / "frames" / name, renderer.Render([&scene](double at) { return RobotsAt(scene, at); }, t, f));
     json line{{"frame", f}, {"source", name}, {"t", t}, {"robots", json::array()}};
     for (const auto& r : robots) {
       line["robots"].push_back({{"robot", r.name}, {"x", r.x}, {"y", r.y}, {"yaw", r.yaw}, {"in_view", TagInView(scene, r)}});
@@ -119,6 +151,32 @@ int RunZone(ZoneArgs a) {
   }
   std::printf("\nwrote %s: scene.yaml field.yaml floor.png calib/ (%zu views) frames/ (%d) truth/\n", out.c_str(),
               poses.size(), a.frames);
+  return 0;
+}
+
+// `birdseye-sim world`: the world file a node's sim: source reads (zone=zoneN picks a camera), its
+// field file and each camera's true zone file.
+int RunWorld(const WorldOptions& w, const std::string& out_dir) {
+  std::string why;
+  if (!w.Check(&why)) throw std::invalid_argument(why);
+  BE_LOG_INFO("birdseye-sim: world out={} zones={}x{} width={} height={} camera_height={} robots={} max_speed={} fps={} seed={} "
+              "noise={} blur={} supersample={} {}", out_dir, w.zones_x, w.zones_y, w.width, w.height, w.camera_height, w.robots,
+              w.max_speed, w.fps, w.seed, w.render.noise_sigma, w.render.blur_sigma_px, w.render.supersample,
+              CameraEcho(w.readout_time_s, w.render));
+  const fs::path out(out_dir);
+  fs::create_directories(out / "truth");
+  const World world = MakeWorld(w);
+  SaveWorldOptions((out / "world.yaml").string(), w);
+  field::SaveFieldLayout((out / "field.yaml").string(), world.layout);
+  for (const auto& cam : world.cameras) {
+    vision::Zone zone;
+    zone.name = cam.name;
+    zone.camera = cam.camera;
+    zone.polygon_from_camera = cam.polygon_from_camera;
+    vision::SaveZone((out / "truth" / (cam.name + ".yaml")).string(), zone);
+  }
+  std::printf("wrote %s: world.yaml field.yaml truth/ (%zu true zone files); run a camera with birdseye-node --source "
+              "sim:%s?zone=zone1\n", out_dir.c_str(), world.cameras.size(), (out / "world.yaml").c_str());
   return 0;
 }
 
@@ -302,6 +360,25 @@ int RunSimTool(int argc, char** argv) {
   zone->add_option("--noise", z.scene.render.noise_sigma, "Gaussian noise, grey levels")->capture_default_str();
   zone->add_option("--blur", z.scene.render.blur_sigma_px, "Gaussian blur, px")->capture_default_str();
   zone->add_option("--supersample", z.scene.render.supersample, "samples per pixel per axis")->capture_default_str();
+  AddCameraFlags(zone, &z.scene.readout_time_s, &z.scene.render);
+
+  WorldOptions w;
+  std::string world_out;
+  auto* world = app.add_subcommand("world", "write a multi-zone world file (world.yaml, as birdseye-demo runs) and its field.yaml");
+  world->add_option("--out", world_out, "output folder")->required();
+  world->add_option("--zones-x", w.zones_x, "cameras along x")->capture_default_str();
+  world->add_option("--zones-y", w.zones_y, "cameras along y")->capture_default_str();
+  world->add_option("--width", w.width, "image width, px")->capture_default_str();
+  world->add_option("--height", w.height, "image height, px")->capture_default_str();
+  world->add_option("--camera-height", w.camera_height, "cameras above the floor, m")->capture_default_str();
+  world->add_option("--robots", w.robots, "robots r1..rN")->capture_default_str();
+  world->add_option("--max-speed", w.max_speed, "fastest robot, m/s")->capture_default_str();
+  world->add_option("--fps", w.fps, "frame rate, Hz")->capture_default_str();
+  world->add_option("--seed", w.seed, "mounting jitter and noise seed")->capture_default_str();
+  world->add_option("--noise", w.render.noise_sigma, "Gaussian noise, grey levels")->capture_default_str();
+  world->add_option("--blur", w.render.blur_sigma_px, "Gaussian blur, px")->capture_default_str();
+  world->add_option("--supersample", w.render.supersample, "samples per pixel per axis")->capture_default_str();
+  AddCameraFlags(world, &w.readout_time_s, &w.render);
 
   std::string truth, detections, json_out;
   auto* score = app.add_subcommand("score", "compare birdseye-node JSON lines with a simulated zone's truth");
@@ -332,6 +409,7 @@ int RunSimTool(int argc, char** argv) {
   return util::RunTool(app, argc, argv, "birdseye-sim", log_level, [&] {
     if (*zone) return RunZone(z);
     if (*sweep) return RunSweepTool(sw, sw_res, sw_tags, sw_model, sw_out);
+    if (*world) return RunWorld(w, world_out);
     return RunScore(truth, detections, json_out);
   });
 }

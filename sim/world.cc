@@ -35,6 +35,9 @@ bool WorldOptions::Check(std::string* why) const {
   if (!(max_speed >= 0 && max_speed <= kMaxSimSpeed)) {
     return fail("--max-speed (max_speed) must be within [0, 10] m/s, got " + util::FormatNumber(max_speed));
   }
+  if (!(readout_time_s >= 0 && readout_time_s <= 1)) {
+    return fail("--readout-time (readout_time) must be within [0, 1] s, got " + util::FormatNumber(readout_time_s));
+  }
   for (size_t i = 0; i < bumps.size(); ++i) {
     const std::string& zone = bumps[i].zone;
     bool known = false;
@@ -132,6 +135,7 @@ World MakeWorld(const WorldOptions& o) {
       c.cx = o.width / 2.0 - 0.5 + 2.1 * jitter(rng);
       c.cy = o.height / 2.0 - 0.5 + 2.1 * jitter(rng);
       c.distortion = {-0.08, 0.015, 0.0003 * jitter(rng), 0.0003 * jitter(rng), 0.0};
+      c.readout_time_s = o.readout_time_s;
       Eigen::Matrix3d nadir;
       nadir << 1, 0, 0, 0, -1, 0, 0, 0, -1;
       cam.polygon_from_camera = geometry::Isometry3::Identity();
@@ -209,9 +213,11 @@ ZoneScene CameraScene(const World& w, size_t camera) {
   s.options.width = w.options.width;
   s.options.height = w.options.height;
   s.options.fps = w.options.fps;
+  s.options.readout_time_s = w.options.readout_time_s;
   s.options.render = w.options.render;
   s.options.seed = w.options.seed + static_cast<uint32_t>(camera) * 7919;
   s.options.render.seed = s.options.seed;
+  s.options.render.survey_seed = w.options.seed;  // one floor, seen by every camera
   s.camera = w.cameras[camera].camera;
   s.polygon_from_camera = w.cameras[camera].polygon_from_camera;
   s.layout = w.layout;
@@ -235,6 +241,7 @@ void SaveWorldOptions(const std::string& path, const WorldOptions& o) {
   out << YAML::Key << "robot_tag_size" << YAML::Value << o.robot_tag_size;
   out << YAML::Key << "robots" << YAML::Value << o.robots << YAML::Key << "max_speed" << YAML::Value << o.max_speed;
   out << YAML::Key << "fps" << YAML::Value << o.fps << YAML::Key << "seed" << YAML::Value << o.seed;
+  out << YAML::Key << "readout_time" << YAML::Value << o.readout_time_s;
   EmitRenderOptions(&out, o.render);
   EmitBumps(&out, o.bumps, true);
   out << YAML::EndMap;
@@ -248,7 +255,9 @@ WorldOptions LoadWorldOptions(const std::string& path) {
   using util::OptionalInteger;
   using util::OptionalNumber;
   util::CheckKeys(n, {"kind", "zones_x", "zones_y", "zone_width", "overlap", "width", "height", "camera_height", "floor_tag_size",
-                      "robot_tag_size", "robots", "max_speed", "fps", "seed", "supersample", "blur_sigma_px", "noise_sigma", "bumps"},
+                      "robot_tag_size", "robots", "max_speed", "fps", "seed", "supersample", "blur_sigma_px", "noise_sigma", "bumps",
+                      "readout_time", "exposure", "exposure_samples", "jpeg_quality", "gain", "read_noise", "full_well", "defocus_px",
+                      "vignetting", "tag_scale", "tag_height_error", "tag_tilt_deg", "survey_sigma"},
                   path, "");
   if (util::Optional<std::string>(n, "kind", "", path, "") != "world") throw util::ConfigError(path, "kind", "expected 'world'");
   WorldOptions o;

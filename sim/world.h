@@ -21,6 +21,7 @@ struct WorldOptions {
   double max_speed = 1.0;            // m/s
   double fps = 10;                   // camera frame rate, Hz
   uint32_t seed = 1;
+  double readout_time_s = 0;         // every camera's rolling-shutter readout (file key readout_time), s, 0..1; 0: global shutter
   RenderOptions render;
   std::vector<CameraBump> bumps;     // cameras knocked mid-run (file key `bumps`, each naming its zone; scene.h)
   // False with *why when a field is out of range or a bump names no camera of the grid.
