@@ -24,6 +24,7 @@
 #include "core/util/logging.h"
 #include "core/util/process.h"
 #include "core/vision/zone.h"
+#include "core/record/log_reader.h"
 #include "core/wire/wire.h"
 #include "demo/scoring.h"
 #include "net/security.h"
@@ -159,6 +160,10 @@ sim::WorldOptions WorldFor(const DemoOptions& o) {
   wo.render.supersample = 2;
   wo.render.noise_sigma = 1.5;
   wo.render.blur_sigma_px = 0.6;
+  if (o.camera == "pi") {
+    wo.render.noise_sigma = 0;  // the gain noise instead
+    ApplyPiCamera(&wo.readout_time_s, &wo.render);
+  }
   return wo;
 }
 
@@ -186,6 +191,14 @@ bool RegisterZones(const sim::World& world, const fs::path& out) {
     std::printf("  %s: %zu floor tags, registration RMS %.3f px\n", cam.name.c_str(), z->zone.tags_used.size(), z->zone.residual_px);
   }
   return true;
+}
+
+// The nodes' detections as recorded, scored at their own instants and at the frame's time.
+void ScoreRecordedFrames(const fs::path& log_dir, RunScorer* scorer) {
+  std::string why;
+  for (const auto& m : record::ReadTopics(record::Segments(log_dir.string()), {wire::kTopicFrame})) {
+    if (const auto f = wire::DecodeZoneFrame(m.data, &why)) scorer->OnZoneFrame(*f);
+  }
 }
 
 void PrintScore(const RunScore& score) {
@@ -216,6 +229,16 @@ void PrintZoneFrames(const RunScore& score, int frames) {
 
 }  // namespace
 
+void ApplyPiCamera(double* readout_time_s, sim::RenderOptions* render) {
+  *readout_time_s = 0.025;
+  render->exposure_s = 0.004;
+  render->jpeg_quality = 90;
+  render->gain = 2;
+  render->read_noise = 0.7;
+  render->full_well = 4500;
+  render->vignetting = 0.3;
+}
+
 bool DemoOptions::Check(std::string* why) const {
   auto fail = [why](const std::string& reason) { return util::Reject(why, reason); };
   if (out.empty()) return fail("--out must name a folder");
@@ -227,6 +250,7 @@ bool DemoOptions::Check(std::string* why) const {
   if (height < 120 || height > 4096) return fail("--height must be 120..4096 px");
   if (base_port != 0 && (base_port < 1024 || base_port > 65533)) return fail("--base-port must be 0 (pick) or 1024..65533");
   if (viewer != "auto" && viewer != "on" && viewer != "off") return fail("--viewer must be auto, on or off, not '" + viewer + "'");
+  if (camera != "ideal" && camera != "pi") return fail("--camera must be ideal or pi, not '" + camera + "'");
   return true;
 }
 
@@ -234,7 +258,7 @@ std::string ToString(const DemoOptions& o) {
   std::ostringstream s;
   s << "out=" << o.out << " seconds=" << o.seconds << " zones=" << o.zones << " robots=" << o.robots << " fps=" << o.fps
     << " width=" << o.width << " height=" << o.height << " base-port=" << o.base_port
-    << " bin-dir=" << (o.bin_dir.empty() ? "(beside this program)" : o.bin_dir) << " viewer=" << o.viewer;
+    << " bin-dir=" << (o.bin_dir.empty() ? "(beside this program)" : o.bin_dir) << " viewer=" << o.viewer << " camera=" << o.camera;
   return s.str();
 }
 
@@ -261,6 +285,10 @@ int RunDemo(const DemoOptions& o) {
   field::SaveFieldLayout((out / "field.yaml").string(), world.layout);
   std::printf("world: %.1f x %.1f m, %d zones (%d x %d), %d robots, %dx%d at %.0f fps\n", world.layout.width,
               world.layout.length, o.zones, wo.zones_x, wo.zones_y, o.robots, o.width, o.height, o.fps);
+  if (o.camera == "pi") {
+    std::printf("camera: pi (rolling shutter %.0f ms readout, %.0f ms exposure, JPEG %d, gain %g)\n", 1000 * wo.readout_time_s,
+                1000 * wo.render.exposure_s, wo.render.jpeg_quality, wo.render.gain);
+  }
   if (!RegisterZones(world, out)) return 1;
 
   int port = o.base_port;
@@ -376,8 +404,17 @@ int RunDemo(const DemoOptions& o) {
 
   std::vector<std::string> robots;
   for (const auto& r : world.layout.robots) robots.push_back(r.name);
+  try {
+    ScoreRecordedFrames(out / "log", &scorer);
+  } catch (const std::exception& e) {
+    BE_LOG_WARN("birdseye-demo: could not read the recorded zone frames: {}", e.what());
+  }
   const RunScore score = scorer.Score(robots, world.layout.lines.at(0));
   PrintScore(score);
+  const DetectionTiming& dt = score.detections;
+  std::printf("node detections: %zu (%zu with their own instant): with per-detection timing: %.3f mm, frame time: %.3f mm "
+              "(mean; p95 %.3f / %.3f mm)\n", dt.samples, dt.own_instants, dt.own_mean_mm, dt.frame_mean_mm, dt.own_p95_mm,
+              dt.frame_p95_mm);
   std::vector<std::string> logs;
   for (const auto& f : fs::directory_iterator(out / "log")) logs.push_back(f.path().string());
   std::sort(logs.begin(), logs.end());

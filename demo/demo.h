@@ -7,6 +7,8 @@
 // scores what they publish.
 #include <string>
 
+#include "sim/renderer.h"
+
 namespace birdseye::demo {
 
 struct DemoOptions {
@@ -20,9 +22,15 @@ struct DemoOptions {
   int base_port = 0;       // first of three loopback ports (0: pick free ones)
   std::string bin_dir;     // where birdseye-node and birdseye-aggregator are ("": beside this program in the build tree or installed)
   std::string viewer = "auto";  // open birdseye-viewer on the live run: auto (when DISPLAY is set), on, off
+  std::string camera = "ideal";  // ideal (global shutter, no exposure time, lossless) or pi (ApplyPiCamera: rolling shutter, exposure, JPEG, gain noise)
   // False with *why naming the option as typed (--seconds, ...) and its accepted range.
   bool Check(std::string* why) const;
 };
+
+// The Pi-like camera of `--camera pi` applied to a world: 25 ms rolling-shutter readout (also in
+// the cameras' readout_time, so the zone files tell the nodes), 4 ms exposure, JPEG quality 90,
+// gain 2 noise (read 0.7, full well 4500 e-) and mild vignetting (0.3).
+void ApplyPiCamera(double* readout_time_s, sim::RenderOptions* render);
 
 // The options on one line, "out=... seconds=... zones=...", names as the flags without dashes.
 std::string ToString(const DemoOptions& options);

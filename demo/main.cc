@@ -22,6 +22,8 @@ int main(int argc, char** argv) {
   app.add_option("--base-port", o.base_port, "first of three loopback ports (0: pick)")->capture_default_str();
   app.add_option("--bin-dir", o.bin_dir, "folder of birdseye-node and birdseye-aggregator");
   app.add_option("--viewer", o.viewer, "open the viewer on the live run: auto (when DISPLAY is set), on, off")->capture_default_str();
+  app.add_option("--camera", o.camera, "ideal (global shutter, lossless) or pi (25 ms rolling shutter, 4 ms exposure, JPEG 90, gain noise)")
+      ->capture_default_str();
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off")->capture_default_str();
   return util::RunTool(app, argc, argv, "birdseye-demo", log_level, [&] { return demo::RunDemo(o); });
 }

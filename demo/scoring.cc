@@ -34,6 +34,25 @@ void RunScorer::OnTracks(const messages::WorldState& state) {
   }
 }
 
+void RunScorer::OnZoneFrame(const messages::ZoneFrame& frame) {
+  if (frame.t_capture_ns < start_ns_ || frame.t_capture_ns >= end_ns_) return;
+  const auto error_mm = [this](const messages::Detection& d, int64_t t_ns) -> std::optional<double> {
+    for (const auto& r : truth_((t_ns - start_ns_) * 1e-9)) {
+      if (r.name == d.robot) return 1000 * std::hypot(d.x - r.x, d.y - r.y);
+    }
+    return std::nullopt;
+  };
+  for (const auto& d : frame.detections) {
+    if (d.robot.empty()) continue;
+    const int64_t own_ns = d.t_capture_ns != 0 ? d.t_capture_ns : frame.t_capture_ns;
+    const auto own = error_mm(d, own_ns), at_frame = error_mm(d, frame.t_capture_ns);
+    if (!own || !at_frame) continue;
+    own_errors_mm_.push_back(*own);
+    frame_errors_mm_.push_back(*at_frame);
+    own_instants_ += d.t_capture_ns != 0;
+  }
+}
+
 void RunScorer::OnWorld(const messages::WorldState& state) {
   ++world_states_;
   std::set<std::string> names;
@@ -106,6 +125,12 @@ RunScore RunScorer::Score(const std::vector<std::string>& robots, const field::L
   s.duplicate_states = duplicate_states_;
   s.tracks_lost_during_run = lost_during_run_;
   s.world_states = world_states_;
+  s.detections.samples = own_errors_mm_.size();
+  s.detections.own_instants = own_instants_;
+  s.detections.own_mean_mm = util::Summarise(own_errors_mm_).mean;
+  s.detections.own_p95_mm = util::Percentile(own_errors_mm_, 0.95);
+  s.detections.frame_mean_mm = util::Summarise(frame_errors_mm_).mean;
+  s.detections.frame_p95_mm = util::Percentile(frame_errors_mm_, 0.95);
   return s;
 }
 
@@ -148,6 +173,10 @@ nlohmann::json SummaryJson(const RunScore& score, const std::vector<std::string>
                               {"dropped", z.dropped}, {"unreadable", z.unreadable}, {"link_dropped", z.link_dropped},
                               {"final", z.final}};
   }
+  const DetectionTiming& d = score.detections;
+  summary["detections"] = {{"samples", d.samples},         {"own_instants", d.own_instants}, {"own_mean_mm", d.own_mean_mm},
+                           {"own_p95_mm", d.own_p95_mm},   {"frame_mean_mm", d.frame_mean_mm},
+                           {"frame_p95_mm", d.frame_p95_mm}};
   summary["handovers"] = score.handovers;
   summary["duplicates"] = score.duplicate_states;
   summary["tracks_lost_during_run"] = score.tracks_lost_during_run;

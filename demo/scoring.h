@@ -51,6 +51,20 @@ struct ZoneFrames {
   bool final = false;         // the node's last status came after its camera ended: the counts are its totals
 };
 
+// The nodes' own robot detections (ZoneFrames, before fusion) scored against the truth twice: at
+// each detection's own capture instant (Detection::t_capture_ns when non-zero, else its frame's
+// time) and at its frame's time (the start of row 0's exposure). On a rolling-shutter camera
+// with an exposure, the first is the honest one; the two are equal when no detection carries its
+// own instant.
+struct DetectionTiming {
+  size_t samples = 0;           // robot detections scored
+  size_t own_instants = 0;      // of them, those that carried their own t_capture_ns
+  double own_mean_mm = 0;       // position error at each detection's own instant, mm
+  double own_p95_mm = 0;        // mm
+  double frame_mean_mm = 0;     // position error at the frame's time, mm
+  double frame_p95_mm = 0;      // mm
+};
+
 // The figures of a run, as summary.json holds them (without the logs and the beliefs).
 struct RunScore {
   std::vector<RobotScore> robots;               // in the order asked for
@@ -59,6 +73,7 @@ struct RunScore {
   uint64_t duplicate_states = 0;                // world states with a robot twice or more tracks than robots
   uint64_t tracks_lost_during_run = 0;          // track_lost events while the robots drove
   uint64_t world_states = 0;                    // world states received
+  DetectionTiming detections;                   // the nodes' detections (OnZoneFrame)
 };
 
 // Accumulates what the aggregator publishes during one run. The run's robots drive from
@@ -83,6 +98,11 @@ class RunScorer {
   // tracks only while the robots drive.
   void OnEvent(const messages::Event& event);
 
+  // A node's zone frame (wire::kTopicFrame, e.g. read back from the recording; node clock = the
+  // wall clock of start_ns, as on one machine): each robot detection during the run is scored
+  // against the truth at its own instant and at the frame's time (DetectionTiming).
+  void OnZoneFrame(const messages::ZoneFrame& frame);
+
   // Mean position error over every sample so far, mm (0 before any).
   double MeanErrorMm() const;
   uint64_t handovers() const { return handovers_; }
@@ -102,6 +122,8 @@ class RunScorer {
   double seconds_;
   int robots_;
   std::map<std::string, Errors> errors_;
+  std::vector<double> own_errors_mm_, frame_errors_mm_;  // OnZoneFrame's, one per detection
+  size_t own_instants_ = 0;
   std::map<std::string, uint64_t> crossings_, corner_visits_;
   std::map<std::string, ZoneFrames> zones_;
   uint64_t handovers_ = 0, duplicate_states_ = 0, lost_during_run_ = 0, world_states_ = 0;
@@ -117,7 +139,8 @@ std::map<std::string, int> TrueCrossings(const TruthAt& truth, const field::Line
 bool Passed(const RunScore& score, int zones);
 
 // summary.json without "belief": robots (samples, mean_mm, p95_mm, max_mm, mean_yaw_deg,
-// finish_crossings, finish_crossings_truth, corner_visits), zones (frames: received by the
+// finish_crossings, finish_crossings_truth, corner_visits), detections (samples, own_instants,
+// own_mean_mm, own_p95_mm, frame_mean_mm, frame_p95_mm), zones (frames: received by the
 // aggregator; captured, processed, dropped, unreadable, link_dropped, final), handovers,
 // duplicates, tracks_lost_during_run, world_states and logs (the MCAP files).
 nlohmann::json SummaryJson(const RunScore& score, const std::vector<std::string>& logs);

@@ -254,5 +254,39 @@ TEST(BeliefJson, ReportsTheEvaluationBesideWhatWasInjected) {
   EXPECT_NEAR(j["oversight_rate"].get<double>(), 0.1, 1e-12);
 }
 
+// Node detections are scored at their own instant (Detection::t_capture_ns) and at the frame's
+// time: a detection placed where its robot is 20 ms after the frame's time is exact at its own
+// instant and 10 mm off (r1 at 0.5 m/s) at the frame's; without an instant both are the frame's.
+TEST(RunScorer, DetectionsAreScoredAtTheirOwnInstantAndAtTheFramesTime) {
+  RunScorer s = Scorer();
+  messages::ZoneFrame f;
+  f.node_id = "zone1";
+  f.t_capture_ns = At(3);
+  const auto detection = [](const std::string& robot, double tau, int64_t own_ns) {
+    messages::Detection d;
+    d.robot = robot;
+    for (const auto& r : Truth(tau)) {
+      if (r.name == robot) d.x = r.x, d.y = r.y;
+    }
+    d.t_capture_ns = own_ns;
+    return d;
+  };
+  f.detections = {detection("r1", 3.02, At(3.02)), detection("r2", 3.0, 0)};
+  f.detections.push_back(detection("r1", 3.0, 0));
+  f.detections.back().robot = "";  // an unnamed tag: not a robot's
+  s.OnZoneFrame(f);
+  messages::ZoneFrame before = f;
+  before.t_capture_ns = At(-1);  // before the robots drive: not scored
+  s.OnZoneFrame(before);
+  const DetectionTiming d = s.Score({"r1", "r2"}, Finish()).detections;
+  EXPECT_EQ(d.samples, 2u);
+  EXPECT_EQ(d.own_instants, 1u);
+  EXPECT_NEAR(d.own_mean_mm, 0, 1e-6);
+  EXPECT_NEAR(d.frame_mean_mm, (10.0 + 0) / 2, 1e-6);
+  const auto j = SummaryJson(s.Score({"r1", "r2"}, Finish()), {});
+  EXPECT_EQ(j["detections"]["samples"], 2);
+  EXPECT_NEAR(j["detections"]["frame_mean_mm"].get<double>(), 5.0, 1e-6);
+}
+
 }  // namespace
 }  // namespace birdseye::demo
