@@ -232,6 +232,9 @@ void PrintZoneFrames(const RunScore& score, int frames) {
 void ApplyPiCamera(double* readout_time_s, sim::RenderOptions* render) {
   *readout_time_s = 0.025;
   render->exposure_s = 0.004;
+  // 8 instants a row (steps of ~0.2 px at 1 m/s here) rather than the automatic 0.1 px steps:
+  // the nodes render live, and the automatic count costs ~27x the ideal frame.
+  render->exposure_samples = 8;
   render->jpeg_quality = 90;
   render->gain = 2;
   render->read_noise = 0.7;

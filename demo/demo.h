@@ -28,7 +28,7 @@ struct DemoOptions {
 };
 
 // The Pi-like camera of `--camera pi` applied to a world: 25 ms rolling-shutter readout (also in
-// the cameras' readout_time, so the zone files tell the nodes), 4 ms exposure, JPEG quality 90,
+// the cameras' readout_time, so the zone files tell the nodes), 4 ms exposure (8 instants a row), JPEG quality 90,
 // gain 2 noise (read 0.7, full well 4500 e-) and mild vignetting (0.3).
 void ApplyPiCamera(double* readout_time_s, sim::RenderOptions* render);
 
