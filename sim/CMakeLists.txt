@@ -9,7 +9,9 @@ birdseye_add_test(sim/sweep_test SOURCES sweep_test.cc DEPS birdseye_sweep)
 add_executable(birdseye-sim main.cc sim_tool.cc)
 target_link_libraries(birdseye-sim PRIVATE birdseye_util birdseye_sim birdseye_sweep birdseye_report birdseye_pipeline CLI11::CLI11 nlohmann_json::nlohmann_json opencv_imgcodecs)
 birdseye_add_test(sim/scene_test SOURCES scene_test.cc DEPS birdseye_sim birdseye_util)
-birdseye_add_test(sim/renderer_test SOURCES renderer_test.cc DEPS birdseye_sim birdseye_pipeline opencv_imgcodecs)
+# The real-camera effects against exact truth take ~40 s (rolling shutter and blur render every
+# row at its own instants): golden, not unit.
+birdseye_add_test(sim/renderer_test SOURCES renderer_test.cc DEPS birdseye_sim birdseye_pipeline opencv_imgcodecs LABELS golden)
 if(BIRDSEYE_BUILD_BENCHMARKS)
   # The real-camera effects' rendering cost against the ideal camera (renderer_benchmark.cc).
   add_executable(sim_renderer_benchmark renderer_benchmark.cc)
