@@ -25,6 +25,7 @@ messages::ZoneFrame FrameMessage(const pipeline::ZoneFrameResult& r, const std::
     o.cov_xy = d.pose.cov_xy;
     o.yaw_var = d.pose.yaw_var;
     o.tag_height = d.pose.height;
+    o.t_capture_ns = d.t_capture_ns;
     f.detections.push_back(o);
   }
   return f;

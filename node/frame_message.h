@@ -10,7 +10,8 @@
 namespace birdseye::node {
 
 // The zone frame for one pipeline result: robot detections with raw corners, poses and
-// covariances as the pipeline gave them; image size in px; times as the result's (node clock).
+// covariances as the pipeline gave them; image size in px; times as the result's (node clock),
+// each detection with its own capture instant.
 messages::ZoneFrame FrameMessage(const pipeline::ZoneFrameResult& r, const std::string& node_id, uint32_t width,
                                  uint32_t height);
 

@@ -30,6 +30,7 @@ pipeline::ZoneFrameResult Result() {
   d.detection.corners = {Eigen::Vector2d(0, 0), Eigen::Vector2d(1, 0), Eigen::Vector2d(1, 1), Eigen::Vector2d(0, 1)};
   d.corners.pixels = {Eigen::Vector2d(100.5, 200.25), Eigen::Vector2d(140, 200), Eigen::Vector2d(140, 240), Eigen::Vector2d(100, 240)};
   d.corners.refined = true;
+  d.t_capture_ns = r.t_capture_ns + 17'250'000;  // its own instant, 17.25 ms into the frame
   r.robots = {d};
   return r;
 }
@@ -60,6 +61,7 @@ TEST(FrameMessage, CarriesEveryFieldOfTheResult) {
   EXPECT_EQ(d.hamming, 1);
   EXPECT_EQ(d.corners_px[0], Eigen::Vector2d(100.5, 200.25));
   EXPECT_EQ(d.corners_px[2], Eigen::Vector2d(140, 240));
+  EXPECT_EQ(d.t_capture_ns, 1'781'000'000'140'706'789);
 }
 
 TEST(FrameMessage, AFrameWithoutRobotsIsStillAFrame) {

@@ -33,7 +33,8 @@ nlohmann::json FrameToJson(const pipeline::ZoneFrameResult& r, uint64_t frame_in
                           {"corners_px", corners},
                           {"decision_margin", d.detection.decision_margin},
                           {"hamming", d.detection.hamming},
-                          {"refined", d.corners.refined}});
+                          {"refined", d.corners.refined},
+                          {"t", d.t_capture_ns * 1e-9}});
   }
   return {{"frame", frame_index}, {"seq", r.seq},           {"source", r.source},
           {"t_capture_ns", r.t_capture_ns}, {"detect_ms", r.detect_ms}, {"map_ms", r.map_ms},

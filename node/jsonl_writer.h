@@ -5,7 +5,12 @@
 // {"frame": index, "seq": n, "source": "<file name>", "t_capture_ns": ns, "detect_ms": ms,
 //  "map_ms": ms, "detections": [{"tag": id, "robot": "name", "x": m, "y": m, "yaw": rad,
 //  "cov": [xx, xy, yx, yy] (m^2), "yaw_var": rad^2, "height": m, "corners_px": [[u, v] x4],
-//  "decision_margin": d, "hamming": h, "refined": bool}], "known_tags": [...], "unknown_tags": [...]}
+//  "decision_margin": d, "hamming": h, "refined": bool, "t": s}], "known_tags": [...], "unknown_tags": [...]}
+//
+// Times (node clock; the source's for file sources): the frame's t_capture_ns is the start of row
+// 0's exposure (ns); a detection's "t" is its own capture instant in seconds, the frame's time +
+// the tag centre's row / (rows - 1) x readout time + exposure / 2 (core/pipeline/capture_time.h),
+// so robots on one frame of a rolling-shutter camera carry different times.
 //
 // Rotation (--output-max-bytes): FILE.jsonl is written as FILE.0000.jsonl, FILE.0001.jsonl ... (a
 // name without .jsonl gets .NNNN.jsonl appended), a new file started before a line would take the

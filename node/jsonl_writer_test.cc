@@ -34,6 +34,7 @@ pipeline::ZoneFrameResult Result() {
   d.detection.hamming = 0;
   d.corners.pixels = {Eigen::Vector2d(1, 2), Eigen::Vector2d(3, 4), Eigen::Vector2d(5, 6), Eigen::Vector2d(7, 8)};
   d.corners.refined = false;
+  d.t_capture_ns = 245'833'333;  // 12.5 ms into the frame (its row's time)
   r.robots = {d};
   return r;
 }
@@ -63,6 +64,7 @@ TEST(FrameToJson, TheDocumentedFieldsWithTheirValues) {
   EXPECT_EQ(d["decision_margin"], 50);
   EXPECT_EQ(d["hamming"], 0);
   EXPECT_EQ(d["refined"], false);
+  EXPECT_DOUBLE_EQ(d["t"].get<double>(), 0.245833333);  // s, the detection's own instant
 }
 
 TEST(JsonlWriter, OneLinePerWriteOnDiskAtOnce) {

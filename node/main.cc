@@ -50,6 +50,8 @@ int Main(int argc, char** argv) {
   app.add_option("--refine", o.pipeline.refiner.enabled, "refine corners on undistorted edges (true/false)")->capture_default_str();
   app.add_option("--corner-sigma", o.pipeline.mapper.corner_sigma_px, "corner noise for covariances, px (0..10)")->capture_default_str();
   app.add_option("--stall-timeout", o.stall.stall_timeout_s, "no frame for this long: warn and stop feeding the systemd watchdog, s (0.1..3600)")->capture_default_str();
+  app.add_option("--readout-time", o.pipeline.timing.readout_time_s, "rolling-shutter readout, first row's exposure start to the last row's, s (0..1; 0: global shutter; default: the zone camera's readout_time)");
+  app.add_option("--exposure-time", o.pipeline.timing.exposure_time_s, "exposure assumed when the source reports none, s (0..1; 0: not known)")->capture_default_str();
   app.add_option("--file-fps", o.source_options.file_fps, "frame rate of images: timestamps, Hz (0.01..10000)")->capture_default_str();
   app.add_option("--drift-rate", o.drift.rate_hz, "camera-moved check: frames a second whose floor tags are refined and pooled, Hz (0: off; 0..100)")->capture_default_str();
   app.add_option("--drift-window", o.drift.window_s, "camera-moved check: floor-tag corners pooled over this long, s (0.1..3600)")->capture_default_str();

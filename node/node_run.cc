@@ -254,7 +254,10 @@ std::string ToString(const NodeOptions& o) {
       OrNone(o.clock_endpoint), OrNone(o.node_id), OrNone(o.publish), o.realtime, o.queue_limit, o.ping_period_s, o.clock_window, o.clock_best,
       vision::ToString(o.pipeline.mapper.mode), d.decimate, d.threads, d.blur_sigma, d.max_hamming,
       d.min_decision_margin, o.pipeline.refiner.enabled, o.pipeline.mapper.corner_sigma_px, o.source_options.file_fps,
-      o.stall.stall_timeout_s) + " " + ToString(o.drift);
+      o.stall.stall_timeout_s) + " " + ToString(o.drift) +
+         fmt::format(" readout-time={} exposure-time={}s",
+                     o.pipeline.timing.readout_time_s < 0 ? std::string("zone") : fmt::format("{}s", o.pipeline.timing.readout_time_s),
+                     o.pipeline.timing.exposure_time_s);
 }
 
 int Run(const NodeOptions& o, NodeSummary* summary_out) {

@@ -36,7 +36,7 @@ struct NodeOptions {
   std::string cache_dir;           // --cache-dir: the last good site configuration ("": site_client.h's DefaultCacheDir)
   double site_poll_s = 1.0;        // --site-poll: seconds between two site requests (0.05..3600)
   net::ClientKeyFiles keys;        // --secret-key, --aggregator-key: CURVE to the aggregator (ingest, clock, site; "": off)
-  pipeline::ZonePipelineOptions pipeline;  // --decimate, --threads, --blur, --max-hamming, --min-margin, --refine, --corner-sigma, --mapping
+  pipeline::ZonePipelineOptions pipeline;  // --decimate, --threads, --blur, --max-hamming, --min-margin, --refine, --corner-sigma, --mapping, --readout-time, --exposure-time
   SourceOptions source_options;            // --file-fps
   util::StallWatchOptions stall;           // --stall-timeout: no frame for this long stops the systemd watchdog pings
   DriftOptions drift;                      // --drift-rate, --drift-window, --drift-min-tags, --moved-threshold, --auto-reregister

@@ -52,6 +52,8 @@ TEST(NodeRun, ASimulatedZoneToJsonLinesAndToTheAggregator) {
   o.output = "jsonl:" + (dir / "out.jsonl").string();
   o.aggregator = pull.get(zmq::sockopt::last_endpoint);
   o.clock_endpoint = "";  // the ingest port + 2: nothing there, the clock stays unknown
+  o.pipeline.timing.readout_time_s = 0.030;  // --readout-time 0.03 --exposure-time 0.004
+  o.pipeline.timing.exposure_time_s = 0.004;
   NodeSummary summary;
   ASSERT_EQ(node::Run(o, &summary), 0);
   EXPECT_EQ(summary.frames, 6u);
@@ -66,7 +68,16 @@ TEST(NodeRun, ASimulatedZoneToJsonLinesAndToTheAggregator) {
   while (std::getline(lines, line)) {
     const auto j = nlohmann::json::parse(line);
     EXPECT_EQ(j["frame"].get<int>(), n);
-    EXPECT_EQ(j["t_capture_ns"].get<int64_t>(), static_cast<int64_t>(n * 1e9 / so.fps));
+    const int64_t t_frame = j["t_capture_ns"].get<int64_t>();
+    EXPECT_EQ(t_frame, static_cast<int64_t>(n * 1e9 / so.fps));
+    // Each detection at its own instant: its centre row's share of the 30 ms readout + 2 ms.
+    for (const auto& d : j["detections"]) {
+      std::array<Eigen::Vector2d, 4> c;
+      for (int k = 0; k < 4; ++k) c[k] = Eigen::Vector2d(d["corners_px"][k][0].get<double>(), d["corners_px"][k][1].get<double>());
+      const double row = pipeline::TagCentreRow(c);
+      EXPECT_NEAR(d["t"].get<double>(), t_frame * 1e-9 + row / 359 * 0.030 + 0.002, 1e-9);
+      EXPECT_GT(d["t"].get<double>(), t_frame * 1e-9 + 0.002 + 0.001);  // no robot in the top 12 rows
+    }
     detections += j["detections"].size();
     ++n;
   }
@@ -107,6 +118,10 @@ TEST(NodeRun, ASimulatedZoneToJsonLinesAndToTheAggregator) {
     EXPECT_EQ(f->image_width, 640u);
     seqs.insert(f->seq);
     frame_detections += f->detections.size();
+    for (const auto& d : f->detections) {
+      const double row = pipeline::TagCentreRow(d.corners_px);
+      EXPECT_NEAR(d.t_capture_ns, f->t_capture_ns + (row / 359 * 0.030 + 0.002) * 1e9, 1.5);
+    }
   }
   EXPECT_EQ(seqs, (std::set<uint64_t>{0, 1, 2, 3, 4, 5}));
   EXPECT_EQ(frame_detections, detections);

@@ -34,6 +34,7 @@ ZoneFrameResult ZonePipeline::Feed(const Frame& frame, FeedError* error) {
   if (error) *error = e;
   if (e != FeedError::kNone) return result;
 
+  const FrameTiming timing = TimingOf(options_.timing, zone_.camera, frame.exposure_s);
   const auto t0 = Clock::now();
   const auto detections = detector_.Detect(frame.gray);
   const auto t1 = Clock::now();
@@ -52,7 +53,8 @@ ZoneFrameResult ZonePipeline::Feed(const Frame& frame, FeedError* error) {
     if (!corners) continue;
     const auto pose = vision::MapRobotTag(zone_, corners->normalized, robot->height, options_.mapper);
     if (!pose) continue;
-    result.robots.push_back({d.id, robot->name, *pose, d, *corners});
+    const int64_t t = RowInstantNs(frame.t_capture_ns, TagCentreRow(corners->pixels), timing);
+    result.robots.push_back({d.id, robot->name, *pose, d, *corners, t});
   }
   const auto t2 = Clock::now();
   result.detect_ms = std::chrono::duration<double, std::milli>(t1 - t0).count();

@@ -9,6 +9,7 @@
 #include <opencv2/core.hpp>
 
 #include "core/field/field_layout.h"
+#include "core/pipeline/capture_time.h"
 #include "core/vision/corner_refiner.h"
 #include "core/vision/tag_detector.h"
 #include "core/vision/tag_mapper.h"
@@ -32,6 +33,9 @@ struct RobotDetection {
   vision::TagPose pose;           // polygon frame
   vision::TagDetection detection; // raw libapriltag result (corners in raw pixels)
   vision::RefinedCorners corners; // refined corners, raw pixels and normalized
+  // This detection's own capture instant, ns, the frame's clock: the frame's t_capture_ns +
+  // the tag centre's raw-pixel row / (rows - 1) x readout + exposure / 2 (capture_time.h).
+  int64_t t_capture_ns = 0;
 };
 
 struct ZoneFrameResult {
@@ -53,8 +57,11 @@ struct ZonePipelineOptions {
   vision::TagDetectorOptions detector;
   vision::CornerRefinerOptions refiner;
   vision::MapperOptions mapper;
-  // The detector's, refiner's and mapper's checks; *why from the first that fails.
-  bool Check(std::string* why = nullptr) const { return detector.Check(why) && refiner.Check(why) && mapper.Check(why); }
+  CaptureTimingOptions timing;  // --readout-time, --exposure-time: each detection's instant
+  // The detector's, refiner's, mapper's and timing's checks; *why from the first that fails.
+  bool Check(std::string* why = nullptr) const {
+    return detector.Check(why) && refiner.Check(why) && mapper.Check(why) && timing.Check(why);
+  }
 };
 
 // Not thread-safe (one detector inside): one pipeline per camera thread.
@@ -64,7 +71,9 @@ class ZonePipeline {
   ZonePipeline(const vision::Zone& zone, const field::FieldLayout& layout,
                const ZonePipelineOptions& options);
 
-  // Processes one frame. On error returns an empty result with *error set; never throws.
+  // Processes one frame. On error returns an empty result with *error set; never throws. Each
+  // robot detection is stamped with its own instant: readout from options.timing (or the zone's
+  // camera), exposure from the frame (or options.timing).
   ZoneFrameResult Feed(const Frame& frame, FeedError* error = nullptr);
 
   const vision::Zone& zone() const { return zone_; }
