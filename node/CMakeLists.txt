@@ -4,7 +4,7 @@ pkg_check_modules(GSTREAMER REQUIRED IMPORTED_TARGET gstreamer-1.0 gstreamer-app
 # links none of the node's pipeline.
 birdseye_add_library(birdseye_source_spec SOURCES source_spec.cc PRIVATE_DEPS birdseye_util)
 birdseye_add_library(birdseye_node
-  SOURCES source.cc gst_source.cc reopening_source.cc latest_frame.cc frame_message.cc jsonl_writer.cc clock_estimator.cc aggregator_link.cc site_client.cc drift_monitor.cc camera_server.cc node_run.cc
+  SOURCES source.cc frame_times.cc gst_source.cc reopening_source.cc latest_frame.cc frame_message.cc jsonl_writer.cc clock_estimator.cc aggregator_link.cc site_client.cc drift_monitor.cc camera_server.cc node_run.cc
   DEPS birdseye_source_spec birdseye_pipeline birdseye_wire birdseye_net cppzmq opencv_core
   PRIVATE_DEPS birdseye_camera_client birdseye_service birdseye_util opencv_videoio opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
 # GStreamer stays out of the node's headers: the gst: source's C API is private to it.
@@ -15,6 +15,7 @@ set_source_files_properties(source.cc PROPERTIES COMPILE_DEFINITIONS
 add_executable(birdseye-node main.cc)
 target_link_libraries(birdseye-node PRIVATE birdseye_node birdseye_util CLI11::CLI11)
 birdseye_add_test(node/source_test SOURCES source_test.cc DEPS birdseye_node)
+birdseye_add_test(node/frame_times_test SOURCES frame_times_test.cc DEPS birdseye_node)
 birdseye_add_test(node/gst_source_test SOURCES gst_source_test.cc DEPS birdseye_node)
 birdseye_add_test(node/reopening_source_test SOURCES reopening_source_test.cc DEPS birdseye_node)
 birdseye_add_test(node/clock_estimator_test SOURCES clock_estimator_test.cc DEPS birdseye_node)

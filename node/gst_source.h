@@ -10,6 +10,11 @@
 // pipeline clock: libcamerasrc converts libcamera's SensorTimestamp (start of exposure,
 // CLOCK_MONOTONIC) into it, v4l2src the driver's buffer timestamp. A buffer without a PTS gets
 // the wall time at which it was pulled.
+//
+// Exposure: none is read, so frames carry exposure_s 0 and the node's --exposure-time applies.
+// GStreamer buffers give PTS and duration (the frame interval, not the exposure); v4l2src
+// attaches no exposure metadata, and libcamerasrc (libcamera 0.0.x in Debian 12) passes none
+// of libcamera's per-request metadata (ExposureTime) downstream as a tag or a meta.
 #include <cstdint>
 #include <memory>
 #include <optional>

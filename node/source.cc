@@ -27,6 +27,7 @@
 #include "core/util/config_error.h"
 #include "core/util/image_header.h"
 #include "core/util/logging.h"
+#include "node/frame_times.h"
 #include "node/gst_source.h"
 #include "node/latest_frame.h"
 #include "node/reopening_source.h"
@@ -59,6 +60,17 @@ class ImagesSource : public FrameSource {
     }
     std::sort(files_.begin(), files_.end());
     if (files_.empty()) throw ConfigError(dir, "", "images: no image files (png, jpg, bmp, pgm, tif) in the folder");
+    // DIR/times.csv, when there, stamps every frame (and orders them by time) instead of --file-fps.
+    const fs::path times_path = fs::path(dir) / kFrameTimesFile;
+    if (fs::exists(times_path)) {
+      times_ = ReadFrameTimes(times_path.string());
+      std::vector<std::string> names;
+      for (const auto& f : files_) names.push_back(f.filename().string());
+      CheckFrameTimesCover(times_, names, times_path.string());
+      std::stable_sort(files_.begin(), files_.end(), [this](const fs::path& a, const fs::path& b) {
+        return times_.at(a.filename().string()).t_capture_ns < times_.at(b.filename().string()).t_capture_ns;
+      });
+    }
   }
   SourceResult Next() override {
     SourceResult r;
@@ -94,15 +106,23 @@ class ImagesSource : public FrameSource {
     r.frame.seq = seq;
     r.frame.t_capture_ns = static_cast<int64_t>(seq * period_ns_);
     r.frame.source = path.filename().string();
+    if (!times_.empty()) {
+      const FrameTime& t = times_.at(r.frame.source);
+      r.frame.t_capture_ns = t.t_capture_ns;
+      r.frame.exposure_s = t.exposure_s;
+    }
     return r;
   }
   bool live() const override { return false; }
-  std::string Describe() const override { return "images:" + dir_ + " (" + std::to_string(files_.size()) + " files)"; }
+  std::string Describe() const override {
+    return "images:" + dir_ + " (" + std::to_string(files_.size()) + " files" + (times_.empty() ? "" : ", times from times.csv") + ")";
+  }
 
  private:
   std::string dir_;
   double period_ns_;
   std::vector<fs::path> files_;
+  std::map<std::string, FrameTime> times_;  // by file name; empty without times.csv
   size_t next_ = 0;
 };
 
@@ -139,7 +159,9 @@ class VideoSource : public FrameSource {
 // A live OpenCV capture grabbed on its own thread into a LatestFrameSlot.
 class LiveSource : public FrameSource {
  public:
-  LiveSource(std::unique_ptr<cv::VideoCapture> cap, std::string name) : cap_(std::move(cap)), name_(std::move(name)) {
+  // exposure_s: every frame's exposure, s (0: not known).
+  LiveSource(std::unique_ptr<cv::VideoCapture> cap, std::string name, double exposure_s)
+      : cap_(std::move(cap)), name_(std::move(name)), exposure_s_(exposure_s) {
     thread_ = std::thread([this] { Grab(); });
   }
   ~LiveSource() override {
@@ -179,6 +201,7 @@ class LiveSource : public FrameSource {
       failures = 0;
       pipeline::Frame f;
       f.t_capture_ns = util::WallNs();
+      f.exposure_s = exposure_s_;
       f.gray = ToGray(m);
       f.seq = seq++;
       f.source = name_;
@@ -189,6 +212,7 @@ class LiveSource : public FrameSource {
   }
   std::unique_ptr<cv::VideoCapture> cap_;
   std::string name_;
+  double exposure_s_ = 0;
   LatestFrameSlot slot_;
   std::atomic<bool> stop_{false}, ended_{false};
   std::thread thread_;
@@ -248,7 +272,11 @@ std::unique_ptr<FrameSource> OpenCamera(const CameraSettings& c) {
   if (c.autofocus) cap->set(cv::CAP_PROP_AUTOFOCUS, *c.autofocus ? 1 : 0);
   if (c.focus) cap->set(cv::CAP_PROP_FOCUS, *c.focus);
   cap->set(cv::CAP_PROP_BUFFERSIZE, 1);
-  return std::make_unique<LiveSource>(std::move(cap), "camera:" + c.device);
+  // Exposure of the frames: known only when set by hand, since V4L2 defines exposure_time_absolute
+  // in 100 us units; under auto exposure the driver's current value is not reliably readable per
+  // frame (UVC cameras differ), so it stays unknown and the node's --exposure-time applies.
+  const double exposure_s = c.exposure && *c.exposure > 0 ? *c.exposure * kV4l2ExposureUnitS : 0;
+  return std::make_unique<LiveSource>(std::move(cap), "camera:" + c.device, exposure_s);
 }
 
 }  // namespace

@@ -4,11 +4,16 @@
 //
 // Source strings (KIND:TARGET[?key=value&...], parameters only where listed):
 //   images:DIR                     every image of DIR (png jpg jpeg bmp pgm ppm tif tiff), sorted by name
+//                                  and stamped seq / --file-fps; with DIR/times.csv (file,t[,exposure],
+//                                  s: see node/frame_times.h) stamped with its times and exposures
+//                                  instead, in time order (every image needs a row; errors name the line)
 //   video:PATH                     a video file, every frame
 //   camera:/dev/video0[?width=1280&height=720&fps=30&exposure=-1&gain=G&autofocus=0&focus=F]
 //                                  V4L2/USB camera via OpenCV (camera:0 for device index 0);
 //                                  exposure, gain and focus (absolute) in the driver's units,
-//                                  autofocus=0 turns continuous auto focus off
+//                                  autofocus=0 turns continuous auto focus off. Frames carry
+//                                  exposure x 100 us as their exposure (V4L2's unit of
+//                                  exposure_time_absolute) when exposure= is given, else none
 //   gst:PIPELINE[?drop=1]          a GStreamer pipeline (gst-launch syntax, libcamerasrc on a Pi)
 //                                  read from its appsink named "birdseye"; without one,
 //                                  "! videoconvert ! video/x-raw,format=GRAY8 ! appsink
@@ -39,8 +44,11 @@
 
 namespace birdseye::node {
 
+// V4L2's unit of exposure_time_absolute (camera:?exposure=), s.
+inline constexpr double kV4l2ExposureUnitS = 100e-6;
+
 struct SourceOptions {
-  double file_fps = 30;  // --file-fps: frame rate assigned to images: timestamps (and video: without one), Hz (0.01..10000)
+  double file_fps = 30;  // --file-fps: frame rate assigned to images: timestamps (without times.csv; and video: without one), Hz (0.01..10000)
   std::vector<std::string> plugin_dirs;  // folders searched for source plugins, in order (empty: SourcePluginDirs())
 
   // False with the option and its accepted range in *why.
