@@ -116,9 +116,11 @@ std::vector<messages::Event> Aggregator::Feed(const messages::ZoneFrame& frame, 
   if (frame.t_sent_ns != 0) {
     zone.transport_ms += alpha * ((receive_ns - frame.t_sent_ns - zone.clock_offset_ns) * 1e-6 - zone.transport_ms);
   }
-  std::vector<std::string> updated;
+  std::vector<std::pair<std::string, int64_t>> updated;  // robot, the instant it was fused at
   for (const auto& d : frame.detections) {
     ++stats_.detections;
+    // Each detection at its own capture instant (rolling shutter, exposure), else the frame's.
+    const int64_t t_own = d.t_capture_ns != 0 ? d.t_capture_ns + zone.clock_offset_ns : t;
     const field::Robot* robot = layout_.FindRobot(d.tag);
     if (!robot) {
       ++stats_.unknown_robot;
@@ -133,12 +135,12 @@ std::vector<messages::Event> Aggregator::Feed(const messages::ZoneFrame& frame, 
       const RobotTrack& known = existing->second;
       const auto primary_seen = known.zone_last_seen.find(known.primary_zone);
       if (known.primary_zone != frame.node_id && primary_seen != known.zone_last_seen.end() &&
-          std::abs(t - primary_seen->second) * 1e-9 <= options_.zone_memory_s) {
+          std::abs(t_own - primary_seen->second) * 1e-9 <= options_.zone_memory_s) {
         // The primary zone sees the robot now: where it saw it, moved on at the track's velocity.
         Tracker::Vec x;
         Tracker::Mat cov;
         known.filter.PredictTo(known.filter.last_time_ns(), &x, &cov);
-        const double dt = (t - primary_seen->second) * 1e-9;
+        const double dt = (t_own - primary_seen->second) * 1e-9;
         const Eigen::Vector2d expected = known.zone_last_xy.at(known.primary_zone) + Eigen::Vector2d(x[3], x[4]) * dt;
         if ((Eigen::Vector2d(d.x, d.y) - expected).norm() > options_.zone_conflict_m) {
           ++stats_.zone_conflict;
@@ -155,7 +157,7 @@ std::vector<messages::Event> Aggregator::Feed(const messages::ZoneFrame& frame, 
       events.push_back({receive_ns, messages::EventKind::kTrackNew, robot->name, "first seen by " + frame.node_id});
     }
     Measurement m;
-    m.t_ns = t;
+    m.t_ns = t_own;
     m.x = d.x;
     m.y = d.y;
     m.yaw = d.yaw;
@@ -174,19 +176,19 @@ std::vector<messages::Event> Aggregator::Feed(const messages::ZoneFrame& frame, 
       case UpdateResult::kRejected: ++stats_.rejected; continue;
       case UpdateResult::kTooLate: ++stats_.too_late; continue;
     }
-    updated.push_back(robot->name);
-    if (t >= track.zone_last_seen[frame.node_id]) {
-      track.zone_last_seen[frame.node_id] = t;
+    updated.emplace_back(robot->name, t_own);
+    if (t_own >= track.zone_last_seen[frame.node_id]) {
+      track.zone_last_seen[frame.node_id] = t_own;
       track.zone_last_xy[frame.node_id] = Eigen::Vector2d(d.x, d.y);
     }
-    track.last_seen_ns = std::max(track.last_seen_ns, t);
+    track.last_seen_ns = std::max(track.last_seen_ns, t_own);
     track.lost_reported = false;
     // Hand-over: the primary zone changes once it has not seen the robot for zone_memory_s.
     if (track.primary_zone.empty()) {
       track.primary_zone = frame.node_id;
     } else if (track.primary_zone != frame.node_id) {
       const int64_t primary_seen = track.zone_last_seen[track.primary_zone];
-      if ((t - primary_seen) * 1e-9 > options_.zone_memory_s) {
+      if ((t_own - primary_seen) * 1e-9 > options_.zone_memory_s) {
         ++stats_.handovers;
         events.push_back({receive_ns, messages::EventKind::kHandover, robot->name, track.primary_zone + " -> " + frame.node_id});
         track.primary_zone = frame.node_id;
@@ -194,16 +196,16 @@ std::vector<messages::Event> Aggregator::Feed(const messages::ZoneFrame& frame, 
     }
   }
   // Field events from the fused poses at the capture instant (confirmed tracks only).
-  for (const auto& name : updated) {
+  for (const auto& [name, t_own] : updated) {
     const RobotTrack& track = tracks_.at(name);
     if (track.filter.updates() < static_cast<uint64_t>(options_.confirm_updates)) continue;
     // A late frame's instant is older than what field events have seen already: events follow
     // the in-order poses only.
-    if (t < track.filter.last_time_ns()) continue;
+    if (t_own < track.filter.last_time_ns()) continue;
     Tracker::Vec x;
     Tracker::Mat cov;
-    track.filter.PredictTo(t, &x, &cov);
-    auto more = field_events_.Observe(name, t, x[0], x[1]);
+    track.filter.PredictTo(t_own, &x, &cov);
+    auto more = field_events_.Observe(name, t_own, x[0], x[1]);
     stats_.field_events += more.size();
     events.insert(events.end(), more.begin(), more.end());
   }

@@ -125,6 +125,40 @@ TEST(Aggregator, ClockOffsetMovesCaptureTimesAndUnknownTagsAreCounted) {
   EXPECT_EQ(agg.stats().detections, 2u);
 }
 
+TEST(Aggregator, EachDetectionOfAFrameIsFusedAtItsOwnInstant) {
+  // A rolling shutter: on every frame r1 (near the top rows) was seen 5 ms after the frame's
+  // time, r2 (lower) 25 ms after; both drive along x at 2 m/s. The node's clock is 1 s behind.
+  Aggregator agg(Layout(), {});
+  agg.SetClockOffset("a", 1'000'000'000);
+  const int64_t offset = 1'000'000'000, own1 = 5'000'000, own2 = 25'000'000;
+  auto x_at = [](int64_t t_node_ns) { return 0.5 + 2.0 * t_node_ns * 1e-9; };
+  int64_t t = 0;
+  for (int i = 0; i < 30; ++i) {
+    t = i * 33'333'333;
+    messages::ZoneFrame f = Frame("a", t, {{100, x_at(t + own1), 0.5}, {101, x_at(t + own2), 1.5}});
+    f.detections[0].t_capture_ns = t + own1;
+    f.detections[1].t_capture_ns = t + own2;
+    agg.Feed(f, t + offset + 40'000'000);
+  }
+  messages::Track r1, r2;
+  ASSERT_TRUE(agg.TrackAt("r1", t + offset + own1, &r1));
+  ASSERT_TRUE(agg.TrackAt("r2", t + offset + own2, &r2));
+  EXPECT_EQ(r1.last_seen_ns, t + offset + own1);  // each at its own instant, on the aggregator clock
+  EXPECT_EQ(r2.last_seen_ns, t + offset + own2);
+  EXPECT_NEAR(r1.x, x_at(t + own1), 0.5e-3);
+  EXPECT_NEAR(r2.x, x_at(t + own2), 0.5e-3);
+  EXPECT_NEAR(r2.vx, 2.0, 0.01);
+  // At the frame's instant both are where they were then (fused at the frame's time, r2 would
+  // be 2 m/s x 25 ms = 50 mm ahead).
+  ASSERT_TRUE(agg.TrackAt("r2", t + offset, &r2));
+  EXPECT_NEAR(r2.x, x_at(t), 0.5e-3);
+  // A detection without its own instant (0) is fused at the frame's time, as before.
+  const int64_t next = t + 33'333'333;
+  agg.Feed(Frame("a", next, {{100, x_at(next), 0.5}}), next + offset + 40'000'000);
+  ASSERT_TRUE(agg.TrackAt("r1", next + offset, &r1));
+  EXPECT_EQ(r1.last_seen_ns, next + offset);
+}
+
 }  // namespace
 }  // namespace birdseye::aggregator
 
