@@ -89,6 +89,7 @@ bool IntrinsicsOptions::Check(std::string* why) const {
   if (out.empty()) return fail("--out must name the camera file to write");
   if (!geometry::ParseLensModel(model)) return fail("--model: unknown lens model '" + model + "', expected pinhole or fisheye");
   if (format != "opencv" && format != "ros") return fail("--format must be opencv or ros, not '" + format + "'");
+  if (!(readout_time_s >= 0 && readout_time_s <= 1)) return fail("--readout-time must be within [0, 1] s (0: global shutter), got " + Num(readout_time_s));
   return CheckBoardFlags(board, dictionary, board_geometry, why);
 }
 
@@ -100,6 +101,7 @@ std::string ToString(const IntrinsicsOptions& o) {
     << " rows=" << o.board_geometry.rows << " square=" << o.board_geometry.square;
   if (o.board == "charuco") s << " marker=" << o.board_geometry.marker << " dictionary=" << o.dictionary;
   s << " model=" << o.model << " format=" << o.format;
+  if (o.readout_time_s > 0) s << " readout-time=" << o.readout_time_s;
   return s.str();
 }
 
@@ -173,7 +175,10 @@ int RunIntrinsics(const IntrinsicsOptions& o) {
   const auto r = CalibrateIntrinsics(views, size, model, &why);
   if (!r) throw util::ConfigError(o.images, "", "calibration failed: " + why);
   std::fputs(IntrinsicsReport(*r).c_str(), stdout);
-  geometry::SaveCamera(o.out, r->camera, o.format == "ros" ? geometry::CameraFileFormat::kRos : geometry::CameraFileFormat::kOpenCv);
+  geometry::CameraModel camera = r->camera;
+  camera.readout_time_s = o.readout_time_s;  // a property of the sensor, not of the board views
+  if (camera.readout_time_s > 0) std::printf("rolling shutter: readout_time %g s\n", camera.readout_time_s);
+  geometry::SaveCamera(o.out, camera, o.format == "ros" ? geometry::CameraFileFormat::kRos : geometry::CameraFileFormat::kOpenCv);
   std::printf("wrote %s\n", o.out.c_str());
   return 0;
 }

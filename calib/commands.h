@@ -22,6 +22,7 @@ struct IntrinsicsOptions {
   std::string model = "pinhole";          // --model: lens model, pinhole or fisheye
   std::string format = "opencv";          // --format: camera file format, opencv or ros
   BoardOptions board_geometry;            // --cols, --rows, --square (m), --marker (m); kind and dictionary from the names above
+  double readout_time_s = 0;              // --readout-time: rolling-shutter readout stored in the camera file, s (0..1; 0: global shutter)
   // False with *why naming the option as typed (--square, ...) and its accepted range.
   bool Check(std::string* why) const;
 };

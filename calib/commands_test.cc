@@ -60,6 +60,15 @@ TEST(IntrinsicsOptions, EachBadOptionIsNamedWithItsRange) {
   o = GoodIntrinsics();
   o.out = "";
   ExpectRejected(o, "--out");
+  o = GoodIntrinsics();
+  o.readout_time_s = 1.5;
+  ExpectRejected(o, "--readout-time", "[0, 1] s (0: global shutter), got 1.5");
+  o.readout_time_s = -0.01;
+  ExpectRejected(o, "--readout-time", "got -0.01");
+  o.readout_time_s = 0.025;
+  std::string why;
+  EXPECT_TRUE(o.Check(&why)) << why;
+  EXPECT_EQ(ToString(o), "images=views out=camera.yaml board=chessboard cols=9 rows=6 square=0.04 model=pinhole format=opencv readout-time=0.025");
 }
 
 TEST(IntrinsicsOptions, CharucoNeedsAMarkerSmallerThanTheSquareAndAKnownDictionary) {

@@ -1,11 +1,18 @@
 #include "calib/intrinsics.h"
 
-#include <gtest/gtest.h>
+#include <filesystem>
 
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+
+#include "calib/commands.h"
+#include "core/geometry/camera_io.h"
 #include "sim/scene.h"
 
 namespace birdseye::calib {
 namespace {
+
+namespace fs = std::filesystem;
 
 TEST(ParseDictionary, NamesAndNumbers) {
   EXPECT_EQ(ParseDictionary("DICT_4X4_50"), 0);
@@ -69,6 +76,35 @@ TEST(CalibrateIntrinsics, PinholeCharucoRecoversTheSimulatedCamera) {
   board.square = 0.05;
   board.marker = 0.035;
   ExpectRecovers(geometry::LensModel::kPinhole, board, 0.005, 3.0);
+}
+
+TEST(RunIntrinsics, TheReadoutTimeGoesIntoTheCameraFileInBothFormats) {
+  // A small camera and a few views: the calibration itself is tested above.
+  sim::ZoneSceneOptions o;
+  o.width = 480;
+  o.height = 320;
+  const auto scene = sim::MakeZoneScene(o);
+  const sim::RayMap rays(scene.camera);
+  const fs::path dir = fs::path(testing::TempDir()) / "intrinsics_readout";
+  fs::remove_all(dir);
+  fs::create_directories(dir / "views");
+  int k = 0;
+  for (const auto& pose : sim::BoardPoses(scene.camera, {}, 6, 5)) {
+    cv::imwrite((dir / "views" / ("view" + std::to_string(k) + ".png")).string(), sim::RenderBoardView(rays, pose, {}, o.render, k));
+    ++k;
+  }
+  IntrinsicsOptions io;
+  io.images = (dir / "views").string();
+  for (const std::string format : {"opencv", "ros"}) {
+    io.format = format;
+    io.out = (dir / ("camera_" + format + ".yaml")).string();
+    io.readout_time_s = 0.025;
+    ASSERT_EQ(RunIntrinsics(io), 0);
+    EXPECT_EQ(geometry::LoadCamera(io.out).readout_time_s, 0.025) << format;
+    io.readout_time_s = 0;  // the default: a global shutter
+    ASSERT_EQ(RunIntrinsics(io), 0);
+    EXPECT_EQ(geometry::LoadCamera(io.out).readout_time_s, 0) << format;
+  }
 }
 
 TEST(CalibrateIntrinsics, TooFewViewsIsAnError) {

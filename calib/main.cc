@@ -39,6 +39,7 @@ int main(int argc, char** argv) {
   AddBoardFlags(intr, &io.board, &io.dictionary, &io.board_geometry);
   intr->add_option("--model", io.model, "pinhole or fisheye")->capture_default_str();
   intr->add_option("--format", io.format, "camera file format: opencv or ros")->capture_default_str();
+  intr->add_option("--readout-time", io.readout_time_s, "rolling-shutter readout (first row's exposure start to the last row's) stored as readout_time, s (0..1; 0: global shutter)")->capture_default_str();
   intr->add_option("--out", io.out, "camera file to write")->required();
 
   calib::ZoneOptions zo;
