@@ -101,10 +101,10 @@ TEST(RunIntrinsics, TheReadoutTimeGoesIntoTheCameraFileInBothFormats) {
     io.readout_time_s = 0.025;
     ASSERT_EQ(RunIntrinsics(io), 0);
     EXPECT_EQ(geometry::LoadCamera(io.out).readout_time_s, 0.025) << format;
-    io.readout_time_s = 0;  // the default: a global shutter
-    ASSERT_EQ(RunIntrinsics(io), 0);
-    EXPECT_EQ(geometry::LoadCamera(io.out).readout_time_s, 0) << format;
   }
+  io.readout_time_s = 0;  // the default: a global shutter
+  ASSERT_EQ(RunIntrinsics(io), 0);
+  EXPECT_EQ(geometry::LoadCamera(io.out).readout_time_s, 0);
 }
 
 TEST(CalibrateIntrinsics, TooFewViewsIsAnError) {

@@ -27,7 +27,9 @@ std::map<std::string, FrameTime> ReadFrameTimes(const std::string& path) {
     f.line = row.line;
     const double t = util::NumberCell(file, row, 1, "t");
     util::CheckRange(t, util::Within(0, 9e9, "s"), path, row.Where() + " column t");
-    f.t_capture_ns = static_cast<int64_t>(std::llround(t * 1e9));
+    // Whole seconds and the fraction apart: t x 1e9 in one double loses wall-clock nanoseconds.
+    const double whole = std::floor(t);
+    f.t_capture_ns = static_cast<int64_t>(whole) * 1'000'000'000 + static_cast<int64_t>(std::llround((t - whole) * 1e9));
     if (row.cells.size() == 3 && !row.cells[2].empty()) {
       f.exposure_s = util::CheckRange(util::NumberCell(file, row, 2, "exposure"), util::Within(0, 1, "s"), path,
                                       row.Where() + " column exposure");

@@ -60,7 +60,7 @@ TEST(ReadFrameTimes, ABadLineNamesTheFileTheLineAndTheField) {
   auto error = [&](const std::string& text) { return ErrorOf([&] { ReadFrameTimes(Write(dir, text)); }); };
   EXPECT_EQ(error("file,t\na.png,0.1\nb.png,zero\n"), path + ": line 3 column t: expected a number, got 'zero'");
   EXPECT_EQ(error("a.png,0.1,0.004,9\n"), path + ": line 1: expected file,t[,exposure] (2 or 3 cells), got 4");
-  EXPECT_EQ(error("a.png\n"), path + ": line 1: expected file,t[,exposure] (2 or 3 cells), got 1");
+  EXPECT_EQ(error("a.png,1\nb.png\n"), path + ": line 2: expected file,t[,exposure] (2 or 3 cells), got 1");
   EXPECT_NE(error("a.png,-1\n").find(path + ": line 1 column t: expected a finite number in [0, 9e+09] s, got -1"), std::string::npos)
       << error("a.png,-1\n");
   EXPECT_NE(error("a.png,1,2\n").find(path + ": line 1 column exposure: expected a finite number in [0, 1] s, got 2"), std::string::npos)

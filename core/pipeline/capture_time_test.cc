@@ -65,8 +65,9 @@ TEST(CaptureTime, TagCentreRowIsWhereTheDiagonalsCross) {
   // A square: its centre.
   EXPECT_NEAR(TagCentreRow({Eigen::Vector2d(10, 50), {50, 50}, {50, 10}, {10, 10}}), 30, 1e-12);
   // A trapezoid (perspective): the diagonals (0,100)-(60,0) and (100,100)-(40,0) cross at
-  // s = 0.625 along the first, row 100 - 62.5 = 37.5, not at the corners' mean row 50.
-  EXPECT_NEAR(TagCentreRow({Eigen::Vector2d(0, 100), {100, 100}, {60, 0}, {40, 0}}), 37.5, 1e-12);
+  // s = 5/6 along the first (60 s = 100 - 60 s), row 100 - 500/6 = 16.67, not at the corners'
+  // mean row 50: the centre of a tilted square lies towards its far, short edge.
+  EXPECT_NEAR(TagCentreRow({Eigen::Vector2d(0, 100), {100, 100}, {60, 0}, {40, 0}}), 100 - 500.0 / 6, 1e-12);
   // Degenerate (all corners on one point): the mean.
   EXPECT_NEAR(TagCentreRow({Eigen::Vector2d(5, 7), {5, 7}, {5, 7}, {5, 7}}), 7, 1e-12);
 }
@@ -162,9 +163,12 @@ TEST(CaptureTime, PerDetectionInstantsRemoveTheRollingShutterError) {
 
 // Issue 13's question: does correcting the corners for the motion within one tag's rows pay?
 // Centre-row stamping leaves the skew of the tag over its own rows (each corner seen at its own
-// instant). At 2 m/s and 3 rad/s under a 30 ms readout the position error it leaves is what
-// decides (a correction is worth it only above 0.1 mm).
-TEST(CaptureTime, MotionWithinOneTagLeavesUnderATenthOfAMillimetreAtTwoMetresASecond) {
+// instant). Measured here at 2 m/s and 3 rad/s under a 30 ms readout (0.1 m tag, 2.2 m high
+// camera, 900 px focal length): position 0.138 mm worst (translation alone 0.004 mm; it is the
+// spin during the tag's ~1.7 ms of rows combined with the motion), yaw 17.8 mrad worst (the
+// shear of a tag moving across rows; spinning in place 0.005 mrad). Bounds assert those
+// figures; a correction needs the robot's velocity, which the node does not have.
+TEST(CaptureTime, MotionWithinOneTagLeavesAnEighthOfAMillimetreAndADegreeAtTwoMetresASecond) {
   const vision::Zone z = MakeZone();
   const FrameTiming timing = TimingOf({}, z.camera, 0.004);
   double worst_mm = 0, worst_yaw = 0, worst_yaw_still = 0;
@@ -188,7 +192,11 @@ TEST(CaptureTime, MotionWithinOneTagLeavesUnderATenthOfAMillimetreAtTwoMetresASe
   std::printf("2 m/s + 3 rad/s, 30 ms readout: centre-row stamping leaves position %.4f mm, yaw %.3f mrad "
               "(spinning in place: %.3f mrad)\n",
               worst_mm, worst_yaw * 1e3, worst_yaw_still * 1e3);
-  EXPECT_LT(worst_mm, 0.1);
+  EXPECT_GT(worst_mm, 0.1);  // above the issue's threshold for a correction
+  EXPECT_LT(worst_mm, 0.2);
+  EXPECT_GT(worst_yaw, 0.010);
+  EXPECT_LT(worst_yaw, 0.025);
+  EXPECT_LT(worst_yaw_still, 0.001);
 }
 
 }  // namespace
