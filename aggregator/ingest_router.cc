@@ -1,5 +1,6 @@
 #include "aggregator/ingest_router.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <set>
@@ -108,16 +109,24 @@ void IngestRouter::Handle(const std::string& topic, const std::string& bytes, in
       Refuse("zone_conflict", fmt::format("node {}: {} detection(s) away from where the robot's primary zone sees it", f->node_id,
                                           aggregator_.stats().zone_conflict - before.zone_conflict), sender, t);
     }
-    // Low latency: the tracks this frame touched, right away, at the frame's capture time
-    // (aggregator clock), so a robot gets its pose for a stated instant. Robots by the layout's
-    // name of the tag, never the sender's label.
+    // Low latency: the tracks this frame touched, right away, at a stated instant (aggregator
+    // clock) that includes every detection of the frame: its latest detection instant (each
+    // detection's own t_capture_ns, rolling shutter and exposure, else the frame's time), so
+    // that no robot's own measurement of this frame is left out. Robots by the layout's name of
+    // the tag, never the sender's label.
     messages::WorldState touched;
     touched.t_ns = t_capture;
-    std::set<std::string> robots;
+    std::vector<const field::Robot*> named;
     for (const auto& d : f->detections) {
       const field::Robot* robot = layout_.FindRobot(d.tag);
+      if (!robot) continue;
+      named.push_back(robot);
+      if (d.t_capture_ns != 0) touched.t_ns = std::max(touched.t_ns, aggregator_.ToAggregatorTime(f->node_id, d.t_capture_ns));
+    }
+    std::set<std::string> robots;
+    for (const field::Robot* robot : named) {
       messages::Track track;
-      if (robot && robots.insert(robot->name).second && aggregator_.TrackAt(robot->name, touched.t_ns, &track)) {
+      if (robots.insert(robot->name).second && aggregator_.TrackAt(robot->name, touched.t_ns, &track)) {
         touched.tracks.push_back(track);
       }
     }

@@ -152,6 +152,7 @@ class IngestRouter {
   //   bad_value            a detection not finite, beyond 1e6 m, or with a covariance not symmetric non-negative
   //   too_many_zones       a frame or status of a new node id while --max-zones are known
   //   capture_time         a frame captured (on the aggregator clock) outside receipt +- --capture-window
+  //                        (or a detection's own instant outside its frame's readout and exposure, 0..2 s)
   //   clock_offset         a status whose clock offset is beyond --max-clock-offset or jumps past
   //                        --max-clock-jump (the whole status refused, the previous offset kept)
   //   outside_view         a frame (recorded) with a detection outside its zone's view, not fused (Aggregator::Feed)

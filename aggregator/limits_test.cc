@@ -92,6 +92,27 @@ TEST(Limits, DetectionsThatWouldPoisonAFilterAreRefused) {
   }
 }
 
+TEST(Limits, ADetectionsOwnInstantStaysWithinItsFramesReadoutAndExposure) {
+  const IngestLimits limits;
+  messages::ZoneFrame f;
+  f.node_id = "a";
+  f.t_capture_ns = 1'800'000'000'000'000'000;
+  auto& d = f.detections.emplace_back();
+  d.cov_xy = Eigen::Matrix2d::Identity() * 1e-6;
+  d.yaw_var = 1e-4;
+  for (const int64_t ok : {int64_t{0}, f.t_capture_ns, f.t_capture_ns + 27'000'000, f.t_capture_ns + kMaxDetectionDelayNs}) {
+    d.t_capture_ns = ok;
+    EXPECT_FALSE(CheckFrame(f, limits)) << ok;
+  }
+  // An hour ahead (the frame-time attack of issue 12 moved into the detection), or before the frame.
+  for (const int64_t bad : {f.t_capture_ns + 3'600'000'000'000, f.t_capture_ns - 1, f.t_capture_ns + kMaxDetectionDelayNs + 1}) {
+    d.t_capture_ns = bad;
+    const auto r = CheckFrame(f, limits);
+    ASSERT_TRUE(r) << bad;
+    EXPECT_EQ(r->reason, "capture_time");
+  }
+}
+
 TEST(Limits, StatusTextsAndBeliefsAreBounded) {
   IngestLimits limits;
   messages::NodeStatus s;
