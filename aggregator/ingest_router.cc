@@ -96,6 +96,12 @@ void IngestRouter::Handle(const std::string& topic, const std::string& bytes, in
     if (!refusal) refusal = AdmitZone(f->node_id);
     const int64_t t_capture = aggregator_.ToAggregatorTime(f->node_id, f->t_capture_ns);
     if (!refusal) refusal = CheckCaptureTime(t_capture, t, options_.limits);
+    // Each detection's own instant too (CheckFrame bounded it to 1.5 s after the frame's): none
+    // may lie past receipt + the window, where it would make real frames "late".
+    for (const auto& d : f->detections) {
+      if (refusal) break;
+      if (d.t_capture_ns != 0) refusal = CheckCaptureTime(aggregator_.ToAggregatorTime(f->node_id, d.t_capture_ns), t, options_.limits);
+    }
     if (refusal) return Refuse(refusal->reason, refusal->detail, sender, t);
     ++summary_.frames;
     Record(wire::kTopicFrame, wire::SchemaId::kZoneFrame, t, bytes);

@@ -93,10 +93,13 @@ std::optional<Refusal> CheckFrame(const messages::ZoneFrame& f, const IngestLimi
     }
     // A detection's own instant lies within its frame's readout and exposure: a forged one
     // an hour ahead must not freeze the track the frame-time window protects.
-    if (d.t_capture_ns != 0 && (d.t_capture_ns < f.t_capture_ns || d.t_capture_ns - f.t_capture_ns > kMaxDetectionDelayNs)) {
+    int64_t delay = 0;
+    if (d.t_capture_ns != 0 && (__builtin_sub_overflow(d.t_capture_ns, f.t_capture_ns, &delay) || delay < 0 ||
+                                delay > kMaxDetectionDelayNs)) {
       return Refusal{"capture_time", fmt::format("node {}: detection of tag {}: its instant is {:.3f} s from the frame's, "
                                                  "expected 0..{:.0f} s (readout + exposure)",
-                                                 f.node_id, d.tag, (d.t_capture_ns - f.t_capture_ns) * 1e-9, kMaxDetectionDelayNs * 1e-9)};
+                                                 f.node_id, d.tag, (static_cast<double>(d.t_capture_ns) - static_cast<double>(f.t_capture_ns)) * 1e-9,
+                                                 kMaxDetectionDelayNs * 1e-9)};
     }
   }
   return std::nullopt;

@@ -46,8 +46,8 @@ std::string Printable(std::string_view s, size_t max_chars = 40);
 // (a detection's x, y, yaw, yaw_var or cov_xy not finite, |x| or |y| over 1e6 m, yaw_var < 0, or
 // cov_xy not symmetric with non-negative diagonal), "capture_time" (a detection's own
 // t_capture_ns, when set, before the frame's or more than kMaxDetectionDelayNs after it: a
-// readout and an exposure of at most 1 s each); nullopt when it passes.
-inline constexpr int64_t kMaxDetectionDelayNs = 2'000'000'000;
+// readout of at most 1 s and half an exposure of at most 1 s); nullopt when it passes.
+inline constexpr int64_t kMaxDetectionDelayNs = 1'500'000'000;
 std::optional<Refusal> CheckFrame(const messages::ZoneFrame& frame, const IngestLimits& limits);
 // For a node status: "bad_name" (node_id), "too_long" (any other text field).
 std::optional<Refusal> CheckStatus(const messages::NodeStatus& status, const IngestLimits& limits);

@@ -105,12 +105,17 @@ TEST(Limits, ADetectionsOwnInstantStaysWithinItsFramesReadoutAndExposure) {
     EXPECT_FALSE(CheckFrame(f, limits)) << ok;
   }
   // An hour ahead (the frame-time attack of issue 12 moved into the detection), or before the frame.
-  for (const int64_t bad : {f.t_capture_ns + 3'600'000'000'000, f.t_capture_ns - 1, f.t_capture_ns + kMaxDetectionDelayNs + 1}) {
+  for (const int64_t bad : {f.t_capture_ns + 3'600'000'000'000, f.t_capture_ns - 1, f.t_capture_ns + kMaxDetectionDelayNs + 1, int64_t{9'000'000'000'000'000'000}}) {
     d.t_capture_ns = bad;
     const auto r = CheckFrame(f, limits);
     ASSERT_TRUE(r) << bad;
     EXPECT_EQ(r->reason, "capture_time");
   }
+  // A difference past int64 (a frame time far negative) is refused, not wrapped.
+  f.t_capture_ns = -9'000'000'000'000'000'000;
+  d.t_capture_ns = 9'000'000'000'000'000'000;
+  ASSERT_TRUE(CheckFrame(f, limits));
+  EXPECT_EQ(CheckFrame(f, limits)->reason, "capture_time");
 }
 
 TEST(Limits, StatusTextsAndBeliefsAreBounded) {

@@ -81,11 +81,16 @@ class ImagesSource : public FrameSource {
     std::string why;
     // The file is read once; the size from its header first: a huge image is refused before it is
     // decoded.
-    std::ifstream in(path, std::ios::binary);
-    std::ostringstream read;
-    if (in) read << in.rdbuf();
-    const std::string bytes = read.str();
-    const bool decodable = in ? util::CheckImageBytes(bytes, util::kMaxImagePixels, &why) : util::Reject(&why, "cannot open the image file");
+    // (read from the file, so that a huge BMP or PNM is not read into memory either).
+    std::string bytes;
+    bool decodable = util::CheckImageFile(path.string(), util::kMaxImagePixels, &why);
+    if (decodable) {
+      std::ifstream in(path, std::ios::binary);
+      std::ostringstream read;
+      if (in) read << in.rdbuf();
+      bytes = read.str();
+      decodable = in ? util::CheckImageBytes(bytes, util::kMaxImagePixels, &why) : util::Reject(&why, "cannot open the image file");
+    }
     if (!decodable) {
       r.status = SourceResult::Status::kBadFrame;
       r.error = path.string() + ": unreadable image: " + why;
@@ -279,8 +284,12 @@ std::unique_ptr<FrameSource> OpenCamera(const CameraSettings& c) {
   // Exposure of the frames: known only when set by hand, since V4L2 defines exposure_time_absolute
   // in 100 us units; under auto exposure the driver's current value is not reliably readable per
   // frame (UVC cameras differ), so it stays unknown and the node's --exposure-time applies.
-  const double exposure_s = c.exposure && *c.exposure > 0 ? *c.exposure * kV4l2ExposureUnitS : 0;
-  return std::make_unique<LiveSource>(std::move(cap), "camera:" + c.device, exposure_s);
+  // Not given to the frames yet: this source stamps a frame when OpenCV's read returns, after
+  // the readout, not at the start of row 0's exposure, so adding exposure / 2 (or a readout
+  // share) would move its detections the wrong way. Until the stamp follows the contract the
+  // frames carry no exposure (0), and a zone readout_time / --readout-time should be 0 here.
+  // (With the stamp fixed, a set exposure would be *c.exposure x kV4l2ExposureUnitS.)
+  return std::make_unique<LiveSource>(std::move(cap), "camera:" + c.device, 0.0);
 }
 
 }  // namespace

@@ -12,8 +12,8 @@
 //                                  V4L2/USB camera via OpenCV (camera:0 for device index 0);
 //                                  exposure, gain and focus (absolute) in the driver's units,
 //                                  autofocus=0 turns continuous auto focus off. Frames carry
-//                                  exposure x 100 us as their exposure (V4L2's unit of
-//                                  exposure_time_absolute) when exposure= is given, else none
+//                                  no exposure: they are stamped when the read returns, after
+//                                  the readout, not at the start of exposure
 //   gst:PIPELINE[?drop=1]          a GStreamer pipeline (gst-launch syntax, libcamerasrc on a Pi)
 //                                  read from its appsink named "birdseye"; without one,
 //                                  "! videoconvert ! video/x-raw,format=GRAY8 ! appsink

@@ -251,7 +251,7 @@ ZoneRenderer::ZoneRenderer(const geometry::CameraModel& camera,
   // really lie (the survey error seeded by survey_seed).
   for (auto& r : layout_.robots) {
     r.size *= options_.tag_scale;
-    r.height = std::max(1e-3, r.height + options_.tag_height_error);
+    if (options_.tag_height_error != 0) r.height = std::max(1e-3, r.height + options_.tag_height_error);
   }
   if (options_.survey_sigma > 0) {
     std::mt19937_64 rng(options_.survey_seed * 7919ull + 17);

@@ -22,7 +22,8 @@ FrameTiming TimingOf(const CaptureTimingOptions& options, const geometry::Camera
   FrameTiming t;
   t.rows = camera.height;
   t.readout_s = options.readout_time_s >= 0 ? options.readout_time_s : camera.readout_time_s;
-  t.exposure_s = frame_exposure_s > 0 ? frame_exposure_s : options.exposure_time_s;
+  // A source's exposure outside 0..1 s (a driver's unit misread) is not trusted: the option's.
+  t.exposure_s = frame_exposure_s > 0 && frame_exposure_s <= 1 ? frame_exposure_s : options.exposure_time_s;
   return t;
 }
 
