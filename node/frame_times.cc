@@ -27,7 +27,9 @@ std::map<std::string, FrameTime> ReadFrameTimes(const std::string& path) {
     f.line = row.line;
     const double t = util::NumberCell(file, row, 1, "t");
     util::CheckRange(t, util::Within(0, 9e9, "s"), path, row.Where() + " column t");
-    // Whole seconds and the fraction apart: t x 1e9 in one double loses wall-clock nanoseconds.
+    // Whole seconds and the fraction apart, so the product cannot overflow or round the whole
+    // seconds; t itself is parsed as a double, so wall-clock times (~1.8e9 s) keep about 0.2 us,
+    // not every nanosecond (enough for frame timing; exact digits would need a decimal parse).
     const double whole = std::floor(t);
     f.t_capture_ns = static_cast<int64_t>(whole) * 1'000'000'000 + static_cast<int64_t>(std::llround((t - whole) * 1e9));
     if (row.cells.size() == 3 && !row.cells[2].empty()) {
